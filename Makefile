@@ -1,0 +1,29 @@
+# Two commands for a fresh machine that has only python3:
+#   make study   set up .venv and run the main job (r2opt study paper)
+#   make test    set up .venv and run every test (what CI runs)
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+OUT    ?= results/paper
+
+.PHONY: setup study test test-fast clean
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test,distributed]'
+	touch $@
+
+setup: $(VENV)/.installed
+
+study: setup
+	$(VENV)/bin/r2opt study paper --out $(OUT)
+
+test: setup
+	$(PY) -m pytest -n 2 -q
+
+test-fast: setup
+	$(PY) -m pytest -n 2 -q -m "not slow"
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache
