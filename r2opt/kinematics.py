@@ -120,4 +120,5 @@ def inverse(arm: Arm, p: np.ndarray, branch: int = 1) -> np.ndarray:
     c2 = (x * x + y * y - arm.l1**2 - arm.l2**2) / (2.0 * arm.l1 * arm.l2)
     q2 = branch * np.arccos(np.clip(c2, -1.0, 1.0))
     q1 = np.arctan2(y, x) - np.arctan2(arm.l2 * np.sin(q2), arm.l1 + arm.l2 * np.cos(q2))
-    return np.stack([wrap_angle(q1), q2], axis=-1)
+    # the folded arm (q2 = ±π) is the same configuration on both branches: report it as +π
+    return np.stack([wrap_angle(q1), wrap_angle(q2)], axis=-1)

@@ -1,0 +1,98 @@
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import r2opt
+from r2opt import Arm
+
+ARM = Arm()
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("l1", 0.0), ("l2", -1.0), ("m1", 0.0), ("m2", -0.5), ("tau1_max", 0.0),
+        ("tau2_max", -5.0), ("dt_min", 0.0), ("l1", math.nan), ("m2", math.inf), ("g", -1.0),
+    ],
+)  # fmt: skip
+def test_arm_rejects_bad_fields_naming_them(field, value):
+    with pytest.raises(ValueError, match=field):
+        Arm(**{field: value})
+
+
+def test_arm_rejects_dt_bounds_out_of_order():
+    with pytest.raises(ValueError, match="dt_min"):
+        Arm(dt_min=1.0, dt_max=0.5)
+
+
+def test_arm_defaults_and_round_trip():
+    assert ARM.tau_max == (16.0, 5.0)
+    assert ARM.reach == 2.0
+    assert Arm.from_dict(ARM.to_dict()) == ARM
+    with pytest.raises(ValueError, match="unknown"):
+        Arm.from_dict({"l3": 1.0})
+
+
+@st.composite
+def disc_points(draw):
+    r = draw(st.floats(0.0, 2.0))
+    a = draw(st.floats(-math.pi, math.pi))
+    return np.array([r * math.cos(a), r * math.sin(a)])
+
+
+@settings(max_examples=300, deadline=None)
+@given(disc_points(), st.sampled_from([1, -1]))
+def test_ik_fk_round_trip_both_branches(p, branch):
+    if np.hypot(*p) > ARM.reach:  # cos/sin round-off can push r = 2 a hair outside
+        p = p * (ARM.reach / np.hypot(*p))
+    q = r2opt.inverse(ARM, p, branch=branch)
+    np.testing.assert_allclose(r2opt.forward(ARM, q), p, atol=1e-7)
+    assert branch * q[1] >= -1e-12 or q[1] == math.pi  # folded arm: both branches meet
+    assert np.all(q > -math.pi) and np.all(q <= math.pi)
+
+
+def test_ik_batch_equals_single():
+    rng = np.random.default_rng(1)
+    r = 2.0 * np.sqrt(rng.uniform(size=50))
+    a = rng.uniform(-np.pi, np.pi, 50)
+    p = np.stack([r * np.cos(a), r * np.sin(a)], -1).reshape(5, 10, 2)
+    qb = r2opt.inverse(ARM, p)
+    assert qb.shape == (5, 10, 2)
+    for idx in np.ndindex(5, 10):
+        np.testing.assert_array_equal(qb[idx], r2opt.inverse(ARM, p[idx]))
+
+
+def test_boundary_points_work():
+    np.testing.assert_allclose(r2opt.inverse(ARM, [2.0, 0.0]), [0.0, 0.0], atol=1e-7)
+    np.testing.assert_allclose(r2opt.forward(ARM, r2opt.inverse(ARM, [0.0, -2.0])), [0.0, -2.0], atol=1e-7)
+    np.testing.assert_allclose(r2opt.forward(ARM, r2opt.inverse(ARM, [0.0, 0.0])), [0.0, 0.0], atol=1e-12)
+
+
+@pytest.mark.parametrize("p", [[2.01, 0.0], [1.5, 1.5], [math.nan, 0.0], [0.0, math.inf], [-math.inf, 1.0]])
+def test_bad_points_raise(p):
+    with pytest.raises(ValueError, match="out of reach|not finite"):
+        r2opt.inverse(ARM, p)
+
+
+def test_bad_branch_and_shape():
+    with pytest.raises(ValueError, match="branch"):
+        r2opt.inverse(ARM, [1.0, 0.0], branch=0)
+    with pytest.raises(ValueError, match="length 2"):
+        r2opt.inverse(ARM, [1.0, 0.0, 0.0])
+
+
+def test_jacobian_matches_finite_differences():
+    rng = np.random.default_rng(2)
+    q = rng.uniform(-np.pi, np.pi, (20, 2))
+    h = 1e-6
+    num = np.stack(
+        [(r2opt.forward(ARM, q + h * e) - r2opt.forward(ARM, q - h * e)) / (2 * h) for e in np.eye(2)], axis=-1
+    )
+    np.testing.assert_allclose(r2opt.jacobian(ARM, q), num, atol=1e-8)
+
+
+def test_wrap_angle_half_open_interval():
+    np.testing.assert_allclose(r2opt.wrap_angle([math.pi, -math.pi, 3 * math.pi, 0.5]), [math.pi, math.pi, math.pi, 0.5])
