@@ -17,6 +17,8 @@ import r2opt
 #: modules of studies.commands, one verb (or a family of verbs) each
 COMMAND_MODULES: tuple[str, ...] = (
     "studies.commands.arm_info",
+    "studies.commands.study",
+    "studies.commands.solve",
 )
 
 

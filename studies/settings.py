@@ -1,0 +1,162 @@
+"""Study settings: frozen dataclasses filled from defaults, a TOML file and command-line flags.
+
+A TOML file holds one table per study (``[paper]``, ``[compare]``, ``[bench]``); its keys are the
+field names of the study's settings class. Precedence: flags > TOML > the class defaults (or its
+``quick()`` preset when ``--quick`` is given). Unknown keys are a ``ValueError`` so a typo never
+silently runs the defaults.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, TypeVar
+
+__all__ = ["PaperSettings", "CompareSettings", "BenchSettings", "load_settings", "settings_dict"]
+
+S = TypeVar("S")
+
+#: the paper's continuous query (Table 1)
+PAPER_A: tuple[float, float] = (-1.00, -0.20)
+PAPER_B: tuple[float, float] = (1.40, 1.40)
+
+
+def _check_common(obj: Any) -> None:
+    for c in getattr(obj, "cells", ()):
+        if c < 4 or (c & (c - 1)) or (c.bit_length() - 1) % 2:
+            raise ValueError(f"cells: {c} is not a power of 4 (4, 16, 64, 256, 1024 …)")
+    for crit in getattr(obj, "criteria", ()):
+        if crit not in ("time", "energy"):
+            raise ValueError(f"criteria: {crit!r} is neither 'time' nor 'energy'")
+    for p in getattr(obj, "presets", ()):
+        if p not in ("plain", "default"):
+            raise ValueError(f"presets: {p!r} is neither 'plain' nor 'default'")
+    gens = getattr(obj, "generations", None)
+    if gens is not None and gens < 1:
+        raise ValueError(f"generations must be >= 1, got {gens}")
+    workers = getattr(obj, "workers", None)
+    if workers is not None and workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+
+
+@dataclass(frozen=True)
+class PaperSettings:
+    """``r2opt study paper``: section 8 of the paper on r2opt's defaults.
+
+    ``generations=None`` keeps each GA preset's own default. The stores hold the pairs into the
+    goal's cell only (every pair a query to that goal can visit), so a query answers exactly as it
+    would from the full store.
+    """
+
+    seed: int = 0
+    cells: tuple[int, ...] = (4, 16, 64, 256)
+    criteria: tuple[str, ...] = ("time", "energy")
+    presets: tuple[str, ...] = ("plain", "default")
+    generations: int | None = None
+    start: tuple[float, float] = PAPER_A
+    goal: tuple[float, float] = PAPER_B
+    workers: int | None = None
+    figures: bool = True
+
+    def __post_init__(self) -> None:
+        _check_common(self)
+
+    @classmethod
+    def quick(cls, **kw: Any) -> "PaperSettings":
+        return cls(**{"cells": (4, 16), "generations": 40, **kw})
+
+
+@dataclass(frozen=True)
+class CompareSettings:
+    """``r2opt study compare``: tree answers against GA, collocation and TOPP-RA on seeded random pairs."""
+
+    seed: int = 0
+    pairs: int = 6
+    cells: tuple[int, ...] = (4, 16, 64, 256)
+    criteria: tuple[str, ...] = ("time", "energy")
+    presets: tuple[str, ...] = ("plain", "default")
+    ga_seeds: int = 3
+    generations: int | None = None
+    collocation_intervals: int | None = None
+    workers: int | None = None
+
+    def __post_init__(self) -> None:
+        _check_common(self)
+        if self.pairs < 1 or self.ga_seeds < 1:
+            raise ValueError("pairs and ga_seeds must be >= 1")
+
+    @classmethod
+    def quick(cls, **kw: Any) -> "CompareSettings":
+        return cls(**{"pairs": 2, "cells": (4, 16), "ga_seeds": 2, "generations": 40, **kw})
+
+
+@dataclass(frozen=True)
+class BenchSettings:
+    """``r2opt study bench``: every benchmark of the project in one run."""
+
+    seed: int = 0
+    components: tuple[str, ...] = ("ga", "polish", "store", "baselines")
+    quick_components: bool = False
+
+    def __post_init__(self) -> None:
+        for c in self.components:
+            if c not in ("ga", "polish", "store", "baselines"):
+                raise ValueError(f"components: unknown benchmark {c!r}")
+
+    @classmethod
+    def quick(cls, **kw: Any) -> "BenchSettings":
+        return cls(**{"quick_components": True, **kw})
+
+
+def _coerce(cls: type, key: str, value: Any) -> Any:
+    """TOML lists become tuples (the dataclasses are frozen and hashable)."""
+    if isinstance(value, list):
+        return tuple(tuple(v) if isinstance(v, list) else v for v in value)
+    return value
+
+
+def load_settings(cls: type[S], toml_path: str | Path | None, section: str, quick: bool = False,
+                  overrides: Mapping[str, Any] | None = None) -> S:
+    """Settings of ``cls`` from its defaults (or ``quick()``), a TOML table and explicit overrides."""
+    names = {f.name for f in fields(cls)}
+    values: dict[str, Any] = {}
+    if toml_path is not None:
+        path = Path(toml_path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError:
+            raise ValueError(f"settings file {path} does not exist") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"settings file {path} is not valid TOML: {exc}") from None
+        table = data.get(section, {})
+        unknown = sorted(set(table) - names)
+        if unknown:
+            raise ValueError(f"{path}: unknown keys in [{section}]: {', '.join(unknown)} (known: {', '.join(sorted(names))})")
+        values.update({k: _coerce(cls, k, v) for k, v in table.items()})
+    for k, v in (overrides or {}).items():
+        if v is not None:
+            if k not in names:
+                raise ValueError(f"unknown setting {k!r}")
+            values[k] = v
+    base = cls.quick() if quick else cls()  # type: ignore[attr-defined]
+    return dataclasses.replace(base, **values)
+
+
+def settings_dict(obj: Any) -> dict[str, Any]:
+    """A JSON-ready dict of a (nested) settings dataclass."""
+    return json_ready(dataclasses.asdict(obj))
+
+
+def json_ready(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): json_ready(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_ready(v) for v in obj]
+    if hasattr(obj, "tolist"):
+        return obj.tolist()
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return settings_dict(obj)
+    return obj
