@@ -1,1 +1,11 @@
-"""ga: the paper's genetic algorithm (section 4), batched over many problems, and its IPOPT polish."""
+"""ga: the paper's genetic algorithm (section 4), batched over many problems, and its IPOPT polish.
+
+>>> from ga import GASettings, solve
+>>> r = solve((-1.0, -0.2), (1.4, 1.4), "time", GASettings.paper(generations=50), seed=1)
+"""
+
+from .result import GABatch, GAResult
+from .settings import GASettings
+from .solver import solve, solve_many
+
+__all__ = ["GABatch", "GAResult", "GASettings", "solve", "solve_many"]

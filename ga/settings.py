@@ -1,0 +1,136 @@
+"""GA settings: the paper's operators and their parameters, in one frozen dataclass."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import r2opt
+
+__all__ = ["GASettings", "BACKENDS"]
+
+#: the two implementations of the same algorithm and random streams
+BACKENDS: tuple[str, ...] = ("fast", "reference")
+
+
+def _is_int(v: object) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_real(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+@dataclass(frozen=True)
+class GASettings:
+    """Settings of the genetic algorithm of section 4 (defaults: the paper's values, section 8).
+
+    Parameters
+    ----------
+    population : int
+        Strings per population (paper: 100).
+    generations : int
+        Generations after the random initial population (no other stopping rule). The default
+        comes from the measured convergence curve of ``studies/bench_ga.py`` (docs/ga.md).
+    tournament : int
+        Tournament size k of the selection (paper: 5); must not exceed ``population``.
+    p_crossover : float
+        Probability that a pair of selected strings is crossed at one cut between genes (paper: 0.8).
+    p_mutation : float
+        Probability that one value of a string is mutated (paper: 0.05).
+    sigma : float
+        Standard deviation of the mutation step N(0, σ) (paper: 1/√(2π)).
+    dt_bounds : (float, float)
+        Bounds of Δt [s] for the initial population and the clipping of mutants (paper: 0.05, 1.6).
+    m : int
+        Configurations in a string (paper: 7).
+    torque_term : "paper" | "dense"
+        The f_ot variant of :class:`r2opt.FitnessSpec`.
+    weights : r2opt.Weights or None
+        β of eq. (2); None takes :meth:`r2opt.Weights.default` of the criterion.
+    polish : bool
+        Polish each final best string locally (IPOPT on the same string problem, :mod:`ga.polish`).
+    backend : "fast" | "reference"
+        The compiled path (numba) or the numpy reference; both implement the same algorithm on the
+        same random streams.
+    """
+
+    population: int = 100
+    generations: int = 300
+    tournament: int = 5
+    p_crossover: float = 0.8
+    p_mutation: float = 0.05
+    sigma: float = 1.0 / math.sqrt(2.0 * math.pi)
+    dt_bounds: tuple[float, float] = (0.05, 1.6)
+    m: int = 7
+    torque_term: str = "dense"
+    weights: r2opt.Weights | None = None
+    polish: bool = True
+    backend: str = "fast"
+
+    def __post_init__(self) -> None:
+        if not (_is_int(self.population) and self.population >= 2):
+            raise ValueError(f"population must be an integer >= 2, got {self.population!r}")
+        if not (_is_int(self.tournament) and self.tournament >= 1):
+            raise ValueError(f"tournament must be an integer >= 1, got {self.tournament!r}")
+        if self.population < self.tournament:
+            raise ValueError(
+                f"population ({self.population}) must not be smaller than the tournament size ({self.tournament})"
+            )
+        if not (_is_int(self.generations) and self.generations >= 0):
+            raise ValueError(f"generations must be an integer >= 0, got {self.generations!r}")
+        for name in ("p_crossover", "p_mutation"):
+            v = getattr(self, name)
+            if not (_is_real(v) and 0.0 <= v <= 1.0):
+                raise ValueError(f"{name} must be a probability in [0, 1], got {v!r}")
+        if not (_is_real(self.sigma) and self.sigma >= 0.0):
+            raise ValueError(f"sigma must be a finite number >= 0, got {self.sigma!r}")
+        try:
+            lo, hi = self.dt_bounds
+        except (TypeError, ValueError):
+            raise ValueError(f"dt_bounds must be a pair (lo, hi), got {self.dt_bounds!r}") from None
+        if not (_is_real(lo) and _is_real(hi) and 0.0 < lo <= hi):
+            raise ValueError(f"dt_bounds must satisfy 0 < lo <= hi (finite), got {self.dt_bounds!r}")
+        object.__setattr__(self, "dt_bounds", (float(lo), float(hi)))
+        if not (_is_int(self.m) and self.m >= 1):
+            raise ValueError(f"m must be an integer >= 1, got {self.m!r}")
+        if self.torque_term not in ("paper", "dense"):
+            raise ValueError(f"torque_term must be 'paper' or 'dense', got {self.torque_term!r}")
+        if self.weights is not None and not isinstance(self.weights, r2opt.Weights):
+            raise ValueError(f"weights must be an r2opt.Weights or None, got {self.weights!r}")
+        if not isinstance(self.polish, bool):
+            raise ValueError(f"polish must be True or False, got {self.polish!r}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
+
+    @classmethod
+    def paper(cls, **kw) -> "GASettings":
+        """The paper's plain GA: its operators, its f_ot (torque_term="paper"), no polish."""
+        kw.setdefault("torque_term", "paper")
+        kw.setdefault("polish", False)
+        return cls(**kw)
+
+    @classmethod
+    def default(cls, **kw) -> "GASettings":
+        """r2opt's defaults: the paper's operators, the dense-aware f_ot and the polish."""
+        kw.setdefault("torque_term", "dense")
+        kw.setdefault("polish", True)
+        return cls(**kw)
+
+    def spec(self, criterion: str) -> r2opt.FitnessSpec:
+        """The :class:`r2opt.FitnessSpec` these settings optimise under ``criterion``."""
+        return r2opt.FitnessSpec(criterion=criterion, weights=self.weights, torque_term=self.torque_term, m=self.m)
+
+    def with_(self, **kw) -> "GASettings":
+        """A copy with some fields changed."""
+        return replace(self, **kw)
+
+    @property
+    def string_length(self) -> int:
+        """1 + 2m values in a string."""
+        return 1 + 2 * self.m
+
+    def evaluations(self) -> int:
+        """Fitness evaluations of one run: the initial population, then population − 1 per
+        generation (the elite's fitness is carried over)."""
+        return self.population + self.generations * (self.population - 1)

@@ -1,0 +1,53 @@
+"""GASettings: the paper's values, presets and ValueErrors on bad settings."""
+
+import math
+
+import pytest
+
+import r2opt
+from ga import GASettings
+
+
+def test_paper_values():
+    s = GASettings.paper()
+    assert (s.population, s.tournament, s.p_crossover, s.p_mutation, s.m) == (100, 5, 0.8, 0.05, 7)
+    assert s.sigma == pytest.approx(1 / math.sqrt(2 * math.pi))
+    assert s.dt_bounds == (0.05, 1.6)
+    assert s.torque_term == "paper" and s.polish is False
+
+
+def test_default_preset_and_spec():
+    s = GASettings.default()
+    assert s.torque_term == "dense" and s.polish is True
+    spec = s.spec("energy")
+    assert spec == r2opt.FitnessSpec("energy", r2opt.Weights.default("energy"), "dense", m=7)
+    w = r2opt.Weights(1, 0, 0, 0, 0, 5)
+    assert GASettings.paper(weights=w).spec("time").weights == w
+
+
+def test_evaluation_count():
+    assert GASettings(population=100, generations=300).evaluations() == 100 + 300 * 99
+
+
+@pytest.mark.parametrize(
+    "kw, word",
+    [
+        (dict(population=4, tournament=5), "tournament"),
+        (dict(population=1, tournament=1), "population"),
+        (dict(p_crossover=1.5), "p_crossover"),
+        (dict(p_mutation=-0.1), "p_mutation"),
+        (dict(p_mutation=float("nan")), "p_mutation"),
+        (dict(sigma=-1.0), "sigma"),
+        (dict(dt_bounds=(0.5, 0.1)), "dt_bounds"),
+        (dict(dt_bounds=(0.0, 1.0)), "dt_bounds"),
+        (dict(generations=-1), "generations"),
+        (dict(generations=2.5), "generations"),
+        (dict(m=0), "m"),
+        (dict(torque_term="sparse"), "torque_term"),
+        (dict(backend="gpu"), "backend"),
+        (dict(weights=(1, 2, 3)), "weights"),
+    ],
+)
+def test_bad_settings_raise(kw, word):
+    with pytest.raises(ValueError, match=word):
+        GASettings(**kw)
