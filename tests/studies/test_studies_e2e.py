@@ -1,0 +1,94 @@
+"""Each study end to end on its quick setting: files, CSV columns, row counts, determinism."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from studies.cli import main
+from studies.compare import run_compare
+from studies.paper import fitness_trend, run_paper
+from studies.scoring import FIGURE_COLUMNS
+from studies.settings import CompareSettings, PaperSettings
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def paper_quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    s = PaperSettings.quick()
+    return s, out, run_paper(s, out, cache=out / "cache")
+
+
+def test_paper_quick_files_and_rows(paper_quick):
+    s, out, tables = paper_quick
+    n_c, n_cr, n_p = len(s.cells), len(s.criteria), len(s.presets)
+    fit = pd.read_csv(out / "fitness.csv")
+    assert len(fit) == n_cr * n_p * (1 + 2 * n_c)
+    assert set(FIGURE_COLUMNS) <= set(fit.columns)
+    assert {"criterion", "preset", "case", "reconstruction", "n_cells", "paper_f", "time_s"} <= set(fit.columns)
+    assert np.all(np.isfinite(fit["f"])) and np.all(fit["T"] > 0)
+    err = pd.read_csv(out / "energy_errors.csv")
+    assert len(err) == n_cr * n_p * 2 * n_c
+    assert {"QEIC", "TQEIC", "AIEC", "TAIEC", "paper_QEIC"} <= set(err.columns)
+    assert (err[["QEIC", "TQEIC", "AIEC", "TAIEC"]] >= 0).all().all()
+    t1 = pd.read_csv(out / "table1.csv")
+    assert len(t1) == n_c + 1
+    assert t1["max_abs_diff"].iloc[:-1].max() <= 0.005 + 1e-9
+    assert len(list(out.glob("*.png"))) == n_cr * n_p * 5
+    man = json.loads((out / "manifest.json").read_text())
+    assert man["study"] == "paper" and "numpy" in man["versions"] and man["settings"]["cells"] == list(s.cells)
+    assert "Trend" in (out / "summary.md").read_text()
+
+
+def test_paper_quick_is_deterministic(paper_quick, tmp_path):
+    s, out, tables = paper_quick
+    again = run_paper(s, tmp_path, cache=tmp_path / "cache")  # fresh cache: builds again
+    cols = [c for c in tables["fitness"].columns if c != "time_s"]
+    pd.testing.assert_frame_equal(tables["fitness"][cols], again["fitness"][cols])
+    pd.testing.assert_frame_equal(tables["energy_errors"], again["energy_errors"])
+
+
+def test_compare_quick(tmp_path):
+    s = CompareSettings.quick()
+    tables = run_compare(s, tmp_path, cache=tmp_path / "cache")
+    df = pd.read_csv(tmp_path / "compare.csv")
+    per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 2 + 2
+    assert len(df) == len(s.cells) * len(s.criteria) * s.pairs * per_pair
+    assert {"pair", "criterion", "n_cells", "method", "seed", "status", "iterations", "time_s", "offset_start",
+            "offset_goal", *FIGURE_COLUMNS} <= set(df.columns)
+    summ = pd.read_csv(tmp_path / "compare_summary.csv")
+    assert {"gap_median", "feasible_rate", "time_ratio_to_tree"} <= set(summ.columns)
+    assert len(summ) == len(s.cells) * len(s.criteria) * df["method"].nunique()
+    # every method's answer is scored (a failed solver keeps its status row, with no figures)
+    ok = df[df["status"].isin(["ok"]) | df["method"].str.startswith("tree")]
+    assert ok["f"].notna().all()
+
+
+def test_cli_solve_ga_writes_csv(tmp_path, capsys):
+    csv = tmp_path / "traj.csv"
+    rc = main(["solve", "--from", "-1,-0.2", "--to", "1.4,1.4", "--method", "ga", "--generations", "20",
+               "--csv", str(csv)])
+    assert rc == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["figures"]["T"] > 0
+    df = pd.read_csv(csv)
+    assert list(df.columns) == ["t", "q1", "q2", "x", "y", "tau1", "tau2"]
+    assert np.allclose(df[["x", "y"]].iloc[0], [-1.0, -0.2], atol=1e-9)
+
+
+def test_cli_rejects_unreachable_point(capsys):
+    assert main(["solve", "--from", "3,0", "--to", "1,1"]) == 2
+    assert "reach" in capsys.readouterr().err
+
+
+def test_paper_trend_on_default_setting(tmp_path):
+    """The paper's trend, on the default setting (not the quick one): f falls as n_C grows, both criteria."""
+    s = PaperSettings(figures=False)
+    tables = run_paper(s, tmp_path, cache=tmp_path / "cache")
+    trend = fitness_trend(tables["fitness"])
+    smooth = trend[trend["reconstruction"] == "smoothed"]
+    assert len(smooth) == len(s.criteria) * len(s.presets)
+    assert smooth["falls_overall"].all(), trend
