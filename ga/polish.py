@@ -64,6 +64,9 @@ _BASE_OPTIONS: dict[str, Any] = {
     "sb": "yes",
     "linear_solver": "mumps",
     "hessian_approximation": "exact",
+    # IPOPT relaxes every bound by 1e-8 by default: the torque slacks would then sit 1e-8 τ_max
+    # below |τ| − τ_max and IPOPT's objective would undercut f; 0 keeps the reformulation exact
+    "bound_relax_factor": 0.0,
 }
 
 
@@ -132,6 +135,9 @@ class PolishResult:
         f of IPOPT's own answer (NaN if there is none); above f_before when the start was kept.
     improved : bool
         True when IPOPT's answer replaced the start.
+    f_nlp : float
+        IPOPT's own objective value at its answer (NaN if none); equal to f_solver when the
+        slacks are tight, i.e. at any solution with positive weights.
     """
 
     x: np.ndarray
@@ -143,6 +149,7 @@ class PolishResult:
     success: bool
     f_solver: float = float("nan")
     improved: bool = False
+    f_nlp: float = float("nan")
 
 
 class _Layout:
@@ -309,6 +316,8 @@ class Polisher:
         nlp = {"x": z, "p": p, "f": obj, "g": _vec(ca, *g)}
         opts = {"ipopt": settings.options(), "print_time": False, "error_on_fail": False}
         self._solver = ca.nlpsol("r2opt_polish", "ipopt", nlp, opts)
+        # the NLP's objective and constraints as a plain function of (z, p), for the tests
+        self._nlp_fg = ca.Function("nlp_fg", [z, p], [obj, nlp["g"]])
         # the slacks' tight values at a string, for IPOPT's start point
         self._aux = ca.Function("aux", [x, p], [t["g_abs"], t["tau"], t["dp2"]])
         self._tau_lim = t["tau_lim"]
@@ -363,7 +372,7 @@ class Polisher:
         t0 = time.perf_counter()
         x, p = self._check(x, q_start, q_goal)
         f_before = self._f(x, p)
-        iterations, status, f_solver, x_new = 0, "Invalid_Start", float("nan"), None
+        iterations, status, f_solver, f_nlp, x_new = 0, "Invalid_Start", float("nan"), float("nan"), None
         if np.isfinite(f_before):
             try:
                 sol = self._solver(
@@ -373,6 +382,7 @@ class Polisher:
                 status = str(stats.get("return_status", "unknown"))
                 iterations = int(stats.get("iter_count", 0))
                 z = np.asarray(sol["x"], dtype=float).ravel()
+                f_nlp = float(sol["f"])
                 x_new = np.clip(z[self._layout.x], self._x_lo, self._x_hi)
                 if np.isfinite(x_new).all():
                     f_solver = self._f(x_new, p)
@@ -394,6 +404,7 @@ class Polisher:
             success=status == SUCCESS_STATUS,
             f_solver=f_solver,
             improved=improved,
+            f_nlp=f_nlp,
         )
 
     def polish_many(self, X: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> list[PolishResult]:

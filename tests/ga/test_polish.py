@@ -1,0 +1,169 @@
+"""The IPOPT polish: its transcription equals the scorer, it never ends worse, it reports, it is deterministic."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from ga.polish import (
+    SUCCESS_STATUS,
+    PolishResult,
+    PolishSettings,
+    Polisher,
+    fitness_function,
+    get_polisher,
+    polish,
+)
+from r2opt import Arm, FitnessSpec, Weights, evaluate_strings, inverse
+
+ARM = Arm()
+QS = inverse(ARM, np.array([-1.0, -0.2]))  # the paper's query A -> B
+QG = inverse(ARM, np.array([1.4, 1.4]))
+SPECS = [FitnessSpec(criterion=c, torque_term=t) for c in ("time", "energy") for t in ("paper", "dense")]
+IDS = [f"{s.criterion}-{s.torque_term}" for s in SPECS]
+
+
+def random_strings(rng: np.random.Generator, k: int, m: int = 7, dt=(0.05, 1.6)) -> np.ndarray:
+    return np.concatenate([rng.uniform(*dt, (k, 1)), rng.uniform(-np.pi, np.pi, (k, 2 * m))], axis=1)
+
+
+def random_configurations(rng: np.random.Generator, k: int) -> np.ndarray:
+    return rng.uniform(-np.pi, np.pi, (k, 2))
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=IDS)
+def test_transcribed_fitness_equals_evaluate_strings(spec):
+    rng = np.random.default_rng(11)
+    X, QA, QB = random_strings(rng, 40), random_configurations(rng, 40), random_configurations(rng, 40)
+    F = fitness_function(ARM, spec)
+    got = np.array([float(F(x, a, b)) for x, a, b in zip(X, QA, QB)])
+    ref = evaluate_strings(X, QA, QB, ARM, spec).f
+    np.testing.assert_allclose(got, ref, rtol=1e-13, atol=1e-12)
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=IDS)
+def test_nlp_objective_at_tight_slacks_is_the_fitness_and_feasible(spec):
+    rng = np.random.default_rng(12)
+    P = Polisher(ARM, spec)
+    for x, a, b in zip(random_strings(rng, 15), random_configurations(rng, 15), random_configurations(rng, 15)):
+        p = np.concatenate([a, b])
+        z = P._start_point(x, p)
+        obj, g = (np.asarray(v, dtype=float).ravel() for v in P._nlp_fg(z, p))
+        f = float(evaluate_strings(x, a, b, ARM, spec).f)
+        assert obj[0] == pytest.approx(f, rel=1e-12, abs=1e-12)
+        scale = 1.0 + np.abs(g)
+        assert np.all(g >= P._lbg - 1e-12 * scale) and np.all(g <= P._ubg + 1e-12 * scale)
+
+
+def test_slacks_left_out_when_their_weight_is_zero():
+    full = Polisher(ARM, FitnessSpec(criterion="energy"))
+    bare = Polisher(ARM, FitnessSpec(criterion="energy", weights=Weights(1.0, 1e-3, 1e-5, 1e-2, 0.0, 0.0)))
+    n_x = FitnessSpec().string_length
+    assert full._layout.size == n_x + 2 * 8 + 2 * 33 + 8  # e (2 per interval), s (2 per dense point), delta
+    assert bare._layout.size == n_x + 2 * 8
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=IDS)
+def test_polish_improves_random_strings_to_a_kkt_point(spec):
+    rng = np.random.default_rng(13)
+    P = get_polisher(ARM, spec)
+    X = random_strings(rng, 6)
+    results = P.polish_many(X, QS, QG)
+    for x, r in zip(X, results):
+        assert isinstance(r, PolishResult)
+        assert r.status == SUCCESS_STATUS and r.success
+        assert r.iterations > 0 and r.time > 0
+        assert r.improved and r.f_after < 0.5 * r.f_before  # random strings are far from any optimum
+        assert r.f_before == float(evaluate_strings(x, QS, QG, ARM, spec).f)
+        assert r.f_after == float(evaluate_strings(r.x, QS, QG, ARM, spec).f)
+        # the slacks are tight at the solution: IPOPT's objective is the fitness
+        assert r.f_nlp == pytest.approx(r.f_after, rel=1e-9, abs=1e-12)
+        assert P.dt_bounds[0] <= r.x[0] <= P.dt_bounds[1]
+        assert np.all(np.abs(r.x[1:]) <= np.pi)
+
+
+def test_polishing_a_polished_string_never_loses():
+    # IPOPT starts from the interior (slacks pushed off their bounds), so a second polish may
+    # reach another, better basin; it may never return something worse
+    spec = FitnessSpec(criterion="time")
+    rng = np.random.default_rng(14)
+    for x in random_strings(rng, 3):
+        first = polish(x, QS, QG, ARM, spec)
+        again = polish(first.x, QS, QG, ARM, spec)
+        assert again.success and again.f_before == first.f_after
+        assert again.f_after <= first.f_after
+
+
+def test_a_failed_solve_is_a_status_and_never_ends_worse():
+    spec = FitnessSpec(criterion="time")
+    P = Polisher(ARM, spec, settings=PolishSettings(max_iter=2))
+    rng = np.random.default_rng(15)
+    X = random_strings(rng, 5)
+    for x, r in zip(X, P.polish_many(X, QS, QG)):
+        assert r.status == "Maximum_Iterations_Exceeded" and not r.success
+        assert r.iterations == 2
+        assert r.f_after <= r.f_before
+        if not r.improved:
+            np.testing.assert_array_equal(r.x, x)
+            assert r.f_after == r.f_before
+
+
+def test_polish_is_deterministic_and_batched_equals_one_by_one():
+    spec = FitnessSpec(criterion="energy")
+    P = Polisher(ARM, spec)
+    rng = np.random.default_rng(16)
+    X = random_strings(rng, 4)
+    QA, QB = random_configurations(rng, 4), random_configurations(rng, 4)
+    batch = P.polish_many(X, QA, QB)
+    by_index = {i: P.polish(X[i], QA[i], QB[i]) for i in (3, 1, 0, 2)}  # another order, same solver
+    single = [by_index[i] for i in range(4)]
+    fresh = Polisher(ARM, spec).polish_many(X, QA, QB)
+    for a, b, c in zip(batch, single, fresh):
+        np.testing.assert_array_equal(a.x, b.x)
+        np.testing.assert_array_equal(a.x, c.x)
+        assert a.f_after == b.f_after == c.f_after and a.iterations == b.iterations == c.iterations
+
+
+def test_get_polisher_builds_once_per_arguments():
+    spec = FitnessSpec(criterion="time", torque_term="paper")
+    a = get_polisher(ARM, spec)
+    assert get_polisher(ARM, FitnessSpec(criterion="time", torque_term="paper")) is a
+    assert get_polisher(ARM, spec, dt_bounds=[0.05, 1.6]) is a
+    assert get_polisher(ARM, spec, settings=PolishSettings(tol=1e-8)) is not a
+    opts = {"mu_strategy": "adaptive"}
+    b = get_polisher(ARM, spec, settings=PolishSettings(ipopt_options=opts))
+    opts["mu_strategy"] = "monotone"  # the settings hold their own copy
+    assert get_polisher(ARM, spec, settings=PolishSettings(ipopt_options={"mu_strategy": "adaptive"})) is b
+    assert b.settings.options()["mu_strategy"] == "adaptive"
+
+
+def test_bounds_follow_dt_bounds():
+    spec = FitnessSpec(criterion="time", torque_term="paper")
+    r = polish(np.r_[0.5, np.zeros(14)], QS, QG, ARM, spec, dt_bounds=(0.3, 0.6))
+    assert 0.3 <= r.x[0] <= 0.6
+    assert r.f_after <= r.f_before
+
+
+def test_bad_input_is_a_value_error():
+    P = get_polisher(ARM, FitnessSpec())
+    x = np.r_[0.5, np.zeros(14)]
+    with pytest.raises(ValueError, match="shape"):
+        P.polish(x[:-1], QS, QG)
+    with pytest.raises(ValueError, match="NaN"):
+        P.polish(np.r_[np.nan, x[1:]], QS, QG)
+    with pytest.raises(ValueError, match="Δt"):
+        P.polish(np.r_[2.0, x[1:]], QS, QG)
+    with pytest.raises(ValueError, match=r"angle x\[3\]"):
+        P.polish(np.r_[0.5, 0.0, 0.0, 4.0, np.zeros(11)], QS, QG)
+    with pytest.raises(ValueError, match="q_start"):
+        P.polish(x, [0.0, np.inf], QG)
+    with pytest.raises(ValueError, match="X must"):
+        P.polish_many(x, QS, QG)
+    with pytest.raises(ValueError, match="dt_bounds"):
+        Polisher(ARM, FitnessSpec(), dt_bounds=(0.0, 1.0))
+    with pytest.raises(ValueError, match="max_iter"):
+        PolishSettings(max_iter=0)
+    with pytest.raises(ValueError, match="tol"):
+        PolishSettings(tol=-1.0)
+    with pytest.raises(ValueError, match="unknown"):
+        polish(x, QS, QG, ARM, FitnessSpec(), foo=1)
