@@ -167,3 +167,26 @@ def test_bad_input_is_a_value_error():
         PolishSettings(tol=-1.0)
     with pytest.raises(ValueError, match="unknown"):
         polish(x, QS, QG, ARM, FitnessSpec(), foo=1)
+
+
+def test_multistart_strings_are_seeded_lines_then_random():
+    from ga.polish import multistart_strings
+
+    X = multistart_strings(np.random.default_rng(3), 5, QS, QG, n_lines=2)
+    Y = multistart_strings(np.random.default_rng(3), 5, QS, QG, n_lines=2)
+    np.testing.assert_array_equal(X, Y)
+    assert X.shape == (7, 15)
+    np.testing.assert_allclose(X[:2, 0], [0.05, 1.6])
+    np.testing.assert_allclose(X[0, 1:].reshape(7, 2)[3], QS + 0.5 * (QG - QS))  # q^4, the midpoint
+    assert np.all((X[2:, 0] >= 0.05) & (X[2:, 0] <= 1.6)) and np.all(np.abs(X[:, 1:]) <= np.pi)
+    with pytest.raises(ValueError, match="start string"):
+        multistart_strings(np.random.default_rng(3), 0, QS, QG, n_lines=0)
+
+
+def test_multistart_keeps_the_best_of_its_runs():
+    from ga.polish import multistart
+
+    P = get_polisher(ARM, FitnessSpec(criterion="time", torque_term="paper"))
+    best, results = multistart(P, QS, QG, np.random.default_rng(4), n_random=4, n_lines=2)
+    assert len(results) == 6
+    assert best.f_after == min(r.f_after for r in results)
