@@ -1,0 +1,372 @@
+r"""The offline build: every ordered pair of reachable cells solved by the batched GA.
+
+Work is cut into batches (one start cell, up to ``batch_size`` goal cells) and handed to any
+:class:`concurrent.futures.Executor`: a local :class:`~concurrent.futures.ProcessPoolExecutor` by
+default, a Dask cluster when a scheduler address is given (``Client(scheduler).get_executor()``),
+or the caller's own. In each batch the worker
+
+1. runs :func:`ga.solve_many` with one random stream per pair,
+   ``numpy.random.SeedSequence(seed, spawn_key=(start, goal))``;
+2. checks the GA's answer densely (:func:`r2opt.dense_figures` of its trajectory, the clamped
+   spline through the string);
+3. discretises that trajectory at the store's sample period and loop-erases its cell path
+   (:mod:`store.paths`);
+4. checks the pair's smoothed reconstruction densely and finds its time-scaling factor
+   (:func:`store.reconstruct.feasibility_scale`).
+
+Every pair's result depends on the pair alone, so the store is the same bit for bit whatever the
+executor, the worker count, the batch size or the order in which batches finish. Finished batches
+go into the SQLite journal (one transaction each, :mod:`store.journal`); a build started again
+with the same arguments and journal skips them. The pair of a cell with itself is the trivial
+motion (zero duration, the cell's one sample) and needs no GA.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import os
+import time
+from collections.abc import Callable, Iterable
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from r2opt import Arm, dense_figures, gravity, string_trajectory
+
+from .grid import Grid
+from .journal import Journal
+from .paths import CellPath, cell_path
+from .reconstruct import feasibility_scale
+from .store import Store
+from .trie import Reductions
+
+__all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "BatchTask"]
+
+log = logging.getLogger(__name__)
+
+#: number of floats after the string in a journal record
+_REC_TAIL = 8
+
+
+@dataclass(frozen=True)
+class BuildSettings:
+    """Settings of the build that are not the GA's.
+
+    Parameters
+    ----------
+    sample_period : float
+        δ [s], the store-wide period at which GA trajectories are discretised; a leaf's count
+        times δ is the time spent in its cell.
+    dense_dt : float
+        Step [s] of the dense checks (r2opt's 1 ms default).
+    batch_size : int
+        Goal cells per batch (one start cell per batch); one journal transaction per batch.
+    reductions : Reductions
+        Key order and lossless reductions of the tries (:mod:`store.trie`).
+    """
+
+    sample_period: float = 0.02
+    dense_dt: float = 1e-3
+    batch_size: int = 256
+    reductions: Reductions = field(default_factory=Reductions)
+
+    def __post_init__(self) -> None:
+        for name in ("sample_period", "dense_dt"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
+                raise ValueError(f"BuildSettings.{name} must be a positive number, got {v!r}")
+        if not (isinstance(self.batch_size, int) and self.batch_size >= 1):
+            raise ValueError(f"BuildSettings.batch_size must be an integer >= 1, got {self.batch_size!r}")
+        if not isinstance(self.reductions, Reductions):
+            raise ValueError("BuildSettings.reductions must be a store.trie.Reductions")
+
+    def to_dict(self) -> dict:
+        """What the store file records (batch size is left out: it does not change the store)."""
+        return {
+            "sample_period": float(self.sample_period),
+            "dense_dt": float(self.dense_dt),
+            "reductions": dataclasses.asdict(self.reductions),
+        }
+
+
+@dataclass(frozen=True)
+class BatchTask:
+    """One batch of pairs with everything a worker needs (picklable)."""
+
+    n_cells: int
+    arm: Arm
+    criterion: str
+    ga_settings: object
+    seed: int
+    start: int
+    goals: tuple[int, ...]
+    sample_period: float
+    dense_dt: float
+
+
+def _jsonable(obj):
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        d = {f.name: _jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
+        d["__class__"] = type(obj).__name__
+        return d
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, (np.floating,)):
+        return float(obj)
+    if obj is None or isinstance(obj, (bool, int, float, str)):
+        return obj
+    return repr(obj)
+
+
+@lru_cache(maxsize=8)
+def _grid(n_cells: int, arm: Arm) -> Grid:
+    return Grid(n_cells, arm)
+
+
+def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
+    """Solve one batch (module docstring, steps 1–4): rows (start, goal, rec, path (3, L))."""
+    from ga import solve_many
+
+    grid = _grid(task.n_cells, task.arm)
+    arm = task.arm
+    s = int(task.start)
+    goals = np.asarray(task.goals, dtype=np.int64)
+    P = len(goals)
+    qs = np.repeat(grid.configs[s, 0][None, :], P, axis=0)
+    qg = grid.configs[goals, 0].copy()
+    seeds = [np.random.SeedSequence(task.seed, spawn_key=(s, int(g))) for g in goals]
+    batch = solve_many(qs, qg, task.criterion, task.ga_settings, seeds, arm=arm)
+    X = np.asarray(batch.x, dtype=float)
+    f = np.asarray(batch.f, dtype=float)
+    rows = []
+    for i, g in enumerate(goals.tolist()):
+        traj = string_trajectory(X[i], qs[i], qg[i])
+        figs = dense_figures(traj, arm, task.dense_dt)
+        path = cell_path(traj, grid, task.sample_period)
+        if path.cells[0] != s or path.cells[-1] != g:
+            raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
+        k, ok = feasibility_scale(path, grid.configs, task.sample_period, arm, task.dense_dt)
+        rec = np.concatenate(
+            [X[i], [f[i], figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2, float(figs.feasible), k, float(ok)]]
+        )
+        rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches])))
+    return rows
+
+
+def _trivial_row(grid: Grid, c: int, string_length: int) -> tuple[np.ndarray, np.ndarray]:
+    """The pair of a cell with itself: held at the cell's configuration for zero time."""
+    q = grid.configs[c, 0]
+    m = (string_length - 1) // 2
+    x = np.concatenate([[0.0], np.tile(q, m)])
+    ratio = np.abs(gravity(grid.arm, q)) / np.array(grid.arm.tau_max)
+    rec = np.concatenate([x, [0.0, 0.0, 0.0, ratio[0], ratio[1], float(np.all(ratio <= 1.0)), 1.0, 1.0]])
+    return rec, np.array([[c], [1], [1]], dtype=np.int64)
+
+
+def pair_batches(
+    grid: Grid, goals: Iterable[int] | None, batch_size: int, done: set[tuple[int, int]] = frozenset()
+) -> list[tuple[int, tuple[int, ...]]]:
+    """The batches (start, goals) still to solve, in a fixed order."""
+    goal_cells = grid.cells.tolist() if goals is None else sorted(goals)
+    out = []
+    for s in grid.cells.tolist():
+        todo = [g for g in goal_cells if g != s and (s, g) not in done]
+        for i in range(0, len(todo), batch_size):
+            out.append((s, tuple(todo[i : i + batch_size])))
+    return out
+
+
+class _InlineExecutor(Executor):
+    """Runs each task at submission, in the calling process (``workers=0``)."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        from concurrent.futures import Future
+
+        fut: Future = Future()
+        try:
+            fut.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
+            fut.set_exception(exc)
+        return fut
+
+
+def build_store(
+    n_cells: int,
+    criterion: str,
+    ga_settings,
+    seed: int = 0,
+    arm: Arm = Arm(),
+    *,
+    goals: Iterable[int] | None = None,
+    workers: int | None = None,
+    executor: Executor | None = None,
+    scheduler: str | None = None,
+    journal=None,
+    progress: Callable[[int, int], None] | None = None,
+    settings: BuildSettings = BuildSettings(),
+) -> Store:
+    """Build the store of a grid and a criterion (module docstring).
+
+    Parameters
+    ----------
+    n_cells : int
+        Grid size, a power of 4.
+    criterion : "time" | "energy"
+    ga_settings : ga.GASettings
+        The GA's settings (``GASettings.default()``: dense torque term and polish;
+        ``GASettings.paper()``: the paper's plain GA). The store records them.
+    seed : int
+        Root of the per-pair seeds ``SeedSequence(seed, spawn_key=(start, goal))``.
+    arm : Arm
+    goals : iterable of int or None
+        Build only the pairs (s, g) with g in ``goals`` (every reachable s); a query to another
+        goal is then an error. None: every goal.
+    workers : int or None
+        Processes of the default local executor (None: the CPU count; 0: run in this process).
+    executor : concurrent.futures.Executor or None
+        Use this executor instead (it is not shut down).
+    scheduler : str or None
+        Address of a Dask scheduler: run on ``dask.distributed.Client(scheduler).get_executor()``.
+    journal : path or None
+        SQLite file of finished pairs; a build with the same arguments resumes from it.
+    progress : callable(done, total) or None
+        Called with the number of pairs finished (including those found in the journal).
+    settings : BuildSettings
+
+    Returns
+    -------
+    Store
+    """
+    if criterion not in ("time", "energy"):
+        raise ValueError(f"criterion must be 'time' or 'energy', got {criterion!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if not isinstance(settings, BuildSettings):
+        raise ValueError("settings must be a store.BuildSettings")
+    if sum(v is not None for v in (executor, scheduler)) > 1:
+        raise ValueError("give at most one of executor and scheduler")
+    if workers is not None and (not isinstance(workers, int) or workers < 0):
+        raise ValueError(f"workers must be a non-negative integer, got {workers!r}")
+    seed = int(seed)
+    grid = Grid(n_cells, arm)
+    goal_list = None
+    if goals is not None:
+        goal_list = sorted({int(g) for g in goals})
+        bad = [g for g in goal_list if not (0 <= g < grid.n_cells and grid.is_reachable(g))]
+        if bad or not goal_list:
+            raise ValueError(f"goals must be reachable cells of the {grid.n_cells}-cell grid, got {bad or 'none'}")
+    string_length = int(ga_settings.string_length) if hasattr(ga_settings, "string_length") else 15
+    identity = {
+        "arm": arm.to_dict(),
+        "n_cells": grid.n_cells,
+        "criterion": criterion,
+        "ga_settings": _jsonable(ga_settings),
+        "seed": seed,
+        "build": settings.to_dict(),
+    }
+    goal_set = set(grid.cells.tolist()) if goal_list is None else set(goal_list)
+    wanted = {(s, g) for s in grid.cells.tolist() for g in goal_set if s != g}
+    results: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
+    jr = Journal(journal, identity) if journal is not None else None
+    try:
+        done = jr.done() & wanted if jr is not None else set()
+        total = len(wanted)
+        n_done = len(done)
+        if progress is not None:
+            progress(n_done, total)
+        batches = pair_batches(grid, goal_list, settings.batch_size, done)
+        log.info("build %d cells, %s: %d pairs, %d done, %d batches", grid.n_cells, criterion, total, n_done,
+                 len(batches))
+        tasks = [
+            BatchTask(grid.n_cells, arm, criterion, ga_settings, seed, s, gs, settings.sample_period,
+                      settings.dense_dt)
+            for s, gs in batches
+        ]  # fmt: skip
+        t0 = time.perf_counter()
+        if tasks:
+            own = None
+            ex = executor
+            client = None
+            if ex is None and scheduler is not None:
+                from dask.distributed import Client
+
+                client = Client(scheduler)
+                ex = client.get_executor()
+            if ex is None:
+                nw = (os.cpu_count() or 1) if workers is None else workers
+                ex = own = _InlineExecutor() if nw == 0 else ProcessPoolExecutor(max_workers=nw)
+            try:
+                futures = [ex.submit(solve_batch, t) for t in tasks]
+                for fut in as_completed(futures):
+                    rows = fut.result()
+                    if jr is not None:
+                        jr.add_batch(rows)
+                    for s, g, rec, path in rows:
+                        results[(s, g)] = (rec, path)
+                    n_done += len(rows)
+                    if progress is not None:
+                        progress(n_done, total)
+            finally:
+                if own is not None:
+                    own.shutdown(wait=True, cancel_futures=True)
+                if client is not None:
+                    client.close()
+        log.info("build solved %d pairs in %.1f s", sum(len(t.goals) for t in tasks), time.perf_counter() - t0)
+        if jr is not None:
+            results.update(jr.read(done))
+    finally:
+        if jr is not None:
+            jr.close()
+    for c in grid.cells.tolist():
+        if goal_list is None or c in goal_set:
+            results[(c, c)] = _trivial_row(grid, c, string_length)
+    return assemble_store(grid, results, criterion, ga_settings, seed, settings, goal_list)
+
+
+def assemble_store(
+    grid: Grid,
+    results: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]],
+    criterion: str,
+    ga_settings,
+    seed: int,
+    settings: BuildSettings,
+    goals: list[int] | None,
+) -> Store:
+    """The canonical store of per-pair records (sorted by pair; no timings)."""
+    keys = sorted(results)
+    P = len(keys)
+    recs = np.stack([np.asarray(results[k][0], dtype=float) for k in keys]) if P else np.zeros((0, 15 + _REC_TAIL))
+    S = recs.shape[1] - _REC_TAIL
+    tail = recs[:, S:]
+    table = {
+        "start": np.array([k[0] for k in keys], dtype=np.int32),
+        "goal": np.array([k[1] for k in keys], dtype=np.int32),
+        "x": np.ascontiguousarray(recs[:, :S]),
+        "f": tail[:, 0].copy(),
+        "T": tail[:, 1].copy(),
+        "E_a": tail[:, 2].copy(),
+        "peak_ratio_1": tail[:, 3].copy(),
+        "peak_ratio_2": tail[:, 4].copy(),
+        "feasible": tail[:, 5] > 0.5,
+        "scale": tail[:, 6].copy(),
+        "smooth_feasible": tail[:, 7] > 0.5,
+    }
+    paths = []
+    for k in keys:
+        p = np.asarray(results[k][1], dtype=np.int64)
+        paths.append(CellPath(p[0].copy(), p[1].copy(), p[2].copy()))
+    meta = {
+        "criterion": criterion,
+        "ga_settings": _jsonable(ga_settings),
+        "seed": seed,
+        "build": settings.to_dict(),
+        "goals": goals,
+    }
+    return Store.from_paths(grid, meta, table, paths, settings.reductions)

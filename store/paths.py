@@ -1,0 +1,131 @@
+"""From a continuous trajectory to the cell path the trees store: sampling, runs and loop erasure.
+
+A trajectory q(t) on [0, T] is *discretised* (the paper's word) at the store-wide sample period δ:
+N = max(2, round(T/δ) + 1) samples at t_j = j T/(N − 1) (both ends included, so the first sample
+is in the start cell and the last in the goal cell; a zero-length motion has one sample). Each
+sample's tip position p_j = FK(q_j) falls in a cell (:class:`store.Grid`), and its elbow branch is
+b_j = +1 if q2_j ≥ 0 else −1.
+
+Consecutive samples in the same cell form a *run*. A trajectory that leaves a cell and comes back
+cannot be stored with one leaf per cell, so the run sequence is **loop-erased** chronologically:
+when a run enters a cell already on the path, the path is cut back to that cell's first visit and
+every sample of the erased stretch (and of the new run) is added to that cell's count. The path
+therefore goes from the first visit of each kept cell to its last, has no repeated cell, and keeps
+the total sample count N (so the duration N·δ is kept).
+
+Each kept cell has a count n_i (Σ n_i = N) and a branch: the majority branch of the samples
+credited to it (ties: +1); the first cell takes the first sample's branch and the last cell the
+last sample's, so reconstruction starts and ends on the GA's own end configurations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from r2opt import Trajectory, forward
+
+from .grid import Grid
+
+__all__ = ["CellPath", "sample_times", "erase_loops", "cell_path", "cell_path_of_samples"]
+
+
+@dataclass(frozen=True, eq=False)
+class CellPath:
+    """A loop-erased cell path: cells (L,), counts n_i (L,), branches ±1 (L,)."""
+
+    cells: np.ndarray
+    counts: np.ndarray
+    branches: np.ndarray
+
+    def __post_init__(self) -> None:
+        if not (len(self.cells) == len(self.counts) == len(self.branches) and len(self.cells) >= 1):
+            raise ValueError("a cell path needs equally long, non-empty cells, counts and branches")
+        if len(np.unique(self.cells)) != len(self.cells):
+            raise ValueError(f"a cell path must not repeat a cell: {self.cells.tolist()}")
+        if np.any(self.counts < 1):
+            raise ValueError("every cell of a path holds at least one sample")
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.counts.sum())
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, CellPath)
+            and np.array_equal(self.cells, other.cells)
+            and np.array_equal(self.counts, other.counts)
+            and np.array_equal(self.branches, other.branches)
+        )
+
+    def __repr__(self) -> str:
+        items = ", ".join(f"{c}x{n}{'+' if b > 0 else '-'}" for c, n, b in zip(self.cells, self.counts, self.branches))
+        return f"CellPath[{items}]"
+
+
+def sample_times(duration: float, sample_period: float) -> np.ndarray:
+    """N = max(2, round(T/δ) + 1) instants j T/(N − 1), or [0] for a zero-length motion."""
+    if not (sample_period > 0 and np.isfinite(sample_period)):
+        raise ValueError(f"sample period must be positive and finite, got {sample_period!r}")
+    if not (duration >= 0 and np.isfinite(duration)):
+        raise ValueError(f"duration must be finite and non-negative, got {duration!r}")
+    if duration <= 1e-9:
+        return np.zeros(1)
+    n = max(2, int(round(duration / sample_period)) + 1)
+    return np.linspace(0.0, duration, n)
+
+
+def erase_loops(cells: np.ndarray, branches: np.ndarray) -> CellPath:
+    """Loop-erase a per-sample cell sequence (module docstring) into a :class:`CellPath`."""
+    cells = np.asarray(cells, dtype=np.int64)
+    branches = np.asarray(branches)
+    if cells.ndim != 1 or cells.shape != branches.shape or len(cells) == 0:
+        raise ValueError("erase_loops needs equally long, non-empty 1-d cell and branch sequences")
+    path: list[list[int]] = []  # [cell, count, n_plus, n_minus]
+    where: dict[int, int] = {}
+    # runs first: the loop below then touches each run once
+    change = np.flatnonzero(np.diff(cells)) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [len(cells)]])
+    plus = np.concatenate([[0], np.cumsum(branches > 0)])
+    for a, b in zip(starts.tolist(), ends.tolist()):
+        c = int(cells[a])
+        n_plus = int(plus[b] - plus[a])
+        n_minus = (b - a) - n_plus
+        i = where.get(c)
+        if i is None:
+            where[c] = len(path)
+            path.append([c, b - a, n_plus, n_minus])
+            continue
+        keep = path[i]
+        for run in path[i + 1 :]:
+            del where[run[0]]
+            keep[1] += run[1]
+            keep[2] += run[2]
+            keep[3] += run[3]
+        del path[i + 1 :]
+        keep[1] += b - a
+        keep[2] += n_plus
+        keep[3] += n_minus
+    arr = np.array(path, dtype=np.int64)
+    br = np.where(arr[:, 2] >= arr[:, 3], 1, -1)
+    br[0] = 1 if branches[0] > 0 else -1
+    br[-1] = 1 if branches[-1] > 0 else -1
+    return CellPath(arr[:, 0].copy(), arr[:, 1].copy(), br.astype(np.int64))
+
+
+def cell_path_of_samples(q: np.ndarray, grid: Grid) -> CellPath:
+    """Loop-erased cell path of configuration samples q (N, 2)."""
+    q = np.asarray(q, dtype=float)
+    p = forward(grid.arm, q)
+    cells = grid.cells_of_unchecked(p)
+    branches = np.where(q[:, 1] >= 0.0, 1, -1)
+    return erase_loops(cells, branches)
+
+
+def cell_path(traj: Trajectory, grid: Grid, sample_period: float) -> CellPath:
+    """Discretise a trajectory at period δ and loop-erase its cell sequence (module docstring)."""
+    t = sample_times(traj.duration, sample_period)
+    return cell_path_of_samples(traj.q(t), grid)
+

@@ -1,0 +1,114 @@
+r"""Reconstructions of a cell path (section 7, step 6) and the feasibility time-scaling factor.
+
+Given the visited cells c_1 … c_L with counts n_i and branches b_i, their configurations
+q(c_i) = IK(representative(c_i), b_i), the sample period δ, S_i = n_1 + … + n_{i−1} and
+N = Σ n_i:
+
+* :func:`hold_samples` — the paper's reconstruction: N samples, q_j = q(c_i) for
+  S_i ≤ j < S_i + n_i, at t_j = j δ; made continuous by the project's one rule for samples (the
+  clamped cubic spline, :meth:`r2opt.Trajectory.from_samples`).
+* :func:`smooth_knots` — one knot per visited cell, q(c_i) at t_i = (S_i + (n_i − 1)/2) δ (the
+  middle of the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k; again the
+  clamped cubic spline through the knots.
+
+These mirror the compiled walk of :mod:`store.walk` operation for operation (tested).
+
+**Time scaling.** Running a motion k times slower, q_k(t) = q(t/k), scales q̇ by 1/k and q̈ by
+1/k²; the inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + G(q) then become
+τ_k = G + (τ − G)/k². With u = 1/k² ∈ (0, 1], every dense point and joint gives a linear bound
+|G_i + d_i u| ≤ τ_i,max (1 − margin), d = τ − G; the largest u meeting all of them gives the
+smallest k ≥ 1 (:func:`feasibility_scale`). Gravity alone stays inside the limits for the default
+arm, so such a k always exists. The factor is then checked by :func:`r2opt.dense_figures` on the
+scaled trajectory itself (raised by 0.5 % steps if a peak between grid points still breaks it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory, dense_figures, gravity, inverse_dynamics
+
+from .paths import CellPath
+
+__all__ = ["hold_samples", "smooth_knots", "hold_trajectory", "smooth_trajectory", "feasibility_scale"]
+
+#: the time-scaling factor aims this far (relative) inside the torque limits
+SCALE_MARGIN = 5e-4
+
+
+def _path_configs(path: CellPath, configs: np.ndarray) -> np.ndarray:
+    return configs[path.cells, np.where(path.branches > 0, 0, 1)]
+
+
+def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(t (N,), q (N, 2)) of the paper's hold reconstruction (module docstring)."""
+    q = np.repeat(_path_configs(path, configs), path.counts, axis=0)
+    return np.arange(len(q)) * sample_period, q
+
+
+def smooth_knots(
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """(t (L,), q (L, 2)) of the smoothed reconstruction's knots (module docstring)."""
+    counts = path.counts.astype(np.int64)
+    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    step = scale * sample_period
+    t = (start + 0.5 * (counts - 1)) * step
+    t[0] = 0.0
+    t[-1] = (counts.sum() - 1) * step
+    return t, _path_configs(path, configs)
+
+
+def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, label: str = "hold") -> Trajectory:
+    return Trajectory.from_samples(*hold_samples(path, configs, sample_period), label=label)
+
+
+def smooth_trajectory(
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, label: str = "smooth"
+) -> Trajectory:
+    return Trajectory.from_samples(*smooth_knots(path, configs, sample_period, scale), label=label)
+
+
+def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:
+    t = np.union1d(traj.grid(dt), traj.knots)
+    s = traj.sample(t=t)
+    tau = inverse_dynamics(arm, s.q, s.qd, s.qdd)
+    grav = gravity(arm, s.q)
+    d = tau - grav
+    lim = np.array(arm.tau_max) * (1.0 - margin)
+    if np.any(np.abs(grav) > lim):
+        raise ValueError("gravity alone breaks the torque limits: no time scaling makes this motion feasible")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bound = np.where(d > 0, (lim - grav) / d, np.where(d < 0, (lim + grav) / -d, np.inf))
+    u = float(min(1.0, bound.min()))
+    return 1.0 if u >= 1.0 else 1.0 / np.sqrt(u)
+
+
+def feasibility_scale(
+    path: CellPath,
+    configs: np.ndarray,
+    sample_period: float,
+    arm: Arm,
+    dense_dt: float = DEFAULT_DENSE_DT,
+    tol: float = FEASIBILITY_TOL,
+    max_raises: int = 40,
+) -> tuple[float, bool]:
+    """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
+
+    The check is made on exactly the knots a query returns (:func:`smooth_knots` with ``scale=k``).
+    Returns ``(k, feasible)``; ``feasible`` is False only where no time scaling can help (the
+    joint range is broken, or the check still fails after ``max_raises`` 0.5 % raises).
+    """
+    base = smooth_trajectory(path, configs, sample_period)
+    figs = dense_figures(base, arm, dense_dt, tol)
+    if figs.feasible or len(path.cells) < 2:
+        return 1.0, figs.feasible
+    if not figs.joint_range_ok:
+        return 1.0, False
+    k = _min_scale(base, arm, dense_dt / 4.0, SCALE_MARGIN)
+    for _ in range(max_raises):
+        traj = smooth_trajectory(path, configs, sample_period, scale=k)
+        if dense_figures(traj, arm, dense_dt, tol).feasible:
+            return float(k), True
+        k *= 1.005
+    return float(k), False
