@@ -58,6 +58,10 @@ PAIR_COLUMNS: dict[str, str] = {
     "smooth_feasible": "|b1",
 }
 _TRIE_MEMBERS = ("roots", "child", "leaves")
+
+
+class _RefusedError(ValueError):
+    """A store file refused for a stated reason."""
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 
 
@@ -274,34 +278,36 @@ class Store:
     def from_bytes(cls, data: bytes, name: str = "<bytes>") -> "Store":
         try:
             zf = zipfile.ZipFile(io.BytesIO(data))
-        except zipfile.BadZipFile:
+        except Exception:  # noqa: BLE001 - any failure to open is a refusal
             raise ValueError(f"{name} is not an r2opt store file (not a zip/npz archive, or truncated)") from None
         try:
             with zf:
                 names = zf.namelist()
                 if "header.npy" not in names:
-                    raise ValueError(f"{name} is not an r2opt store file (no header member)")
+                    raise _RefusedError(f"{name} is not an r2opt store file (no header member)")
                 header_bytes = _read_member(zf, "header", name).tobytes()
                 try:
                     header = json.loads(header_bytes.decode())
                 except (UnicodeDecodeError, json.JSONDecodeError):
-                    raise ValueError(f"{name}: the store header is not valid JSON (file altered?)") from None
+                    raise _RefusedError(f"{name}: the store header is not valid JSON (file altered?)") from None
                 if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
-                    raise ValueError(f"{name} is not an r2opt store file (format {header.get('format')!r})")
+                    raise _RefusedError(f"{name} is not an r2opt store file (format {header.get('format')!r})")
                 version = header.get("version")
                 if not isinstance(version, int) or version < 1:
-                    raise ValueError(f"{name}: bad store version {version!r}")
+                    raise _RefusedError(f"{name}: bad store version {version!r}")
                 if version > FORMAT_VERSION:
-                    raise ValueError(
+                    raise _RefusedError(
                         f"{name}: store file version {version} is newer than this r2opt reads (version {FORMAT_VERSION})"
                     )
                 members = header.get("members")
                 if members != list(_TRIE_MEMBERS) + list(PAIR_COLUMNS):
-                    raise ValueError(f"{name}: unexpected member list {members!r}")
+                    raise _RefusedError(f"{name}: unexpected member list {members!r}")
                 arrays = {m: _read_member(zf, m, name) for m in members}
                 digest = _read_member(zf, "checksum", name).tobytes().decode("ascii", "replace")
-        except (zipfile.BadZipFile, EOFError, OSError, KeyError) as exc:
-            raise ValueError(f"{name}: store file is truncated or damaged ({exc})") from None
+        except _RefusedError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - zlib, zip, struct or npy errors: a damaged file
+            raise ValueError(f"{name}: store file is truncated or damaged ({type(exc).__name__}: {exc})") from None
         if digest != _digest(header_bytes, arrays):
             raise ValueError(f"{name}: checksum mismatch, the store file was altered or damaged")
         return cls._assemble(header, arrays, name)
@@ -340,11 +346,11 @@ def _read_member(zf: zipfile.ZipFile, name: str, fname: str) -> np.ndarray:
     try:
         raw = zf.read(name + ".npy")
     except KeyError:
-        raise ValueError(f"{fname}: store member {name!r} is missing") from None
+        raise _RefusedError(f"{fname}: store member {name!r} is missing") from None
     try:
         return np.lib.format.read_array(io.BytesIO(raw), allow_pickle=False)
-    except ValueError as exc:
-        raise ValueError(f"{fname}: store member {name!r} is not a plain array ({exc})") from None
+    except Exception as exc:  # noqa: BLE001
+        raise _RefusedError(f"{fname}: store member {name!r} is not a plain array ({exc})") from None
 
 
 def _digest(header: bytes, arrays: dict[str, np.ndarray]) -> str:

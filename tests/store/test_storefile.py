@@ -1,0 +1,107 @@
+import io
+import json
+import zipfile
+
+import numpy as np
+import pytest
+
+from store import FORMAT_VERSION, Store
+from store.store import _digest
+
+
+def test_round_trip_is_exact(store16, tmp_path):
+    path = store16.save(tmp_path / "s16.npz")
+    back = Store.load(path)
+    assert path.read_bytes() == back.to_bytes() == store16.to_bytes()
+    assert back.info()["pairs"] == store16.n_pairs
+    a, b = store16.planner(), back.planner()
+    for s, e in zip(store16.table["start"].tolist()[::7], store16.table["goal"].tolist()[::7]):
+        x, y = a.query_cells(s, e), b.query_cells(s, e)
+        assert np.array_equal(x.t, y.t) and np.array_equal(x.q, y.q) and x.stored == y.stored
+    # a plain npz reader reads it without pickle
+    with np.load(path, allow_pickle=False) as z:
+        assert np.array_equal(z["child"], store16.tries.child)
+
+
+def test_truncated_files_are_refused(store16, tmp_path):
+    data = store16.to_bytes()
+    for cut in (0, 10, len(data) // 3, len(data) // 2, len(data) - 30, len(data) - 1):
+        p = tmp_path / f"cut{cut}.npz"
+        p.write_bytes(data[:cut])
+        with pytest.raises(ValueError):
+            Store.load(p)
+
+
+def test_bit_flips_are_refused(store16, tmp_path):
+    data = bytearray(store16.to_bytes())
+    rng = np.random.default_rng(0)
+    for pos in rng.choice(len(data), 60, replace=False).tolist():
+        bad = bytearray(data)
+        bad[pos] ^= 1 << int(rng.integers(8))
+        with pytest.raises(ValueError):
+            Store.from_bytes(bytes(bad))
+
+
+def _rewrite(data: bytes, edit_header=None, edit_arrays=None, fix_checksum=True) -> bytes:
+    zin = zipfile.ZipFile(io.BytesIO(data))
+    arrays = {n[:-4]: np.load(io.BytesIO(zin.read(n)), allow_pickle=False) for n in zin.namelist()}
+    header = json.loads(arrays.pop("header").tobytes())
+    arrays.pop("checksum")
+    if edit_header:
+        edit_header(header)
+    if edit_arrays:
+        edit_arrays(arrays)
+    hb = json.dumps(header).encode()
+    digest = _digest(hb, arrays) if fix_checksum else "0" * 64
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as z:
+        for name, arr in [("header", np.frombuffer(hb, np.uint8)), *arrays.items(),
+                          ("checksum", np.frombuffer(digest.encode(), np.uint8))]:
+            b = io.BytesIO()
+            np.save(b, arr, allow_pickle=False)
+            z.writestr(name + ".npy", b.getvalue())
+    return out.getvalue()
+
+
+def test_rewritten_file_with_valid_checksum_loads(store16):
+    back = Store.from_bytes(_rewrite(store16.to_bytes()))
+    assert back.n_pairs == store16.n_pairs
+
+
+def test_newer_version_is_refused(store16):
+    data = _rewrite(store16.to_bytes(), lambda h: h.update(version=FORMAT_VERSION + 1))
+    with pytest.raises(ValueError, match="newer"):
+        Store.from_bytes(data)
+
+
+def test_altered_content_is_refused(store16):
+    def edit(a):
+        a["scale"] = a["scale"] * 1.01
+
+    with pytest.raises(ValueError, match="checksum"):
+        Store.from_bytes(_rewrite(store16.to_bytes(), edit_arrays=edit, fix_checksum=False))
+
+    def bad_refs(a):
+        a["child"] = a["child"].copy()
+        a["child"][0] = 10**6
+
+    with pytest.raises(ValueError, match="references"):
+        Store.from_bytes(_rewrite(store16.to_bytes(), edit_arrays=bad_refs))
+
+
+def test_foreign_files_are_refused(tmp_path):
+    p = tmp_path / "x.npz"
+    p.write_bytes(b"hello, not a store")
+    with pytest.raises(ValueError, match="not an r2opt store"):
+        Store.load(p)
+    np.savez(p, a=np.arange(3))
+    with pytest.raises(ValueError, match="not an r2opt store"):
+        Store.load(p)
+    with pytest.raises(ValueError, match="does not exist"):
+        Store.load(tmp_path / "missing.npz")
+
+
+def test_other_format_name_is_refused(store16):
+    data = _rewrite(store16.to_bytes(), lambda h: h.update(format="something-else"))
+    with pytest.raises(ValueError, match="not an r2opt store"):
+        Store.from_bytes(data)
