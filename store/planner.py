@@ -143,14 +143,29 @@ class Planner:
     """Answers queries from a :class:`store.Store` in microseconds (section 7).
 
     Build one with :meth:`store.Store.planner`.
+
+    Parameters
+    ----------
+    store : Store
+    layout : "flat" | "trie"
+        ``"trie"`` walks the trees at every query (the paper's six steps, :mod:`store.walk`);
+        ``"flat"`` (default) walks every stored pair once when the planner is made and keeps the
+        walks' output as per-pair flat answers, so a query reads one contiguous run of memory.
+        Both give identical answers (tested); the benchmark measures both.
     """
 
-    def __init__(self, store: "Store") -> None:
+    def __init__(self, store: "Store", layout: str = "flat") -> None:
+        if layout not in ("flat", "trie"):
+            raise ValueError(f"layout must be 'flat' or 'trie', got {layout!r}")
         self.store = store
-        self._I, self._F = store.packed()
+        self.layout = layout
+        I, self._F = store.packed()
+        if layout == "flat":
+            I = W.with_flat_answers(I, store.table["start"], store.table["goal"])
+        self._I = I
 
     def __repr__(self) -> str:
-        return f"Planner({self.store!r})"
+        return f"Planner({self.store!r}, layout={self.layout!r})"
 
     # ------------------------------------------------------------------ queries
     def query(self, start, goal, smooth: bool = True) -> Answer:

@@ -171,11 +171,11 @@ class Store:
             )  # fmt: skip
         return self._cache["packed"]
 
-    def planner(self):
-        """A :class:`store.Planner` over this store."""
+    def planner(self, layout: str = "flat"):
+        """A :class:`store.Planner` over this store (``layout``: "flat" or "trie", see there)."""
         from .planner import Planner
 
-        return Planner(self)
+        return Planner(self, layout)
 
     def paths(self) -> list[CellPath]:
         """Every stored pair's cell path, in table order, read back from the tries."""

@@ -7,7 +7,9 @@ argument costs a conversion).
 Int array ``I`` (header, then sections)::
 
     I[0] n_C   I[1] key bits   I[2] max steps (n_C)   I[3..8] offsets of: roots, child, leaves,
-    key table A, key table B, pair rows (n_C² entries, −1: pair not stored); I[9] side 2^k
+    key table A, key table B, pair rows (n_C² entries, −1: pair not stored); I[9] side 2^k;
+    I[10..13] offsets of the flat answers (−1: none, walk the trees): per-row start offsets (P + 1),
+    visited cells, their counts, their branch bits (see :func:`with_flat_answers`)
 
 Float array ``F``::
 
@@ -35,7 +37,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["OK", "ERR_MISSING", "ERR_CYCLE", "ERR_STEPS", "ERR_PAIR", "ERR_START", "ERR_GOAL", "query_cells",
+__all__ = ["with_flat_answers", "OK", "ERR_MISSING", "ERR_CYCLE", "ERR_STEPS", "ERR_PAIR", "ERR_START", "ERR_GOAL", "query_cells",
            "query_points", "walk_cells", "pack"]
 
 OK = 0
@@ -46,7 +48,7 @@ ERR_PAIR = 4
 ERR_START = 5
 ERR_GOAL = 6
 
-_H = 10  # int header length
+_H = 14  # int header length
 _FH = 8  # float header length
 
 
@@ -61,7 +63,7 @@ def pack(tries, pair_row: np.ndarray, configs: np.ndarray, scales: np.ndarray, s
         offs.append(pos)
         pos += len(p)
     I = np.empty(pos, dtype=np.int32)
-    I[:_H] = [n, tries.key_bits, n, *offs, side]
+    I[:_H] = [n, tries.key_bits, n, *offs, side, -1, -1, -1, -1]
     for o, p in zip(offs, parts):
         if len(p) and (np.max(p) > np.iinfo(np.int32).max or np.min(p) < np.iinfo(np.int32).min):
             raise ValueError("store layout does not fit int32")
@@ -129,13 +131,21 @@ def _answer(I, F, s, g, smooth):
     row = I[I[8] + s * n + g]
     if row < 0:
         return ERR_PAIR, s, np.empty((0, 3))
-    buf = np.empty(3 * n, dtype=np.int32)
-    cells = buf[:n]
-    counts = buf[n : 2 * n]
-    branches = buf[2 * n :]
-    status, L, info = _walk(I, s, g, cells, counts, branches)
-    if status != OK:
-        return status, info, np.empty((0, 3))
+    o_flat = I[10]
+    if o_flat >= 0:  # per-pair flat answers derived from the trees (no walk at query time)
+        a = I[o_flat + row]
+        L = I[o_flat + row + 1] - a
+        cells = I[I[11] + a : I[11] + a + L]
+        counts = I[I[12] + a : I[12] + a + L]
+        branches = I[I[13] + a : I[13] + a + L]
+    else:
+        buf = np.empty(3 * n, dtype=np.int32)
+        cells = buf[:n]
+        counts = buf[n : 2 * n]
+        branches = buf[2 * n :]
+        status, L, info = _walk(I, s, g, cells, counts, branches)
+        if status != OK:
+            return status, info, np.empty((0, 3))
     delta = F[0]
     o_cfg = int(F[6])
     if smooth:
@@ -215,3 +225,46 @@ def walk_cells(I, s, g):
         return ERR_PAIR, s, cells[:0], counts[:0], branches[:0]
     status, L, info = _walk(I, s, g, cells, counts, branches)
     return status, info, cells[:L], counts[:L], branches[:L]
+
+
+@numba.njit(cache=True, nogil=True)
+def _derive_flat(I, starts, goals):
+    n = I[0]
+    P = len(starts)
+    cells = np.empty(n, dtype=np.int32)
+    counts = np.empty(n, dtype=np.int32)
+    branches = np.empty(n, dtype=np.int32)
+    off = np.zeros(P + 1, dtype=np.int32)
+    total = 0
+    for r in range(P):  # pass 1: lengths, and every walk checked
+        status, L, info = _walk(I, starts[r], goals[r], cells, counts, branches)
+        if status != OK:
+            return status, r, info, off, cells[:0], counts[:0], branches[:0]
+        total += L
+        off[r + 1] = total
+    fc = np.empty(total, dtype=np.int32)
+    fn = np.empty(total, dtype=np.int32)
+    fb = np.empty(total, dtype=np.int32)
+    for r in range(P):
+        a = off[r]
+        _walk(I, starts[r], goals[r], fc[a:], fn[a:], fb[a:])
+    return OK, -1, -1, off, fc, fn, fb
+
+
+def with_flat_answers(I: np.ndarray, starts: np.ndarray, goals: np.ndarray) -> np.ndarray:
+    """``I`` extended with per-pair flat answers: every stored pair walked once through the trees.
+
+    The flat answers are the walks' own output (cells, counts, branch bits, concatenated in table
+    order with row offsets), so they are exactly what walking gives; a walk that fails here is an
+    error naming the pair. A planner with them answers without walking at query time.
+    """
+    status, r, info, off, fc, fn, fb = _derive_flat(I, starts.astype(np.int32), goals.astype(np.int32))
+    if status != OK:
+        raise ValueError(f"pair ({int(starts[r])}, {int(goals[r])}): walk failed with status {status} at cell {info}")
+    out = np.concatenate([I, off, fc, fn, fb]).astype(np.int32)
+    base = len(I)
+    out[10] = base
+    out[11] = base + len(off)
+    out[12] = out[11] + len(fc)
+    out[13] = out[12] + len(fn)
+    return out

@@ -124,7 +124,7 @@ def test_bad_cells(planner16):
 
 def _broken(store, edit):
     """A planner whose packed int array was edited (what a damaged layout would do)."""
-    pl = store.planner()
+    pl = store.planner("trie")
     I = pl._I.copy()
     edit(I)
     pl._I = I
@@ -160,6 +160,26 @@ def test_walk_errors_say_which(store16):
 
     with pytest.raises(StepLimitError, match="more steps"):
         _broken(st, two_steps).query_cells(s, e)
+
+
+def test_flat_answers_equal_the_walk(store16):
+    flat, trie = store16.planner("flat"), store16.planner("trie")
+    for s, e in zip(store16.table["start"].tolist(), store16.table["goal"].tolist()):
+        for smooth in (True, False):
+            a, b = flat.query_cells(s, e, smooth), trie.query_cells(s, e, smooth)
+            assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q)
+    with pytest.raises(ValueError, match="layout"):
+        store16.planner("dict")
+
+
+def test_flat_answers_refuse_broken_trees(store16):
+    from store.walk import with_flat_answers
+
+    I, _ = store16.packed()
+    I = I.copy()
+    I[int(I[3]) + 5] = -1  # cell 5 loses its tree
+    with pytest.raises(ValueError, match="walk failed"):
+        with_flat_answers(I, store16.table["start"], store16.table["goal"])
 
 
 def test_sub_store_answers_like_the_full_store(store16, ga_settings):
