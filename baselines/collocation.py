@@ -1,0 +1,452 @@
+r"""Direct collocation of the continuous rest-to-rest problem with CasADi/IPOPT.
+
+Problem (free final time T, N uniform intervals, h = T/N)::
+
+    minimise    T                                   (criterion "time")
+           or   E = ∫_0^T Σ_i |τ_i q̇_i| dt          (criterion "energy")
+    subject to  the transcription of :mod:`baselines.transcription` (states q, q̇; piecewise-linear q̈)
+                τ = τ(q, q̇, q̈) by eq. (9) (:func:`r2opt.torque_from_trig`, the one formula)
+                |τ_i| ≤ τ_i,max at K points of every interval and at the last node
+                q(0) = q_start, q(T) = q_goal, q̇(0) = q̇(T) = 0      (rest to rest)
+                −π ≤ q_k ≤ π at the nodes,  T_min ≤ T ≤ T_max (= 8 × 1.6 s, the GA's bound)
+
+The energy is split exactly into positive and negative power with slacks, p⁺ − p⁻ = τ_i q̇_i,
+p± ≥ 0, and integrated by composite Simpson on the interval ends and midpoints (both on the exact
+cubic): E ≈ Σ_k (h/6) Σ_i [p_k + 4 p_{k+½} + p_{k+1}], p = p⁺ + p⁻ (= |τ_i q̇_i| at the optimum).
+
+Why this transcription: the interpolant is a cubic in q whose q̈ is linear, so the torque the
+dense scorer computes from it is the torque the NLP constrained — there is no second state
+interpolant (as in Hermite–Simpson, where q̇ is not the derivative of q) and no gap between
+"solver torque" and "trajectory torque" other than the limit being checked at K points per
+interval. The NLP is built once (``nlpsol``, SX) per (arm, criterion, settings); the end
+configurations are its parameters and a warm start is only an initial point.
+
+Cold initial guess: the straight joint line q_start → q_goal on the cubic smoothstep time law
+s(σ) = 3σ² − 2σ³ (σ = t/T_guess), which is exactly representable by the transcription (its q̈ is
+linear in t); slacks from its powers.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal, Mapping
+
+import numpy as np
+
+from r2opt import Arm, DenseFigures, Trajectory, dense_figures, inverse, potential_energy, torque_from_trig
+from r2opt.kinematics import check_point
+
+from . import transcription as tr
+
+__all__ = ["CollocationSettings", "Collocation", "CollocationResult", "collocate", "cold_guess"]
+
+logger = logging.getLogger(__name__)
+
+Criterion = Literal["time", "energy"]
+CRITERIA = ("time", "energy")
+SCHEMES = ("linear-acceleration",)
+
+_DEFAULT_IPOPT: dict[str, Any] = {
+    "tol": 1e-8,
+    "acceptable_tol": 1e-6,
+    "max_iter": 3000,
+    "print_level": 0,
+    "sb": "yes",
+    "mu_strategy": "adaptive",
+}
+#: options added for a warm-started solve: start the barrier small, push less off the bounds
+_DEFAULT_WARM_IPOPT: dict[str, Any] = {
+    "mu_init": 1e-3,
+    "bound_push": 1e-6,
+    "bound_frac": 1e-6,
+}
+
+
+def _freeze(options: Mapping[str, Any] | tuple | None) -> tuple[tuple[str, Any], ...]:
+    if options is None:
+        return ()
+    items = options.items() if isinstance(options, Mapping) else options
+    out = []
+    for k, v in items:
+        if not isinstance(k, str):
+            raise ValueError(f"IPOPT option names must be strings, got {k!r}")
+        if not isinstance(v, (str, int, float)) or isinstance(v, bool):
+            raise ValueError(f"IPOPT option {k!r} must be a string or a number, got {v!r}")
+        out.append((k, v))
+    return tuple(sorted(out))
+
+
+@dataclass(frozen=True)
+class CollocationSettings:
+    """Settings of one collocation NLP (hashable: the NLP is cached per arm, criterion, settings).
+
+    Parameters
+    ----------
+    intervals : int
+        N, uniform intervals.
+    scheme : "linear-acceleration"
+        The transcription (:mod:`baselines.transcription`); the only one implemented.
+    torque_points : int
+        K, instants per interval where |τ_i| ≤ τ_i,max is imposed (σ = 0, 1/K, …), plus the last node.
+    T_min, T_max : float
+        Bounds of the free final time [s]; T_max = 8 × 1.6 = 12.8 s like the GA's strings.
+    T_guess : float
+        Duration of the cold initial guess [s].
+    joint_limit : float
+        |q_i| ≤ joint_limit at the nodes (π: the joints' range).
+    ipopt : dict
+        IPOPT options on top of the defaults (tol 1e-8, max_iter 3000, adaptive μ, silent).
+    warm_ipopt : dict
+        Options added when a warm start is given (default μ_init = 1e-3, bound_push = bound_frac = 1e-6).
+    """
+
+    intervals: int = 40
+    scheme: str = "linear-acceleration"
+    torque_points: int = 4
+    T_min: float = 0.4
+    T_max: float = 12.8
+    T_guess: float = 2.0
+    joint_limit: float = math.pi
+    ipopt: Any = field(default_factory=tuple)
+    warm_ipopt: Any = None
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.intervals, int) and self.intervals >= 2):
+            raise ValueError(f"intervals must be an integer >= 2, got {self.intervals!r}")
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        tr.check_fractions(self.torque_points)
+        for name in ("T_min", "T_max", "T_guess", "joint_limit"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"CollocationSettings.{name} must be a positive finite number, got {v!r}")
+        if not self.T_min < self.T_max:
+            raise ValueError(f"T_min ({self.T_min}) must be below T_max ({self.T_max})")
+        object.__setattr__(self, "ipopt", _freeze(dict(_DEFAULT_IPOPT) | dict(_freeze(self.ipopt))))
+        warm = _DEFAULT_WARM_IPOPT if self.warm_ipopt is None else self.warm_ipopt
+        object.__setattr__(self, "warm_ipopt", _freeze(warm))
+
+    def ipopt_options(self, warm: bool = False) -> dict[str, Any]:
+        """The IPOPT options of a cold (or warm-started) solve."""
+        opts = dict(self.ipopt)
+        if warm:
+            opts.update(dict(self.warm_ipopt))
+        return opts
+
+
+@dataclass(frozen=True)
+class CollocationResult:
+    """What one collocation solve gives.
+
+    Attributes
+    ----------
+    trajectory : Trajectory or None
+        The transcription's own cubic (``None`` only if IPOPT returned non-finite values).
+    objective : float
+        IPOPT's objective: T [s] or the Simpson energy E [J].
+    figures : DenseFigures or None
+        :func:`r2opt.dense_figures` of the trajectory (1 ms resampling).
+    status : str
+        IPOPT's return status (``"Solve_Succeeded"``, ``"Infeasible_Problem_Detected"``, …).
+    success : bool
+        IPOPT's own success flag.
+    iterations : int
+    solve_time : float
+        Wall time of :meth:`Collocation.solve` without the dense scoring [s].
+    solver_time : float
+        CasADi/IPOPT's own ``t_wall_total`` [s].
+    node_energy : float
+        Simpson energy Σ (h/6)(|p_k| + 4|p_{k+½}| + |p_{k+1}|) of the solution (both criteria).
+    node_peak_ratio : float
+        max |τ_i|/τ_i,max over the torque check points (what the NLP saw).
+    criterion, warm : str, bool
+    q_start, q_goal : arrays (2,)
+    """
+
+    trajectory: Trajectory | None
+    objective: float
+    figures: DenseFigures | None
+    status: str
+    success: bool
+    iterations: int
+    solve_time: float
+    solver_time: float
+    node_energy: float
+    node_peak_ratio: float
+    criterion: str
+    warm: bool
+    q_start: np.ndarray
+    q_goal: np.ndarray
+
+
+def _check_configuration(q: Any, what: str, limit: float) -> np.ndarray:
+    q = np.asarray(q, dtype=float)
+    if q.shape != (2,):
+        raise ValueError(f"{what} must be a joint configuration of shape (2,), got shape {q.shape}")
+    if not np.isfinite(q).all():
+        raise ValueError(f"{what} {tuple(q)} is not finite (NaN or inf)")
+    if np.any(np.abs(q) > limit + 1e-12):
+        raise ValueError(f"{what} {tuple(q)} lies outside the joint range [-{limit:.6g}, {limit:.6g}]")
+    return q
+
+
+def cold_guess(q_start: np.ndarray, q_goal: np.ndarray, T: float, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Node values of the cold guess: the joint line on s(σ) = 3σ² − 2σ³ over T (module docstring)."""
+    sigma = np.linspace(0.0, 1.0, n + 1)[:, None]
+    dq = (np.asarray(q_goal, float) - np.asarray(q_start, float))[None, :]
+    q = q_start + dq * (3 * sigma**2 - 2 * sigma**3)
+    qd = dq * (6 * sigma - 6 * sigma**2) / T
+    qdd = dq * (6 - 12 * sigma) / T**2
+    return q, qd, qdd
+
+
+class Collocation:
+    """The collocation NLP for one (arm, criterion, settings), built once and solved many times.
+
+    Parameters
+    ----------
+    arm : Arm
+    criterion : "time" | "energy"
+    settings : CollocationSettings
+
+    Notes
+    -----
+    Holds CasADi ``nlpsol`` objects (SWIG): not picklable; build one per process (:func:`collocate`
+    caches them).
+    """
+
+    def __init__(self, arm: Arm = Arm(), criterion: Criterion = "time", settings: CollocationSettings = CollocationSettings()) -> None:
+        if criterion not in CRITERIA:
+            raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
+        if not isinstance(arm, Arm):
+            raise ValueError(f"arm must be an r2opt.Arm, got {type(arm).__name__}")
+        self.arm = arm
+        self.criterion = criterion
+        self.settings = settings
+        self._solvers: dict[bool, Any] = {}
+        self._build()
+
+    # ------------------------------------------------------------------ NLP
+    def _build(self) -> None:
+        import casadi as ca
+
+        arm, s = self.arm, self.settings
+        n = s.intervals
+        energy = self.criterion == "energy"
+        tau_max = np.array(arm.tau_max)
+
+        T = ca.SX.sym("T")
+        Q = ca.SX.sym("Q", 2, n + 1)
+        V = ca.SX.sym("V", 2, n + 1)
+        A = ca.SX.sym("A", 2, n + 1)
+        p = ca.SX.sym("p", 4)  # q_start, q_goal
+        h = T / n
+
+        def torque(q, qd, qdd):
+            return torque_from_trig(
+                arm.l1, arm.l2, arm.m1, arm.m2, arm.g,
+                ca.cos(q[0, :]), ca.cos(q[0, :] + q[1, :]), ca.sin(q[1, :]), ca.cos(q[1, :]),
+                qd[0, :], qd[1, :], qdd[0, :], qdd[1, :],
+            )  # fmt: skip
+
+        left = (Q[:, :-1], V[:, :-1], A[:, :-1], A[:, 1:])
+        dq, dv = tr.defects(Q[:, :-1], V[:, :-1], A[:, :-1], Q[:, 1:], V[:, 1:], A[:, 1:], h)
+        g_defect = ca.vertcat(ca.vec(dq), ca.vec(dv))
+        g_ends = ca.vertcat(Q[:, 0] - p[0:2], Q[:, n] - p[2:4])
+
+        ratios = []
+        for sigma in tr.check_fractions(s.torque_points):
+            qs, qds, qdds = tr.interval_point(*left, h, float(sigma))
+            t1, t2 = torque(qs, qds, qdds)
+            ratios += [t1 / tau_max[0], t2 / tau_max[1]]
+        t1, t2 = torque(Q[:, n], V[:, n], A[:, n])
+        ratios += [t1 / tau_max[0], t2 / tau_max[1]]
+        g_torque = ca.vertcat(*[ca.vec(r) for r in ratios])
+
+        # power at the Simpson points: nodes 0..n and midpoints
+        qm, qdm, qddm = tr.interval_point(*left, h, 0.5)
+        tn1, tn2 = torque(Q, V, A)
+        tm1, tm2 = torque(qm, qdm, qddm)
+        p_nodes = ca.vertcat(tn1 * V[0, :], tn2 * V[1, :])  # 2 × (n+1)
+        p_mid = ca.vertcat(tm1 * qdm[0, :], tm2 * qdm[1, :])  # 2 × n
+        power = ca.vertcat(ca.vec(p_nodes), ca.vec(p_mid))
+        n_pow = power.shape[0]
+
+        def simpson(abs_nodes, abs_mid):
+            inner = ca.sum1(abs_nodes)
+            mid = ca.sum1(abs_mid)
+            return (h / 6.0) * (2.0 * ca.sum2(inner) - inner[0] - inner[n] + 4.0 * ca.sum2(mid))
+
+        node_energy = simpson(ca.fabs(p_nodes), ca.fabs(p_mid))
+
+        parts = [T, ca.vec(Q), ca.vec(V), ca.vec(A)]
+        g_parts = [g_defect, g_ends, g_torque]
+        if energy:
+            Pp = ca.SX.sym("Pp", n_pow)
+            Pm = ca.SX.sym("Pm", n_pow)
+            parts += [Pp, Pm]
+            g_parts.append(Pp - Pm - power)
+            slack = Pp + Pm
+            f = simpson(ca.reshape(slack[: 2 * (n + 1)], 2, n + 1), ca.reshape(slack[2 * (n + 1):], 2, n))
+        else:
+            f = T
+        x = ca.vertcat(*parts)
+        g = ca.vertcat(*g_parts)
+
+        self._nlp = {"x": x, "p": p, "f": f, "g": g}
+        self._n_x = x.shape[0]
+        self._n_pow = n_pow
+        # bounds
+        lbx = np.full(self._n_x, -np.inf)
+        ubx = np.full(self._n_x, np.inf)
+        lbx[0], ubx[0] = s.T_min, s.T_max
+        iq = slice(1, 1 + 2 * (n + 1))
+        iv = slice(iq.stop, iq.stop + 2 * (n + 1))
+        lbx[iq], ubx[iq] = -s.joint_limit, s.joint_limit
+        v_idx = np.arange(iv.start, iv.stop)
+        for k in (0, n):  # rest at both ends
+            lbx[v_idx[2 * k: 2 * k + 2]] = 0.0
+            ubx[v_idx[2 * k: 2 * k + 2]] = 0.0
+        if energy:
+            lbx[1 + 6 * (n + 1):] = 0.0
+        self._lbx, self._ubx = lbx, ubx
+        n_eq = g_defect.shape[0] + g_ends.shape[0]
+        n_tq = g_torque.shape[0]
+        self._lbg = np.concatenate([np.zeros(n_eq), -np.ones(n_tq), np.zeros(g.shape[0] - n_eq - n_tq)])
+        self._ubg = np.concatenate([np.zeros(n_eq), np.ones(n_tq), np.zeros(g.shape[0] - n_eq - n_tq)])
+        # numeric helpers, built once
+        x_state = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A))
+        self._figures_fn = ca.Function("nodes", [x_state], [power, node_energy, ca.mmax(ca.fabs(g_torque))])
+        self._solver(False)
+
+    def _solver(self, warm: bool) -> Any:
+        if warm not in self._solvers:
+            import casadi as ca
+
+            opts = {"ipopt": self.settings.ipopt_options(warm), "print_time": False, "record_time": True}
+            self._solvers[warm] = ca.nlpsol(f"colloc_{self.criterion}_{'warm' if warm else 'cold'}", "ipopt", self._nlp, opts)
+        return self._solvers[warm]
+
+    # ------------------------------------------------------------------ initial points
+    def _initial_point(self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None) -> np.ndarray:
+        s = self.settings
+        n = s.intervals
+        if warm_start is None:
+            T = float(np.clip(s.T_guess, s.T_min, s.T_max))
+            q, qd, qdd = cold_guess(q_start, q_goal, T, n)
+        else:
+            if not isinstance(warm_start, Trajectory):
+                raise ValueError(f"warm_start must be an r2opt.Trajectory, got {type(warm_start).__name__}")
+            T = float(np.clip(warm_start.duration, s.T_min, s.T_max))
+            t = np.linspace(0.0, warm_start.duration, n + 1)
+            scale = warm_start.duration / T  # a clipped duration is a time scaling of the same path
+            q = warm_start.q(t)
+            qd = warm_start.qd(t) * scale
+            qdd = warm_start.qdd(t) * scale**2
+            q = np.clip(q, -s.joint_limit, s.joint_limit)
+        state = np.concatenate([[T], q.ravel(), qd.ravel(), qdd.ravel()])
+        if self.criterion == "energy":
+            power = np.asarray(self._figures_fn(state)[0]).ravel()
+            state = np.concatenate([state, np.maximum(power, 0.0), np.maximum(-power, 0.0)])
+        return state
+
+    # ------------------------------------------------------------------ solve
+    def solve(self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None = None) -> CollocationResult:
+        """Solve from ``q_start`` to ``q_goal`` (joint configurations), cold or from ``warm_start``.
+
+        A failed solve is reported in ``status``/``success`` (the last iterate is kept), never raised.
+        """
+        lim = self.settings.joint_limit
+        q_start = _check_configuration(q_start, "q_start", lim)
+        q_goal = _check_configuration(q_goal, "q_goal", lim)
+        warm = warm_start is not None
+        t0 = time.perf_counter()
+        x0 = self._initial_point(q_start, q_goal, warm_start)
+        solver = self._solver(warm)
+        sol = solver(x0=x0, p=np.concatenate([q_start, q_goal]), lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+        stats = solver.stats()
+        x = np.asarray(sol["x"]).ravel()
+        objective = float(sol["f"])
+        n = self.settings.intervals
+        T = float(x[0])
+        nodes = x[1: 1 + 6 * (n + 1)]
+        q, qd, qdd = (nodes[i * 2 * (n + 1): (i + 1) * 2 * (n + 1)].reshape(n + 1, 2) for i in range(3))
+        _, e_nodes, peak = self._figures_fn(x[: 1 + 6 * (n + 1)])
+        traj = None
+        if np.isfinite(x).all() and T > 0:
+            label = f"collocation-{self.criterion}"
+            traj = Trajectory.from_ppoly(tr.to_ppoly(T, q, qd, qdd), label)
+        solve_time = time.perf_counter() - t0
+        status = str(stats.get("return_status", "unknown"))
+        success = bool(stats.get("success", False))
+        if not success:
+            logger.warning("collocation (%s) %s -> %s: %s", self.criterion, q_start, q_goal, status)
+        figures = dense_figures(traj, self.arm) if traj is not None else None
+        return CollocationResult(
+            trajectory=traj,
+            objective=objective,
+            figures=figures,
+            status=status,
+            success=success,
+            iterations=int(stats.get("iter_count", -1)),
+            solve_time=solve_time,
+            solver_time=float(stats.get("t_wall_total", float("nan"))),
+            node_energy=float(e_nodes),
+            node_peak_ratio=float(peak),
+            criterion=self.criterion,
+            warm=warm,
+            q_start=q_start,
+            q_goal=q_goal,
+        )
+
+    def potential_rise(self, q_start: np.ndarray, q_goal: np.ndarray) -> float:
+        """V(q_goal) − V(q_start): a lower bound of the energy E_a of any motion between them."""
+        return float(potential_energy(self.arm, np.asarray(q_goal, float)) - potential_energy(self.arm, np.asarray(q_start, float)))
+
+
+_CACHE: dict[tuple[Arm, str, CollocationSettings], Collocation] = {}
+
+
+def collocate(
+    start: np.ndarray,
+    goal: np.ndarray,
+    criterion: Criterion = "time",
+    arm: Arm = Arm(),
+    settings: CollocationSettings = CollocationSettings(),
+    warm_start: Trajectory | None = None,
+    branch: int = 1,
+    configurations: bool = False,
+) -> CollocationResult:
+    """Locally optimal continuous motion from ``start`` to ``goal`` by direct collocation.
+
+    Parameters
+    ----------
+    start, goal : array (2,)
+        Cartesian points (x, y) [m], turned into configurations by :func:`r2opt.inverse` with
+        ``branch``; joint configurations instead if ``configurations=True``.
+    criterion : "time" | "energy"
+    arm, settings : the NLP is built once per (arm, criterion, settings) in the process and reused.
+    warm_start : Trajectory, optional
+        Initial point (any producer's trajectory); the cold guess otherwise.
+
+    Raises
+    ------
+    ValueError
+        Unreachable or non-finite points, bad configurations, unknown criterion.
+    """
+    if criterion not in CRITERIA:
+        raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
+    if configurations:
+        q_start, q_goal = np.asarray(start, float), np.asarray(goal, float)
+    else:
+        check_point(arm, np.asarray(start, float), "start")
+        check_point(arm, np.asarray(goal, float), "goal")
+        q_start = inverse(arm, np.asarray(start, float), branch=branch)
+        q_goal = inverse(arm, np.asarray(goal, float), branch=branch)
+    key = (arm, criterion, settings)
+    if key not in _CACHE:
+        _CACHE[key] = Collocation(arm, criterion, settings)
+    return _CACHE[key].solve(q_start, q_goal, warm_start)
