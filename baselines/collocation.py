@@ -12,7 +12,10 @@ Problem (free final time T, N uniform intervals, h = T/N)::
 
 The energy is split exactly into positive and negative power with slacks, p⁺ − p⁻ = τ_i q̇_i,
 p± ≥ 0, and integrated by composite Simpson on the interval ends and midpoints (both on the exact
-cubic): E ≈ Σ_k (h/6) Σ_i [p_k + 4 p_{k+½} + p_{k+1}], p = p⁺ + p⁻ (= |τ_i q̇_i| at the optimum).
+cubic) with P panels per interval: E ≈ Σ_k h Σ_j w_j Σ_i p_i(t_k + σ_j h), σ_j = j/(2P),
+w = (1, 4, 2, 4, …, 4, 1)/(6P), p = p⁺ + p⁻ (= |τ_i q̇_i| at the optimum). With a single panel
+(ends and midpoint only) the optimiser found motions whose power vanished at those points and not
+between them (dense energy 16 % above the node energy on a cell pair); more panels close that gap.
 
 Why this transcription: the interpolant is a cubic in q whose q̈ is linear, so the torque the
 dense scorer computes from it is the torque the NLP constrained — there is no second state
@@ -57,12 +60,10 @@ _DEFAULT_IPOPT: dict[str, Any] = {
     "sb": "yes",
     "mu_strategy": "adaptive",
 }
-#: options added for a warm-started solve: start the barrier small, push less off the bounds
-_DEFAULT_WARM_IPOPT: dict[str, Any] = {
-    "mu_init": 1e-3,
-    "bound_push": 1e-6,
-    "bound_frac": 1e-6,
-}
+#: options added for a warm-started solve: none by default. Measured on the paper's query, a
+#: smaller μ_init / bound_push (monotone or adaptive) or another μ oracle made a primal-only warm
+#: start take as many or more iterations than the defaults (docs/baselines.md).
+_DEFAULT_WARM_IPOPT: dict[str, Any] = {}
 
 
 def _freeze(options: Mapping[str, Any] | tuple | None) -> tuple[tuple[str, Any], ...]:
@@ -91,6 +92,8 @@ class CollocationSettings:
         The transcription (:mod:`baselines.transcription`); the only one implemented.
     torque_points : int
         K, instants per interval where |τ_i| ≤ τ_i,max is imposed (σ = 0, 1/K, …), plus the last node.
+    energy_panels : int
+        P, Simpson panels per interval for the energy integral (points σ = j/(2P), nodes included).
     T_min, T_max : float
         Bounds of the free final time [s]; T_max = 8 × 1.6 = 12.8 s like the GA's strings.
     T_guess : float
@@ -100,12 +103,13 @@ class CollocationSettings:
     ipopt : dict
         IPOPT options on top of the defaults (tol 1e-8, max_iter 3000, adaptive μ, silent).
     warm_ipopt : dict
-        Options added when a warm start is given (default μ_init = 1e-3, bound_push = bound_frac = 1e-6).
+        Options added when a warm start is given (none by default: see ``_DEFAULT_WARM_IPOPT``).
     """
 
     intervals: int = 40
     scheme: str = "linear-acceleration"
-    torque_points: int = 4
+    torque_points: int = 6
+    energy_panels: int = 2
     T_min: float = 0.4
     T_max: float = 12.8
     T_guess: float = 2.0
@@ -119,6 +123,7 @@ class CollocationSettings:
         if self.scheme not in SCHEMES:
             raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
         tr.check_fractions(self.torque_points)
+        tr.simpson_rule(self.energy_panels)
         for name in ("T_min", "T_max", "T_guess", "joint_limit"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
@@ -159,7 +164,7 @@ class CollocationResult:
     solver_time : float
         CasADi/IPOPT's own ``t_wall_total`` [s].
     node_energy : float
-        Simpson energy Σ (h/6)(|p_k| + 4|p_{k+½}| + |p_{k+1}|) of the solution (both criteria).
+        Composite-Simpson energy of |τ_i q̇_i| at the quadrature points (both criteria).
     node_peak_ratio : float
         max |τ_i|/τ_i,max over the torque check points (what the NLP saw).
     criterion, warm : str, bool
@@ -226,7 +231,7 @@ class Collocation:
         self.arm = arm
         self.criterion = criterion
         self.settings = settings
-        self._solvers: dict[bool, Any] = {}
+        self._solvers: dict[tuple, Any] = {}
         self._build()
 
     # ------------------------------------------------------------------ NLP
@@ -266,21 +271,22 @@ class Collocation:
         ratios += [t1 / tau_max[0], t2 / tau_max[1]]
         g_torque = ca.vertcat(*[ca.vec(r) for r in ratios])
 
-        # power at the Simpson points: nodes 0..n and midpoints
-        qm, qdm, qddm = tr.interval_point(*left, h, 0.5)
+        # power at the composite-Simpson points: the nodes and σ = j/(2P) inside every interval
+        fractions, weights = tr.simpson_rule(s.energy_panels)
         tn1, tn2 = torque(Q, V, A)
-        tm1, tm2 = torque(qm, qdm, qddm)
-        p_nodes = ca.vertcat(tn1 * V[0, :], tn2 * V[1, :])  # 2 × (n+1)
-        p_mid = ca.vertcat(tm1 * qdm[0, :], tm2 * qdm[1, :])  # 2 × n
-        power = ca.vertcat(ca.vec(p_nodes), ca.vec(p_mid))
+        rows = [ca.vec(ca.vertcat(tn1 * V[0, :], tn2 * V[1, :]))]  # nodes, 2 × (n+1)
+        w_nodes = np.full((n + 1, 2), 2.0 * weights[0])
+        w_nodes[[0, n]] = weights[0]
+        w_rows = [w_nodes.ravel()]
+        for sigma, w in zip(fractions[1:-1], weights[1:-1]):
+            qj, qdj, qddj = tr.interval_point(*left, h, float(sigma))
+            tj1, tj2 = torque(qj, qdj, qddj)
+            rows.append(ca.vec(ca.vertcat(tj1 * qdj[0, :], tj2 * qdj[1, :])))
+            w_rows.append(np.full(2 * n, w))
+        power = ca.vertcat(*rows)
+        w_power = np.concatenate(w_rows)
         n_pow = power.shape[0]
-
-        def simpson(abs_nodes, abs_mid):
-            inner = ca.sum1(abs_nodes)
-            mid = ca.sum1(abs_mid)
-            return (h / 6.0) * (2.0 * ca.sum2(inner) - inner[0] - inner[n] + 4.0 * ca.sum2(mid))
-
-        node_energy = simpson(ca.fabs(p_nodes), ca.fabs(p_mid))
+        node_energy = h * ca.dot(ca.DM(w_power), ca.fabs(power))
 
         parts = [T, ca.vec(Q), ca.vec(V), ca.vec(A)]
         g_parts = [g_defect, g_ends, g_torque]
@@ -289,8 +295,7 @@ class Collocation:
             Pm = ca.SX.sym("Pm", n_pow)
             parts += [Pp, Pm]
             g_parts.append(Pp - Pm - power)
-            slack = Pp + Pm
-            f = simpson(ca.reshape(slack[: 2 * (n + 1)], 2, n + 1), ca.reshape(slack[2 * (n + 1):], 2, n))
+            f = h * ca.dot(ca.DM(w_power), Pp + Pm)
         else:
             f = T
         x = ca.vertcat(*parts)
@@ -323,12 +328,13 @@ class Collocation:
         self._solver(False)
 
     def _solver(self, warm: bool) -> Any:
-        if warm not in self._solvers:
+        key = _freeze(self.settings.ipopt_options(warm))  # warm and cold share one solver if options agree
+        if key not in self._solvers:
             import casadi as ca
 
-            opts = {"ipopt": self.settings.ipopt_options(warm), "print_time": False, "record_time": True}
-            self._solvers[warm] = ca.nlpsol(f"colloc_{self.criterion}_{'warm' if warm else 'cold'}", "ipopt", self._nlp, opts)
-        return self._solvers[warm]
+            opts = {"ipopt": dict(key), "print_time": False, "record_time": True}
+            self._solvers[key] = ca.nlpsol(f"colloc_{self.criterion}_{len(self._solvers)}", "ipopt", self._nlp, opts)
+        return self._solvers[key]
 
     # ------------------------------------------------------------------ initial points
     def _initial_point(self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None) -> np.ndarray:

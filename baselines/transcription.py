@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import PPoly
 
-__all__ = ["defects", "interval_point", "to_ppoly", "check_fractions", "simpson_weights"]
+__all__ = ["defects", "interval_point", "to_ppoly", "check_fractions", "simpson_rule"]
 
 
 def defects(q0: Any, v0: Any, a0: Any, q1: Any, v1: Any, a1: Any, h: Any) -> tuple[Any, Any]:
@@ -60,9 +60,14 @@ def check_fractions(points: int) -> np.ndarray:
     return np.arange(points) / points
 
 
-def simpson_weights() -> tuple[np.ndarray, np.ndarray]:
-    """Composite Simpson rule on one interval: fractions (0, ½, 1) and weights (1, 4, 1)/6 of h."""
-    return np.array([0.0, 0.5, 1.0]), np.array([1.0, 4.0, 1.0]) / 6.0
+def simpson_rule(panels: int) -> tuple[np.ndarray, np.ndarray]:
+    """Composite Simpson on one interval with P panels: σ_j = j/(2P), weights (1, 4, 2, …, 4, 1)/(6P) of h."""
+    if not (isinstance(panels, int) and panels >= 1):
+        raise ValueError(f"Simpson panels per interval must be an integer >= 1, got {panels!r}")
+    sigma = np.arange(2 * panels + 1) / (2 * panels)
+    w = np.where(np.arange(2 * panels + 1) % 2 == 1, 4.0, 2.0)
+    w[0] = w[-1] = 1.0
+    return sigma, w / (6.0 * panels)
 
 
 def to_ppoly(T: float, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> PPoly:
