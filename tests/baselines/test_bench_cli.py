@@ -1,0 +1,93 @@
+"""The benchmark helpers and the ``baseline`` CLI verbs (registered on a fresh parser)."""
+
+import argparse
+import json
+
+import numpy as np
+import pytest
+
+from r2opt import Arm, reachable
+from studies.bench_baselines import cell_pairs, summarise, warm_starts
+from studies.commands import baselines_cli
+
+
+def _parser():
+    parser = argparse.ArgumentParser()
+    sub = parser.add_subparsers(dest="command")
+    baselines_cli.register(sub)
+    return parser
+
+
+def test_cell_pairs_are_seeded_distinct_and_reachable():
+    arm = Arm()
+    a = cell_pairs(arm, 6, seed=3)
+    b = cell_pairs(arm, 6, seed=3)
+    assert len(a) == 6
+    for (p, q), (r, s) in zip(a, b):
+        np.testing.assert_array_equal(p, r)
+        np.testing.assert_array_equal(q, s)
+        assert not np.array_equal(p, q)
+        assert reachable(arm, p) and reachable(arm, q)
+    assert len({(tuple(p), tuple(q)) for p, q in a}) == 6
+
+
+def test_cli_collocate_prints_the_result(capsys):
+    args = _parser().parse_args(["baseline", "collocate", "--intervals", "20"])
+    assert args.func(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["success"] and out["criterion"] == "time"
+    assert out["objective"] == pytest.approx(out["figures"]["T"])
+    assert 1.0 < out["objective"] < 1.3
+
+
+def test_cli_retime_prints_the_result(capsys):
+    args = _parser().parse_args(["baseline", "retime", "--grid", "50"])
+    assert args.func(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "Ok" and out["grid_points"] == 51
+    assert out["figures"]["feasible"] is True
+
+
+def test_cli_unreachable_point_is_a_value_error():
+    args = _parser().parse_args(["baseline", "retime", "--goal", "3,0"])
+    with pytest.raises(ValueError, match="out of reach"):
+        args.func(args)
+
+
+def test_warm_starts_are_rest_to_rest_between_the_ends():
+    from baselines import collocate
+    from r2opt import inverse
+
+    arm = Arm()
+    a, b = np.array([-1.0, -0.2]), np.array([1.4, 1.4])
+    opt = collocate(a, b, "time").trajectory
+    qa, qb = inverse(arm, a), inverse(arm, b)
+    starts = warm_starts(opt, qa, qb, arm)
+    assert set(starts) == {"toppra-line", "ga-like", "perturbed"}
+    for traj in starts.values():
+        np.testing.assert_allclose(traj.start, qa, atol=1e-8)
+        np.testing.assert_allclose(traj.end, qb, atol=1e-8)
+        np.testing.assert_allclose(traj.qd([0.0, traj.duration]), 0.0, atol=1e-8)
+    assert starts["ga-like"].duration == pytest.approx(1.1 * opt.duration)
+
+
+@pytest.mark.slow
+def test_quick_bench_writes_its_csvs(tmp_path):
+    import pandas as pd
+
+    from studies.bench_baselines import run
+
+    seen = []
+    df = run(tmp_path, quick=True, progress=lambda d, t: seen.append((d, t)))
+    assert (tmp_path / "baselines.csv").exists() and (tmp_path / "baselines_summary.csv").exists()
+    assert seen[-1][0] == seen[-1][1]
+    cold = df[(df["row"] == "cold")]
+    assert cold["success"].all()
+    assert (cold["overhead_ratio"] >= 1.0).all()
+    assert set(df.loc[df["row"] == "warm", "warm_from"]) == {"toppra-line", "ga-like", "perturbed"}
+    tp = df[df["method"] == "toppra"]
+    line = tp["warm_from"] == "straight-line"
+    assert tp.loc[line, "feasible"].all() and (tp["grid_points"] > 100).all()
+    assert (tp.loc[~line, "peak_ratio"] <= 1.01).all()
+    summary = pd.read_csv(tmp_path / "baselines_summary.csv")
+    assert len(summary) == len(summarise(df))
