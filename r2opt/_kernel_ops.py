@@ -1,0 +1,40 @@
+"""Compiled primitives of the fitness kernels: eq. (9) from its one source, and a vectorisable sin/cos."""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from .dynamics import torque_from_trig
+
+__all__ = ["sincos", "torque"]
+
+#: eq. (9) compiled from the one source, :func:`r2opt.dynamics.torque_from_trig`
+torque = nb.njit(inline="always")(torque_from_trig)
+
+# Cody–Waite split of π/2 (fdlibm) and the fdlibm kernel polynomials on [−π/4, π/4]
+_TWO_OVER_PI = 6.36619772367581382433e-01
+_PIO2_1 = 1.57079632673412561417e00
+_PIO2_1T = 6.07710050650619224932e-11
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+
+
+@nb.njit(inline="always")
+def sincos(x):
+    """(sin x, cos x) for moderate |x| (≲ 1e5), branch-free so that loops over it vectorise."""
+    k = math.floor(x * _TWO_OVER_PI + 0.5)
+    r = (x - k * _PIO2_1) - k * _PIO2_1T
+    z = r * r
+    sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    cr = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    kq = k - 4.0 * math.floor(k * 0.25)  # quadrant 0 … 3
+    odd = (kq == 1.0) | (kq == 3.0)
+    a = cr if odd else sr
+    b = sr if odd else cr
+    s = a if kq < 2.0 else -a
+    c = b if (kq == 0.0) | (kq == 3.0) else -b
+    return s, c
