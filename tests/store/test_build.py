@@ -1,0 +1,115 @@
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REAL_GA
+from store import BuildSettings, Store, build_store
+
+HERE = Path(__file__).parent
+
+
+def test_same_store_whatever_the_executor_and_batching(store16, ga_settings):
+    with ProcessPoolExecutor(2) as ex:
+        other = build_store(16, "time", ga_settings, seed=3, executor=ex, settings=BuildSettings(batch_size=3))
+    assert other.to_bytes() == store16.to_bytes()
+
+
+def test_seed_changes_the_store(store16, ga_settings):
+    other = build_store(16, "time", ga_settings, seed=4, workers=0, goals=[5])
+    mine = store16.table
+    rows = np.flatnonzero((mine["goal"] == 5) & (mine["start"] != 5))
+    assert not np.array_equal(other.table["x"][other.table["start"] != 5], mine["x"][rows])
+
+
+def test_journal_resume_and_identity(store16, ga_settings, tmp_path):
+    j = tmp_path / "j.sqlite"
+    seen = []
+    first = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, goals=[2, 7],
+                        progress=lambda d, t: seen.append((d, t)))  # fmt: skip
+    assert seen[0] == (0, 30) and seen[-1] == (30, 30)
+    # the whole build reuses the journal's 30 pairs and equals a build without journal
+    seen.clear()
+    full = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, progress=lambda d, t: seen.append(d))
+    assert seen[0] == 30
+    assert full.to_bytes() == store16.to_bytes()
+    sub = Store.from_bytes(first.to_bytes())
+    assert sub.goals == frozenset({2, 7})
+    with pytest.raises(ValueError, match="another build"):
+        build_store(16, "time", ga_settings, seed=9, workers=0, journal=j)
+    with pytest.raises(ValueError, match="another build"):
+        build_store(16, "energy", ga_settings, seed=3, workers=0, journal=j)
+
+
+@pytest.mark.slow
+def test_killed_build_resumes_to_the_same_store(store16, ga_settings, tmp_path):
+    j = tmp_path / "killed.sqlite"
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(HERE.parents[1]), env.get("PYTHONPATH", "")])
+    proc = subprocess.Popen([sys.executable, str(HERE / "build_child.py"), str(j)], env=env)
+    done = 0
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+            if j.exists():
+                try:
+                    with sqlite3.connect(j, timeout=5) as c:
+                        done = c.execute("SELECT COUNT(*) FROM pairs").fetchone()[0]
+                except sqlite3.OperationalError:
+                    continue
+                if done >= 40:
+                    break
+        assert proc.poll() is None, "the child build ended before it could be killed"
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    with sqlite3.connect(j) as c:
+        left = c.execute("SELECT COUNT(*) FROM pairs").fetchone()[0]
+        per_start = [n for (n,) in c.execute("SELECT COUNT(*) FROM pairs GROUP BY start")]
+    assert 40 <= left < 240
+    assert all(n % 2 == 0 or n == 15 for n in per_start)  # whole batches only (2 goals, 15 per start)
+    seen = []
+    resumed = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, progress=lambda d, t: seen.append(d),
+                          settings=BuildSettings(batch_size=5))  # fmt: skip
+    assert seen[0] == left
+    assert resumed.to_bytes() == store16.to_bytes()
+
+
+@pytest.mark.slow
+def test_dask_local_cluster_gives_the_same_store(store16, ga_settings):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
+    ) as cluster:
+        if not REAL_GA:
+            with distributed.Client(cluster) as client:
+                client.upload_file(str(HERE / "fake_ga.py"))
+                client.run(lambda: __import__("fake_ga").install())
+        st = build_store(16, "time", ga_settings, seed=3, scheduler=cluster.scheduler_address,
+                         settings=BuildSettings(batch_size=8))  # fmt: skip
+    assert st.to_bytes() == store16.to_bytes()
+
+
+def test_bad_build_arguments(ga_settings):
+    with pytest.raises(ValueError, match="criterion"):
+        build_store(16, "speed", ga_settings, workers=0)
+    with pytest.raises(ValueError, match="power of 4"):
+        build_store(12, "time", ga_settings, workers=0)
+    with pytest.raises(ValueError, match="seed"):
+        build_store(16, "time", ga_settings, seed=-1, workers=0)
+    with pytest.raises(ValueError, match="workers"):
+        build_store(16, "time", ga_settings, workers=-2)
+    with pytest.raises(ValueError):
+        BuildSettings(sample_period=0.0)
+    with pytest.raises(ValueError):
+        BuildSettings(batch_size=0)
