@@ -1,0 +1,146 @@
+"""``r2opt build``, ``r2opt query`` and ``r2opt info``: make, ask and describe a tree store."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+
+import numpy as np
+
+import r2opt
+
+from .arm_info import parse_point
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("build", help="build a tree store: every ordered pair of cells solved by the GA")
+    p.add_argument("--cells", type=int, required=True, help="n_C, a power of 4 (4, 16, 64, 256, 1024)")
+    p.add_argument("--criterion", choices=("time", "energy"), required=True)
+    p.add_argument("--out", required=True, help="store file to write (.npz)")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count; 0: inline)")
+    p.add_argument("--scheduler", default=None, help="address of a Dask scheduler (tcp://host:port)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--journal", default=None, help="SQLite journal for resume (default: OUT.journal.sqlite)")
+    p.add_argument("--no-journal", action="store_true", help="keep no journal (no resume)")
+    p.add_argument("--plain", action="store_true", help="the paper's plain GA (paper torque term, no polish)")
+    p.add_argument("--generations", type=int, default=None, help="override the GA's generation count")
+    p.add_argument("--population", type=int, default=None, help="override the GA's population")
+    p.add_argument("--goals", default=None, help="comma-separated goal cells: build only the pairs to them")
+    p.add_argument("--sample-period", type=float, default=None, help="δ [s] of the discretisation (default 0.02)")
+    p.add_argument("--batch-size", type=int, default=None, help="goal cells per batch (one journal transaction)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_build)
+
+    q = sub.add_parser("query", help="answer a query from a store file")
+    q.add_argument("file", help="store file")
+    q.add_argument("--from", dest="start", required=True, help="start point X,Y [m] (write --from=-1,-0.2 when X is negative)")
+    q.add_argument("--to", dest="goal", required=True, help="goal point X,Y [m]")
+    q.add_argument("--format", choices=("csv", "json"), default="csv")
+    q.add_argument("--hold", action="store_true", help="the paper's hold reconstruction instead of the smoothed one")
+    q.add_argument("--dt", type=float, default=0.01, help="sampling step of the printed samples [s]")
+    q.set_defaults(func=run_query)
+
+    i = sub.add_parser("info", help="describe a store file")
+    i.add_argument("file", help="store file")
+    i.set_defaults(func=run_info)
+
+
+def _ga_settings(args: argparse.Namespace):
+    from ga import GASettings
+
+    kw = {}
+    if args.generations is not None:
+        kw["generations"] = args.generations
+    if args.population is not None:
+        kw["population"] = args.population
+    return GASettings.paper(**kw) if args.plain else GASettings.default(**kw)
+
+
+def run_build(args: argparse.Namespace) -> int:
+    from store import BuildSettings, build_store
+
+    from ..progress import ProgressBar
+
+    kw = {}
+    if args.sample_period is not None:
+        kw["sample_period"] = args.sample_period
+    if args.batch_size is not None:
+        kw["batch_size"] = args.batch_size
+    settings = BuildSettings(**kw)
+    goals = None
+    if args.goals:
+        try:
+            goals = [int(v) for v in args.goals.split(",")]
+        except ValueError:
+            raise ValueError(f"--goals takes comma-separated cell indices, got {args.goals!r}") from None
+    journal = None if args.no_journal else (args.journal or f"{args.out}.journal.sqlite")
+    progress = None if args.quiet else ProgressBar(f"build {args.cells} cells")
+    st = build_store(
+        args.cells, args.criterion, _ga_settings(args), seed=args.seed, goals=goals, workers=args.workers,
+        scheduler=args.scheduler, journal=journal, progress=progress, settings=settings,
+    )  # fmt: skip
+    path = st.save(args.out)
+    info = st.info()
+    print(
+        f"wrote {path}: {info['pairs']} pairs, {info['nodes']['nodes']} nodes "
+        f"({info['node_reduction']:.2f}x fewer than unpruned), GA feasible {info['ga_feasible_rate']:.1%}, "
+        f"smoothed feasible {info['smooth_feasible_rate']:.1%}"
+    )
+    return 0
+
+
+def _load(path: str):
+    from store import Store
+
+    return Store.load(path)
+
+
+def run_query(args: argparse.Namespace) -> int:
+    st = _load(args.file)
+    if not (args.dt > 0 and np.isfinite(args.dt)):
+        raise ValueError(f"--dt must be positive, got {args.dt}")
+    ans = st.planner().query(parse_point(args.start), parse_point(args.goal), smooth=not args.hold)
+    traj = ans.trajectory
+    arm = st.grid.arm
+    t = traj.grid(args.dt)
+    s = traj.sample(t=t)
+    p = r2opt.forward(arm, s.q)
+    tau = r2opt.inverse_dynamics(arm, s.q, s.qd, s.qdd)
+    figs = r2opt.dense_figures(traj, arm)
+    stored = ans.stored
+    summary = {
+        "start_cell": int(ans.pair[0]),
+        "goal_cell": int(ans.pair[1]),
+        "codes": [st.grid.code(ans.pair[0]), st.grid.code(ans.pair[1])],
+        "reconstruction": "hold" if args.hold else "smooth",
+        "cells": ans.cells.tolist(),
+        "T": figs.T,
+        "E_a": figs.E_a,
+        "peak_ratio_1": figs.peak_ratio1,
+        "peak_ratio_2": figs.peak_ratio2,
+        "feasible": figs.feasible,
+        "offset": list(ans.offset),
+        "stored": stored,
+    }
+    cols = {"t": t, "q1": s.q[:, 0], "q2": s.q[:, 1], "x": p[:, 0], "y": p[:, 1], "tau1": tau[:, 0], "tau2": tau[:, 1]}
+    if args.format == "json":
+        print(json.dumps({"samples": {k: v.tolist() for k, v in cols.items()}, "summary": summary}, indent=1))
+        return 0
+    w = csv.writer(sys.stdout, lineterminator="\n")
+    w.writerow(list(cols))
+    for row in zip(*cols.values()):
+        w.writerow([f"{v:.6g}" for v in row])
+    print(
+        f"# cells {summary['start_cell']}->{summary['goal_cell']} via {len(summary['cells'])} cells, "
+        f"T={figs.T:.4g} s, E_a={figs.E_a:.4g} J, peak ratios {figs.peak_ratio1:.3f}/{figs.peak_ratio2:.3f}, "
+        f"feasible={figs.feasible}, scale={stored['scale']:.4g}, stored f={stored['f']:.6g}, "
+        f"offset {summary['offset'][0]:.3g}/{summary['offset'][1]:.3g} m"
+    )
+    return 0
+
+
+def run_info(args: argparse.Namespace) -> int:
+    print(json.dumps(_load(args.file).info(), indent=1))
+    return 0
