@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 
 from .build import BuildSettings, build_store
+from .cache import cached_store
 from .grid import Grid
 from .paths import CellPath, cell_path, erase_loops
 from .planner import (
@@ -45,6 +46,7 @@ __all__ = [
     "WalkError",
     "build_store",
     "build_tries",
+    "cached_store",
     "cell_path",
     "erase_loops",
 ]

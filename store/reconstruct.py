@@ -95,20 +95,22 @@ def feasibility_scale(
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
 
-    The check is made on exactly the knots a query returns (:func:`smooth_knots` with ``scale=k``).
-    Returns ``(k, feasible)``; ``feasible`` is False only where no time scaling can help (the
-    joint range is broken, or the check still fails after ``max_raises`` 0.5 % raises).
+    k comes from the linear bounds of the module docstring on the unscaled spline's dense grid;
+    the scaled trajectory (:meth:`r2opt.Trajectory.time_scaled`, equal to the spline through the
+    knots a query returns up to round-off) is then checked by :func:`r2opt.dense_figures`, and k
+    raised by 0.5 % while that check fails on torque. Returns ``(k, feasible)``; ``feasible`` is
+    False only where no time scaling can help (the joint range is broken, or the check still fails
+    after ``max_raises`` raises).
     """
     base = smooth_trajectory(path, configs, sample_period)
-    figs = dense_figures(base, arm, dense_dt, tol)
-    if figs.feasible or len(path.cells) < 2:
-        return 1.0, figs.feasible
-    if not figs.joint_range_ok:
-        return 1.0, False
-    k = _min_scale(base, arm, dense_dt / 4.0, SCALE_MARGIN)
+    if len(path.cells) < 2:
+        return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
+    k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
     for _ in range(max_raises):
-        traj = smooth_trajectory(path, configs, sample_period, scale=k)
-        if dense_figures(traj, arm, dense_dt, tol).feasible:
+        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt, tol)
+        if figs.feasible:
             return float(k), True
+        if not figs.joint_range_ok:
+            return float(k), False
         k *= 1.005
     return float(k), False

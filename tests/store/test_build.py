@@ -113,3 +113,20 @@ def test_bad_build_arguments(ga_settings):
         BuildSettings(sample_period=0.0)
     with pytest.raises(ValueError):
         BuildSettings(batch_size=0)
+
+
+def test_cached_store_builds_once(store16, ga_settings, tmp_path):
+    from store import cached_store
+
+    calls = []
+    a = cached_store(16, "time", ga_settings, seed=3, goals=[6], directory=tmp_path, workers=0,
+                     progress=lambda d, t: calls.append(d))  # fmt: skip
+    assert calls and len(list(tmp_path.glob("*.npz"))) == 1
+    assert not list(tmp_path.glob("*.sqlite*"))
+    calls.clear()
+    b = cached_store(16, "time", ga_settings, seed=3, goals=[6], directory=tmp_path, workers=0,
+                     progress=lambda d, t: calls.append(d))  # fmt: skip
+    assert not calls and a.to_bytes() == b.to_bytes()
+    pl, full = b.planner(), store16.planner()
+    for s in store16.grid.cells.tolist():
+        assert np.array_equal(pl.query_cells(s, 6).q, full.query_cells(s, 6).q)
