@@ -66,12 +66,16 @@ class BuildSettings:
         Goal cells per batch (one start cell per batch); one journal transaction per batch.
     reductions : Reductions
         Key order and lossless reductions of the tries (:mod:`store.trie`).
+    smoothing : int
+        Passes of the [1, 2, 1]/4 filter over the smoothed reconstruction's interior knots
+        (:mod:`store.reconstruct`); 0 puts a knot on every visited cell's configuration.
     """
 
     sample_period: float = 0.02
     dense_dt: float = 1e-3
     batch_size: int = 256
     reductions: Reductions = field(default_factory=Reductions)
+    smoothing: int = 1
 
     def __post_init__(self) -> None:
         for name in ("sample_period", "dense_dt"):
@@ -80,6 +84,8 @@ class BuildSettings:
                 raise ValueError(f"BuildSettings.{name} must be a positive number, got {v!r}")
         if not (isinstance(self.batch_size, int) and self.batch_size >= 1):
             raise ValueError(f"BuildSettings.batch_size must be an integer >= 1, got {self.batch_size!r}")
+        if not (isinstance(self.smoothing, int) and 0 <= self.smoothing <= 100):
+            raise ValueError(f"BuildSettings.smoothing must be an integer in [0, 100], got {self.smoothing!r}")
         if not isinstance(self.reductions, Reductions):
             raise ValueError("BuildSettings.reductions must be a store.trie.Reductions")
 
@@ -89,6 +95,7 @@ class BuildSettings:
             "sample_period": float(self.sample_period),
             "dense_dt": float(self.dense_dt),
             "reductions": dataclasses.asdict(self.reductions),
+            "smoothing": int(self.smoothing),
         }
 
 
@@ -105,6 +112,7 @@ class BatchTask:
     goals: tuple[int, ...]
     sample_period: float
     dense_dt: float
+    smoothing: int = 0
 
 
 def _jsonable(obj):
@@ -152,11 +160,11 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
             raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
-        k, ok = feasibility_scale(path, grid.configs, task.sample_period, arm, task.dense_dt)
+        k, ok = feasibility_scale(path, grid.configs, task.sample_period, arm, task.dense_dt, smoothing=task.smoothing)
         rec = np.concatenate(
             [X[i], [f[i], figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2, float(figs.feasible), k, float(ok)]]
         )
-        rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches])))
+        rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches, path.turns])))
     return rows
 
 
@@ -167,7 +175,7 @@ def _trivial_row(grid: Grid, c: int, string_length: int) -> tuple[np.ndarray, np
     x = np.concatenate([[0.0], np.tile(q, m)])
     ratio = np.abs(gravity(grid.arm, q)) / np.array(grid.arm.tau_max)
     rec = np.concatenate([x, [0.0, 0.0, 0.0, ratio[0], ratio[1], float(np.all(ratio <= 1.0)), 1.0, 1.0]])
-    return rec, np.array([[c], [1], [1]], dtype=np.int64)
+    return rec, np.array([[c], [1], [1], [0]], dtype=np.int64)
 
 
 def pair_batches(
@@ -286,7 +294,7 @@ def build_store(
                  len(batches))
         tasks = [
             BatchTask(grid.n_cells, arm, criterion, ga_settings, seed, s, gs, settings.sample_period,
-                      settings.dense_dt)
+                      settings.dense_dt, settings.smoothing)
             for s, gs in batches
         ]  # fmt: skip
         t0 = time.perf_counter()
@@ -361,7 +369,7 @@ def assemble_store(
     paths = []
     for k in keys:
         p = np.asarray(results[k][1], dtype=np.int64)
-        paths.append(CellPath(p[0].copy(), p[1].copy(), p[2].copy()))
+        paths.append(CellPath(p[0].copy(), p[1].copy(), p[2].copy(), p[3].copy()))
     meta = {
         "criterion": criterion,
         "ga_settings": _jsonable(ga_settings),

@@ -7,7 +7,7 @@ leaves whole batches only. Records:
 
 * ``rec``  float64 bytes: x (1 + 2m), f, T, E_a, peak_ratio_1, peak_ratio_2, feasible, scale,
   smooth_feasible
-* ``path`` int64 bytes: the cells, counts and branches of the loop-erased path (3 × L)
+* ``path`` int64 bytes: the cells, counts, branches and turns of the loop-erased path (4 × L)
 """
 
 from __future__ import annotations
@@ -81,5 +81,5 @@ class Journal:
             key = (int(s), int(g))
             if pairs is not None and key not in pairs:
                 continue
-            out[key] = (np.frombuffer(rec, "<f8"), np.frombuffer(path, "<i8").reshape(3, -1))
+            out[key] = (np.frombuffer(rec, "<f8"), np.frombuffer(path, "<i8").reshape(4, -1))
         return out

@@ -100,7 +100,7 @@ class Answer:
             c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
         return c["trajectory"]
 
-    def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         c = self._lazy()
         if "walk" not in c:
             c["walk"] = self._planner.walk(*self.pair)
@@ -120,6 +120,11 @@ class Answer:
     def branches(self) -> np.ndarray:
         """The elbow branch (±1) of each visited cell's configuration."""
         return self._walk()[2]
+
+    @property
+    def turns(self) -> np.ndarray:
+        """The 2π turns of q1 of each visited cell's configuration (:mod:`store.paths`)."""
+        return self._walk()[3]
 
     @property
     def stored(self) -> dict:
@@ -199,12 +204,13 @@ class Planner:
         check_point(self.store.grid.arm, goals, "goal point")
         return [self.query(s, g, smooth) for s, g in zip(starts.tolist(), goals.tolist())]
 
-    def walk(self, s: int, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(cells, counts, branches ±1) visited from cell s to cell g."""
-        status, info, cells, counts, branches = W.walk_cells(self._I, int(s), int(g))
+    def walk(self, s: int, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(cells, counts, branches ±1, turns) visited from cell s to cell g, walking the trees."""
+        status, info, cells, counts, bits = W.walk_cells(self._I, int(s), int(g))
         if status:
             self._raise(status, info, cells=(int(s), int(g)))
-        return cells.astype(np.int64), counts.astype(np.int64), np.where(branches == 0, 1, -1)
+        return (cells.astype(np.int64), counts.astype(np.int64), np.where(bits & 1, -1, 1),
+                ((bits >> 1) - 1).astype(np.int64))
 
     # ------------------------------------------------------------------ errors
     def _raise(self, status: int, info: int, points=None, cells=None) -> None:

@@ -8,8 +8,13 @@ N = Σ n_i:
   S_i ≤ j < S_i + n_i, at t_j = j δ; made continuous by the project's one rule for samples (the
   clamped cubic spline, :meth:`r2opt.Trajectory.from_samples`).
 * :func:`smooth_knots` — one knot per visited cell, q(c_i) at t_i = (S_i + (n_i − 1)/2) δ (the
-  middle of the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k; again the
-  clamped cubic spline through the knots.
+  middle of the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k; the
+  interior knots' configurations then get P passes of the [1, 2, 1]/4 filter
+  q_i ← q_{i−1}/4 + q_i/2 + q_{i+1}/4 (P = 0: the spline passes through every visited cell's
+  configuration; P ≥ 1 damps the zig-zag between neighbouring cells' representative points that
+  the cell grid imposes); again the clamped cubic spline through the knots.
+
+q(c_i) includes the cell's turn: q1 moved by 2π w_i (:mod:`store.paths`).
 
 These mirror the compiled walk of :mod:`store.walk` operation for operation (tested).
 
@@ -37,7 +42,9 @@ SCALE_MARGIN = 5e-4
 
 
 def _path_configs(path: CellPath, configs: np.ndarray) -> np.ndarray:
-    return configs[path.cells, np.where(path.branches > 0, 0, 1)]
+    q = configs[path.cells, np.where(path.branches > 0, 0, 1)].copy()
+    q[:, 0] += path.turns * (2.0 * np.pi)
+    return q
 
 
 def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> tuple[np.ndarray, np.ndarray]:
@@ -47,7 +54,7 @@ def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> t
 
 
 def smooth_knots(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, smoothing: int = 0
 ) -> tuple[np.ndarray, np.ndarray]:
     """(t (L,), q (L, 2)) of the smoothed reconstruction's knots (module docstring)."""
     counts = path.counts.astype(np.int64)
@@ -56,7 +63,11 @@ def smooth_knots(
     t = (start + 0.5 * (counts - 1)) * step
     t[0] = 0.0
     t[-1] = (counts.sum() - 1) * step
-    return t, _path_configs(path, configs)
+    q = _path_configs(path, configs)
+    if len(q) > 2:
+        for _ in range(int(smoothing)):
+            q[1:-1] = 0.25 * q[:-2] + 0.5 * q[1:-1] + 0.25 * q[2:]
+    return t, q
 
 
 def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, label: str = "hold") -> Trajectory:
@@ -64,9 +75,10 @@ def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, l
 
 
 def smooth_trajectory(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, label: str = "smooth"
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, smoothing: int = 0,
+    label: str = "smooth",
 ) -> Trajectory:
-    return Trajectory.from_samples(*smooth_knots(path, configs, sample_period, scale), label=label)
+    return Trajectory.from_samples(*smooth_knots(path, configs, sample_period, scale, smoothing), label=label)
 
 
 def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:
@@ -92,6 +104,7 @@ def feasibility_scale(
     dense_dt: float = DEFAULT_DENSE_DT,
     tol: float = FEASIBILITY_TOL,
     max_raises: int = 40,
+    smoothing: int = 0,
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
 
@@ -102,12 +115,13 @@ def feasibility_scale(
     False only where no time scaling can help (the joint range is broken, or the check still fails
     after ``max_raises`` raises).
     """
-    base = smooth_trajectory(path, configs, sample_period)
+    base = smooth_trajectory(path, configs, sample_period, smoothing=smoothing)
     if len(path.cells) < 2:
         return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
     k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
     for _ in range(max_raises):
-        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt, tol)
+        # k times slower: the check's step grows with k, so it resolves the motion as finely as at k = 1
+        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt * k, tol)
         if figs.feasible:
             return float(k), True
         if not figs.joint_range_ok:

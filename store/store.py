@@ -15,7 +15,11 @@ bytes. Members, in this order:
   reductions), ``goals`` (null: all), ``stats`` (node counts), ``members`` (the array names);
 * the arrays of the tries (``roots``, ``child``, ``leaves``) and of the per-pair table;
 * ``checksum`` — the SHA-256 (hex, uint8) of the header bytes and, for each member in order, its
-  name, dtype, shape and raw bytes.
+  name, dtype, shape and raw bytes;
+
+and the archive comment ``r2opt-store-sha256:<64 hex digits>``: the SHA-256 of every byte of the
+file before those 64 digits, so that no byte of the file (zip headers included) can change
+unnoticed.
 
 Loading refuses (``ValueError``) a file that is not a zip, not an r2opt store, of a newer
 version, truncated, altered (zip CRC or checksum) or internally inconsistent (a reference out of
@@ -63,6 +67,7 @@ _TRIE_MEMBERS = ("roots", "child", "leaves")
 class _RefusedError(ValueError):
     """A store file refused for a stated reason."""
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
+_FILE_TAG = b"r2opt-store-sha256:"
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,6 +121,10 @@ class Store:
         return float(self.meta["build"]["sample_period"])
 
     @property
+    def smoothing(self) -> int:
+        return int(self.meta["build"].get("smoothing", 0))
+
+    @property
     def n_pairs(self) -> int:
         return len(self.table["start"])
 
@@ -167,7 +176,7 @@ class Store:
             g = self.grid
             self._cache["packed"] = pack(
                 self.tries, self.pair_row(), g.configs, self.table["scale"], self.sample_period,
-                g.arm.reach, g.arm.inner_reach, g.width, g.side,
+                g.arm.reach, g.arm.inner_reach, g.width, g.side, self.smoothing,
             )  # fmt: skip
         return self._cache["packed"]
 
@@ -187,7 +196,8 @@ class Store:
             status, info, cells, counts, br = walk_cells(I, s, g)
             if status:
                 raise ValueError(f"pair ({s}, {g}): walk failed with status {status} at cell {info}")
-            out.append(CellPath(cells.astype(np.int64), counts.astype(np.int64), np.where(br == 0, 1, -1)))
+            out.append(CellPath(cells.astype(np.int64), counts.astype(np.int64), np.where(br & 1, -1, 1),
+                                ((br >> 1) - 1).astype(np.int64)))
         return out
 
     def info(self) -> dict:
@@ -255,7 +265,9 @@ class Store:
             for name, arr in arrays.items():
                 _write_member(zf, name, arr)
             _write_member(zf, "checksum", np.frombuffer(digest.encode(), dtype=np.uint8))
-        return buf.getvalue()
+            zf.comment = _FILE_TAG + b"0" * 64
+        data = buf.getvalue()
+        return data[:-64] + hashlib.sha256(data[:-64]).hexdigest().encode()
 
     def save(self, path) -> Path:
         """Write the store file (module docstring); returns the path."""
@@ -276,6 +288,16 @@ class Store:
 
     @classmethod
     def from_bytes(cls, data: bytes, name: str = "<bytes>") -> "Store":
+        tail = data[-64 - len(_FILE_TAG) :]
+        if len(data) > 64 + len(_FILE_TAG) and tail.startswith(_FILE_TAG):
+            if hashlib.sha256(data[:-64]).hexdigest().encode() != data[-64:]:
+                raise ValueError(f"{name}: file checksum mismatch, the store file was altered or damaged")
+        else:
+            try:
+                zipfile.ZipFile(io.BytesIO(data)).close()
+            except Exception:  # noqa: BLE001
+                raise ValueError(f"{name} is not an r2opt store file (not a zip/npz archive, or truncated)") from None
+            raise ValueError(f"{name} is not an r2opt store file (no r2opt file checksum), or it is truncated")
         try:
             zf = zipfile.ZipFile(io.BytesIO(data))
         except Exception:  # noqa: BLE001 - any failure to open is a refusal
@@ -380,7 +402,8 @@ def _validate(grid: Grid, table: dict, arrays: dict, name: str) -> None:
         ok = (refs == -1) | ((refs >= 0) & (refs < n_int)) | ((refs <= -2) & (-2 - refs < n_leaf))
         if not ok.all():
             bad.append("references")
-        if n_leaf and (np.any(leaves[:, 0] < 2) or np.any(leaves[:, 1] < -1) or np.any(leaves[:, 1] >= n)):
+        if n_leaf and (np.any(leaves[:, 0] < 8) or np.any(((leaves[:, 0] >> 1) & 3) > 2)
+                       or np.any(leaves[:, 1] < -1) or np.any(leaves[:, 1] >= n)):
             bad.append("leaf contents")
         if n_leaf and np.any((leaves[:, 2] & 31) > 4 * grid.k):
             bad.append("leaf check bits")

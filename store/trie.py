@@ -25,7 +25,8 @@ tables of n_C entries.
 
 **Layout.** References are int32: r ≥ 0 an internal node (children at ``child[2r]``,
 ``child[2r+1]``), r = −1 nothing, r ≤ −2 the leaf j = −2 − r. A leaf is three int32:
-``count·2 + (branch < 0)``, ``next`` (−1 at the goal) and ``check_bits·32 + check_len``.
+``count·8 + (turn + 1)·2 + (branch < 0)``, ``next`` (−1 at the goal) and
+``check_bits·32 + check_len``.
 """
 
 from __future__ import annotations
@@ -125,8 +126,8 @@ class Tries:
         """Bytes of the layout arrays in memory (roots, children, leaves)."""
         return int(self.roots.nbytes + self.child.nbytes + self.leaves.nbytes)
 
-    def lookup(self, cell: int, s: int, g: int) -> tuple[int, int, int]:
-        """(count, next, branch) of key [s:g] in the trie of ``cell`` (pure Python, for tests).
+    def lookup(self, cell: int, s: int, g: int) -> tuple[int, int, int, int]:
+        """(count, next, branch, turn) of key [s:g] in the trie of ``cell`` (pure Python, for tests).
 
         Raises ``KeyError`` naming the cell when the key is not stored there.
         """
@@ -144,7 +145,7 @@ class Tries:
         clen, cbits = chk & 31, chk >> 5
         if clen and ((key >> (nb - depth - clen)) & ((1 << clen) - 1)) != cbits:
             raise KeyError(f"key [{s}:{g}] is not stored in the tree of cell {cell} (check bits differ)")
-        return a >> 1, nxt, -1 if a & 1 else 1
+        return a >> 3, nxt, -1 if a & 1 else 1, ((a >> 1) & 3) - 1
 
 
 def build_tries(
@@ -199,11 +200,12 @@ def build_tries(
         cells = path.cells.tolist()
         counts = path.counts.tolist()
         branches = path.branches.tolist()
+        turns = path.turns.tolist()
         for i, c in enumerate(cells):
             nxt = cells[i + 1] if i + 1 < len(cells) else NIL
             if key in per_cell[c]:
                 raise ValueError(f"pair [{s}:{g}] is inserted twice into the tree of cell {c}")
-            per_cell[c][key] = (counts[i] * 2 + (branches[i] < 0), nxt)
+            per_cell[c][key] = (counts[i] * 8 + (turns[i] + 1) * 2 + (branches[i] < 0), nxt)
             n_raw_leaves += 1
 
     unpruned_nodes = 0

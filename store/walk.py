@@ -16,7 +16,7 @@ Float array ``F``::
     F[0] sample period δ   F[1] R = l1 + l2   F[2] cell width w   F[3] inner radius
     F[4] outer radius with slack   F[5] inner radius with slack   F[6] offset of the
     configuration table (n_C·2·2: cell, branch index, joint)   F[7] offset of the per-row
-    time-scaling factors
+    time-scaling factors   F[8] smoothing passes
 
 Steps 1–6 of section 7: (1) the key [s:g] from the tables A, B; (2) the current tree is the start
 cell's; (3) follow the key bits to a leaf and compare its check bits; (4) the leaf gives the sample
@@ -29,7 +29,11 @@ S_i = n_1 + … + n_{i−1} the index of the first sample of c_i, N = Σ n_i):
 
 * hold (the paper's): N samples q_j = q(c_i) for S_i ≤ j < S_i + n_i at t_j = j δ;
 * smooth: one knot per visited cell, q(c_i) at t_i = (S_i + (n_i − 1)/2) δ, with t_1 = 0 and
-  t_L = (N − 1) δ, all times multiplied by the pair's stored time-scaling factor k ≥ 1.
+  t_L = (N − 1) δ, all times multiplied by the pair's stored time-scaling factor k ≥ 1; the
+  interior knots' configurations then get the store's number of [1, 2, 1]/4 smoothing passes.
+
+A leaf's branch field holds (turn + 1)·2 + branch bit: q1 of the cell's configuration is moved by
+2π·turn (:mod:`store.paths`).
 """
 
 from __future__ import annotations
@@ -49,11 +53,13 @@ ERR_START = 5
 ERR_GOAL = 6
 
 _H = 14  # int header length
-_FH = 8  # float header length
+_FH = 9  # float header length
+_TWO_PI = 2.0 * np.pi
 
 
 def pack(tries, pair_row: np.ndarray, configs: np.ndarray, scales: np.ndarray, sample_period: float,
-         reach: float, inner_reach: float, width: float, side: int) -> tuple[np.ndarray, np.ndarray]:
+         reach: float, inner_reach: float, width: float, side: int,
+         smoothing: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """The two flat arrays of the walk (module docstring)."""
     n = len(tries.roots)
     parts = [tries.roots, tries.child, tries.leaves.reshape(-1), tries.key_a, tries.key_b, pair_row.reshape(-1)]
@@ -72,7 +78,7 @@ def pack(tries, pair_row: np.ndarray, configs: np.ndarray, scales: np.ndarray, s
     F = np.empty(_FH + len(cfg) + len(scales))
     tol = 1e-12
     F[:_FH] = [sample_period, reach, width, inner_reach, reach * (1 + tol), inner_reach * (1 - tol) - tol,
-               _FH, _FH + len(cfg)]
+               _FH, _FH + len(cfg), smoothing]
     F[_FH : _FH + len(cfg)] = cfg
     F[_FH + len(cfg) :] = scales
     return I, F
@@ -110,8 +116,8 @@ def _walk(I, s, g, cells, counts, branches):
                 return ERR_MISSING, L, cur
         a = I[leaf]
         cells[L] = cur
-        counts[L] = a >> 1
-        branches[L] = a & 1
+        counts[L] = a >> 3
+        branches[L] = a & 7
         L += 1
         nxt = I[leaf + 1]
         if nxt < 0:
@@ -153,13 +159,25 @@ def _answer(I, F, s, g, smooth):
         out = np.empty((L, 3))
         start = 0
         for i in range(L):
-            c = o_cfg + 4 * cells[i] + 2 * branches[i]
+            b = branches[i]
+            c = o_cfg + 4 * cells[i] + 2 * (b & 1)
             out[i, 0] = (start + 0.5 * (counts[i] - 1)) * scale
-            out[i, 1] = F[c]
+            out[i, 1] = F[c] + ((b >> 1) - 1) * _TWO_PI
             out[i, 2] = F[c + 1]
             start += counts[i]
         out[0, 0] = 0.0
         out[L - 1, 0] = (start - 1) * scale
+        passes = int(F[8])
+        if passes > 0 and L > 2:
+            prev = np.empty(2)
+            for _ in range(passes):
+                prev[0] = out[0, 1]
+                prev[1] = out[0, 2]
+                for i in range(1, L - 1):
+                    for j in range(2):
+                        cur = out[i, j + 1]
+                        out[i, j + 1] = 0.25 * prev[j] + 0.5 * cur + 0.25 * out[i + 1, j + 1]
+                        prev[j] = cur
         return OK, row, out
     N = 0
     for i in range(L):
@@ -167,8 +185,9 @@ def _answer(I, F, s, g, smooth):
     out = np.empty((N, 3))
     j = 0
     for i in range(L):
-        c = o_cfg + 4 * cells[i] + 2 * branches[i]
-        q1 = F[c]
+        b = branches[i]
+        c = o_cfg + 4 * cells[i] + 2 * (b & 1)
+        q1 = F[c] + ((b >> 1) - 1) * _TWO_PI
         q2 = F[c + 1]
         for _ in range(counts[i]):
             out[j, 0] = j * delta

@@ -66,3 +66,23 @@ def test_trajectory_that_revisits_a_cell_is_loop_erased():
     path = cell_path(traj, g, 0.02)
     assert path.cells.tolist() == [g.cell_of(np.array([1.5, -0.5])), g.cell_of(np.array([0.5, -0.5]))]
     assert path.n_samples == len(raw)
+
+
+def test_turns_follow_q1_across_pi():
+    g = Grid(64)
+    arm = g.arm
+    # the arm sweeps through q1 = pi (pointing along -x, elbow up): q1 runs from 2.6 to 3.6 rad
+    q1 = np.linspace(2.6, 3.6, 60)
+    q = np.stack([q1, np.full_like(q1, 0.4)], axis=1)
+    path = cell_path_of_samples_for(q, g)
+    assert path.turns[0] == 0 and path.turns[-1] == 0
+    ref = g.configs[path.cells, 0, 0] + 2 * np.pi * path.turns
+    # every kept cell's configuration is the copy of q1 near the motion: no 2 pi jump in the middle
+    assert np.all(np.abs(np.diff(ref[:-1])) < 1.0)
+    assert (path.turns[1:-1] == 1).any()
+
+
+def cell_path_of_samples_for(q, g):
+    from store.paths import cell_path_of_samples
+
+    return cell_path_of_samples(q, g)

@@ -31,7 +31,8 @@ def test_every_pair_follows_its_loop_erased_ga_path(store16, planner16):
         assert ans.counts.tolist() == path.counts.tolist()
         assert ans.branches.tolist() == path.branches.tolist()
         # the answers are the documented reconstructions, to the bit
-        ts, qs = smooth_knots(path, g.configs, st.sample_period, t["scale"][row])
+        assert ans.turns.tolist() == path.turns.tolist()
+        ts, qs = smooth_knots(path, g.configs, st.sample_period, t["scale"][row], st.smoothing)
         assert np.array_equal(ans.t, ts) and np.array_equal(ans.q, qs)
         hold = pl.query_cells(s, e, smooth=False)
         th, qh = hold_samples(path, g.configs, st.sample_period)
@@ -65,7 +66,8 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
             # the factor is (nearly) the smallest one: a limit is binding, and running faster breaks it
             assert figs.peak_ratio >= 0.995
             k = t["scale"][row] / 1.05
-            ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period, k)
+            ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period, k,
+                                  store16.smoothing)
             faster = dense_figures(r2opt.Trajectory.from_samples(ts, qs), store16.grid.arm)
             assert faster.peak_ratio > figs.peak_ratio
 

@@ -1,3 +1,4 @@
+import hashlib
 import io
 import json
 import zipfile
@@ -6,7 +7,7 @@ import numpy as np
 import pytest
 
 from store import FORMAT_VERSION, Store
-from store.store import _digest
+from store.store import _FILE_TAG, _digest
 
 
 def test_round_trip_is_exact(store16, tmp_path):
@@ -60,7 +61,9 @@ def _rewrite(data: bytes, edit_header=None, edit_arrays=None, fix_checksum=True)
             b = io.BytesIO()
             np.save(b, arr, allow_pickle=False)
             z.writestr(name + ".npy", b.getvalue())
-    return out.getvalue()
+        z.comment = _FILE_TAG + b"0" * 64
+    data = out.getvalue()[:-64]
+    return data + (hashlib.sha256(data).hexdigest().encode() if fix_checksum else b"0" * 64)
 
 
 def test_rewritten_file_with_valid_checksum_loads(store16):
@@ -80,6 +83,22 @@ def test_altered_content_is_refused(store16):
 
     with pytest.raises(ValueError, match="checksum"):
         Store.from_bytes(_rewrite(store16.to_bytes(), edit_arrays=edit, fix_checksum=False))
+    # a rewrite that fixes the file checksum but not the content checksum is refused too
+    zin = zipfile.ZipFile(io.BytesIO(store16.to_bytes()))
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w") as z:
+        for n in zin.namelist():
+            raw = zin.read(n)
+            if n == "scale.npy":
+                arr = np.load(io.BytesIO(raw)) * 1.01
+                b = io.BytesIO()
+                np.save(b, arr)
+                raw = b.getvalue()
+            z.writestr(n, raw)
+        z.comment = _FILE_TAG + b"0" * 64
+    data = out.getvalue()[:-64]
+    with pytest.raises(ValueError, match="checksum mismatch, the store file was altered"):
+        Store.from_bytes(data + hashlib.sha256(data).hexdigest().encode())
 
     def bad_refs(a):
         a["child"] = a["child"].copy()

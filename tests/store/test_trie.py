@@ -52,7 +52,7 @@ def test_every_stored_key_answers_and_others_fail(paths64, order, red):
     for s, e, p in paths:
         for i, c in enumerate(p.cells.tolist()):
             nxt = int(p.cells[i + 1]) if i + 1 < len(p.cells) else -1
-            assert tries.lookup(c, s, e) == (int(p.counts[i]), nxt, int(p.branches[i]))
+            assert tries.lookup(c, s, e) == (int(p.counts[i]), nxt, int(p.branches[i]), int(p.turns[i]))
             visits.setdefault(c, set()).add((s, e))
     rng = np.random.default_rng(0)
     cells = g.cells.tolist()
@@ -78,7 +78,7 @@ def test_figure2_merge_of_equal_siblings():
     assert un.stats["leaves"] == 2 and pr.stats["leaves"] == 1
     assert pr.stats["nodes"] == un.stats["nodes"] - 2
     for t in (un, pr):
-        assert t.lookup(5, 5, 4) == (3, -1, 1) and t.lookup(5, 5, 5) == (3, -1, 1)
+        assert t.lookup(5, 5, 4) == (3, -1, 1, 0) and t.lookup(5, 5, 5) == (3, -1, 1, 0)
         with pytest.raises(KeyError):
             t.lookup(5, 5, 6)
 

@@ -1,0 +1,182 @@
+"""Benchmark of the tree store: query latency per n_C, build throughput, sizes and pruning.
+
+``run(out_dir, quick)`` writes
+
+* ``store_latency.csv`` — one query through the Python API (``Planner.query`` by points, random
+  reachable points, timed one by one with ``perf_counter_ns``): median and p99 [µs] per n_C, for
+  the flat layout (per-pair answers derived from the tries) and the trie walk, smoothed and hold;
+* ``store_sizes.csv``   — nodes, leaves, bytes in memory and on disk for the largest grid, for the
+  unpruned tries, the paper's rule alone and each reduction added (module :mod:`store.trie`);
+* ``store_build.csv``   — build wall time, pairs per second and peak memory of every build the
+  benchmark made, with the GA settings used, and the projected time of the whole grid;
+
+and returns all rows as one long DataFrame (``table``, ``n_cells``, ``variant``, ``metric``,
+``value``). The stores for the latency rows are built with reduced GA settings (few generations,
+no polish: the tree shapes, not the answers' quality, decide latency and size), and the build
+throughput at the project's default settings is measured on a slice (every start cell, a few goal
+cells) and projected to the whole grid.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import resource
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["run"]
+
+
+def _peak_rss_mb() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return max(own, kids) / 1024.0
+
+
+def _random_points(rng: np.random.Generator, k: int, reach: float) -> np.ndarray:
+    r = reach * 0.999 * np.sqrt(rng.random(k))
+    a = rng.uniform(-np.pi, np.pi, k)
+    return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+
+
+def _latency(planner, starts: np.ndarray, goals: np.ndarray, smooth: bool) -> np.ndarray:
+    q = planner.query
+    pts = list(zip(map(tuple, starts.tolist()), map(tuple, goals.tolist())))
+    for a, b in pts[:50]:  # warm up (compilation, caches)
+        q(a, b, smooth)
+    out = np.empty(len(pts))
+    clock = time.perf_counter_ns
+    for i, (a, b) in enumerate(pts):
+        t0 = clock()
+        q(a, b, smooth)
+        out[i] = clock() - t0
+    return out / 1e3
+
+
+def _build(n_cells, criterion, settings, goals=None, workers=None):
+    from store import build_store
+
+    t0 = time.perf_counter()
+    st = build_store(n_cells, criterion, settings, seed=0, goals=goals, workers=workers)
+    return st, time.perf_counter() - t0
+
+
+def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
+    """Run the benchmark (module docstring); ``quick`` keeps it under ~30 s."""
+    from ga import GASettings
+
+    from store import Reductions, Store
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    grids = (4, 16, 64) if quick else (4, 16, 64, 256)
+    fast = GASettings.default(generations=5 if quick else 20, population=20 if quick else 50, polish=False)
+    n_queries = 2000 if quick else 20000
+    workers = os.cpu_count() or 1
+    rows: list[dict] = []
+    build_rows: list[dict] = []
+    steps = len(grids) + 2
+    done = 0
+
+    def tick():
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, steps)
+
+    stores = {}
+    for n in grids:
+        st, wall = _build(n, "time", fast, workers=workers)
+        stores[n] = st
+        moving = int((st.table["start"] != st.table["goal"]).sum())
+        build_rows.append({
+            "n_cells": n, "variant": "reduced GA (latency stores)", "pairs": moving, "wall_s": wall,
+            "pairs_per_s": moving / wall, "peak_rss_mb": _peak_rss_mb(), "workers": workers,
+            "ga_settings": repr(dataclasses.asdict(fast)), "projected_full_s": wall,
+        })  # fmt: skip
+        rng = np.random.default_rng(n)
+        starts = _random_points(rng, n_queries, st.grid.arm.reach)
+        goals = _random_points(rng, n_queries, st.grid.arm.reach)
+        for layout in ("flat", "trie"):
+            pl = st.planner(layout)
+            for smooth in (True, False):
+                lat = _latency(pl, starts, goals, smooth)
+                variant = f"{layout} {'smooth' if smooth else 'hold'}"
+                for metric, value in (("median_us", np.median(lat)), ("p99_us", np.percentile(lat, 99)),
+                                      ("mean_us", lat.mean())):
+                    rows.append({"table": "latency", "n_cells": n, "variant": variant, "metric": metric,
+                                 "value": float(value)})  # fmt: skip
+        tick()
+
+    # sizes and reductions of the largest grid
+    big = grids[-1]
+    st = stores[big]
+    file_bytes = len(st.to_bytes())
+    size_rows = []
+    variants = [
+        ("unpruned, paper key order", Reductions.none("concat")),
+        ("paper rule (merge), paper order", Reductions.paper("concat")),
+        ("merge, morton4 order", Reductions.paper("morton4")),
+        ("merge + absorb, morton4", Reductions("morton4", True, True, False)),
+        ("merge + absorb + share, paper order", Reductions("concat", True, True, True)),
+        ("merge + absorb + share, morton4 (default)", Reductions()),
+    ]
+    base_nodes = None
+    for name, red in variants:
+        other = st if red == st.tries.reductions else st.with_reductions(red)
+        s = other.tries.stats
+        base_nodes = base_nodes or s["nodes"]
+        tmp = Store(other.grid, other.meta, other.table, other.tries)
+        size_rows.append({
+            "n_cells": big, "variant": name, "nodes": s["nodes"], "leaves": s["leaves"],
+            "internal": s["internal"], "trie_bytes": other.tries.nbytes, "file_bytes": len(tmp.to_bytes()),
+            "reduction_vs_unpruned": base_nodes / s["nodes"],
+        })  # fmt: skip
+    tick()
+    for r in size_rows:
+        for metric in ("nodes", "leaves", "trie_bytes", "file_bytes", "reduction_vs_unpruned"):
+            rows.append({"table": "sizes", "n_cells": big, "variant": r["variant"], "metric": metric,
+                         "value": float(r[metric])})  # fmt: skip
+    rows.append({"table": "sizes", "n_cells": big, "variant": "store file (default)", "metric": "file_bytes",
+                 "value": float(file_bytes)})  # fmt: skip
+
+    # build throughput at the default settings: a slice, projected to the whole grid
+    slice_n = 64 if quick else 256
+    from store import Grid
+
+    g = Grid(slice_n)
+    n_goals = 1 if quick else 4
+    goal_cells = g.cells[:: max(1, len(g.cells) // n_goals)][:n_goals].tolist()
+    for label, settings in (("default GA (dense term + polish)", GASettings.default()),
+                            ("plain GA (paper)", GASettings.paper())):
+        if quick:
+            settings = dataclasses.replace(settings, generations=10)
+        sl, wall = _build(slice_n, "time", settings, goals=goal_cells, workers=workers)
+        moving = int((sl.table["start"] != sl.table["goal"]).sum())
+        total = len(g.cells) * (len(g.cells) - 1)
+        build_rows.append({
+            "n_cells": slice_n, "variant": f"{label}, slice of {len(goal_cells)} goals", "pairs": moving,
+            "wall_s": wall, "pairs_per_s": moving / wall, "peak_rss_mb": _peak_rss_mb(), "workers": workers,
+            "ga_settings": repr(dataclasses.asdict(settings)), "projected_full_s": total / (moving / wall),
+            "ga_feasible_rate": float(sl.table["feasible"][sl.table["start"] != sl.table["goal"]].mean()),
+            "smooth_feasible_rate": float(sl.table["smooth_feasible"][sl.table["start"] != sl.table["goal"]].mean()),
+        })  # fmt: skip
+    tick()
+    for r in build_rows:
+        for metric in ("pairs", "wall_s", "pairs_per_s", "peak_rss_mb", "projected_full_s", "ga_feasible_rate",
+                       "smooth_feasible_rate"):
+            if metric in r:
+                rows.append({"table": "build", "n_cells": r["n_cells"], "variant": r["variant"], "metric": metric,
+                             "value": float(r[metric])})  # fmt: skip
+
+    df = pd.DataFrame(rows)
+    lat = df[df.table == "latency"].pivot_table(index=["n_cells", "variant"], columns="metric", values="value")
+    lat.reset_index().to_csv(out_dir / "store_latency.csv", index=False)
+    pd.DataFrame(size_rows).to_csv(out_dir / "store_sizes.csv", index=False)
+    pd.DataFrame(build_rows).to_csv(out_dir / "store_build.csv", index=False)
+    df.to_csv(out_dir / "store_bench.csv", index=False)
+    return df
