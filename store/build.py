@@ -191,20 +191,6 @@ def pair_batches(
     return out
 
 
-class _InlineExecutor(Executor):
-    """Runs each task at submission, in the calling process (``workers=0``)."""
-
-    def submit(self, fn, /, *args, **kwargs):
-        from concurrent.futures import Future
-
-        fut: Future = Future()
-        try:
-            fut.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
-            fut.set_exception(exc)
-        return fut
-
-
 def build_store(
     n_cells: int,
     criterion: str,
@@ -307,13 +293,15 @@ def build_store(
 
                 client = Client(scheduler)
                 ex = client.get_executor()
-            if ex is None:
-                nw = (os.cpu_count() or 1) if workers is None else workers
-                ex = own = _InlineExecutor() if nw == 0 else ProcessPoolExecutor(max_workers=nw)
+            nw = (os.cpu_count() or 1) if workers is None else workers
+            if ex is None and nw > 0:
+                ex = own = ProcessPoolExecutor(max_workers=nw)
             try:
-                futures = [ex.submit(solve_batch, t) for t in tasks]
-                for fut in as_completed(futures):
-                    rows = fut.result()
+                if ex is None:  # workers=0: one batch after the other in this process
+                    finished = (solve_batch(t) for t in tasks)
+                else:
+                    finished = (f.result() for f in as_completed([ex.submit(solve_batch, t) for t in tasks]))
+                for rows in finished:
                     if jr is not None:
                         jr.add_batch(rows)
                     for s, g, rec, path in rows:

@@ -77,7 +77,7 @@ def test_killed_build_resumes_to_the_same_store(store16, ga_settings, tmp_path):
         left = c.execute("SELECT COUNT(*) FROM pairs").fetchone()[0]
         per_start = [n for (n,) in c.execute("SELECT COUNT(*) FROM pairs GROUP BY start")]
     assert 40 <= left < 240
-    assert all(n % 2 == 0 or n == 15 for n in per_start)  # whole batches only (2 goals, 15 per start)
+    assert all(n % 2 == 0 or n == 15 for n in per_start), per_start  # whole batches (2 goals; 15 per start)
     seen = []
     resumed = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, progress=lambda d, t: seen.append(d),
                           settings=BuildSettings(batch_size=5))  # fmt: skip
