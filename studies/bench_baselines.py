@@ -1,11 +1,11 @@
 """Benchmark of the baselines: collocation solve times, cold vs warm iterations, overhead, TOPP-RA.
 
 Queries: the paper's continuous query A = (−1.00, −0.20) → B = (1.40, 1.40) and a seeded set of
-pairs of cell centres of the 16-cell grid (the centres inside the reachable disc; a pair never
+pairs (4; 1 with ``quick``) of cell centres of the 16-cell grid (the centres inside the reachable disc; a pair never
 repeats a cell). For each criterion, one :class:`baselines.Collocation` is built (its build time is
 a row of its own) and every query is solved
 
-* cold: a first solve (not timed into the medians), then ``repeats`` more; the rows give the median
+* cold: a first solve (not timed into the medians), then ``repeats`` (3; 2 with ``quick``) more; the rows give the median
   wall time of :meth:`Collocation.solve` (dense scoring excluded), the median of IPOPT's own
   ``t_wall_total`` and the median per-solve ratio of the two (the framework overhead);
 * warm, from three trajectories the store is not needed for (it is not available here):
@@ -13,7 +13,8 @@ a row of its own) and every query is solved
   of another method, the nearest stand-in for a tree answer), ``ga-like`` — the clamped spline
   through the optimum's 9 string configurations run 10 % slower (what a GA answer to the same query
   looks like), ``perturbed`` — that string with a 0.1 rad bump on both joints;
-  iterations against the cold solve's and the objective gap to the cold optimum.
+  iterations against the cold solve's and the objective gap to the cold optimum (one warm solve
+  each: the NLP is already built, so it is a repeated solve; its time is the row's median).
 
 TOPP-RA rows: the time per retimed path (median of ``repeats``) of the straight line on several grid
 sizes and of the minimum-time collocation's own path, with the grid size, duration and peak ratio.
@@ -76,9 +77,9 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     out_dir.mkdir(parents=True, exist_ok=True)
     arm = Arm()
     settings = CollocationSettings()
-    repeats = 2 if quick else 5
+    repeats = 2 if quick else 3
     queries = [("paper", *PAPER_QUERY)] + [
-        (f"cells-{i}", a, b) for i, (a, b) in enumerate(cell_pairs(arm, 1 if quick else 6))
+        (f"cells-{i}", a, b) for i, (a, b) in enumerate(cell_pairs(arm, 1 if quick else 4))
     ]
     grids = (100, 200) if quick else (100, 200, 400)
     total = 2 * len(queries) + len(queries)
@@ -117,9 +118,8 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                 min_time_paths[name] = first.trajectory
             if first.trajectory is not None:
                 for source, traj in warm_starts(first.trajectory, qa, qb, arm).items():
-                    runs = [colloc.solve(qa, qb, warm_start=traj) for _ in range(1 + (repeats if not quick else 0))]
-                    w = runs[0]
-                    timed = runs[1:] or runs
+                    w = colloc.solve(qa, qb, warm_start=traj)  # the NLP is built: this is a repeated solve
+                    timed = [w]
                     rows.append({
                         "method": "collocation", "criterion": criterion, "row": "warm", **base(name, a, b),
                         "warm_from": source, "status": w.status, "success": w.success,
