@@ -34,8 +34,8 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass, field
-from typing import Any, Literal, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal, Mapping, Sequence
 
 import numpy as np
 
@@ -169,6 +169,10 @@ class CollocationResult:
         max |τ_i|/τ_i,max over the torque check points (what the NLP saw).
     criterion, warm : str, bool
     q_start, q_goal : arrays (2,)
+    starts : int
+        Solves behind this result (1, or the number of starts of :meth:`Collocation.solve_best`).
+    total_solve_time : float
+        Wall time of all of them [s] (the ``solve_time`` for a single solve).
     """
 
     trajectory: Trajectory | None
@@ -185,6 +189,8 @@ class CollocationResult:
     warm: bool
     q_start: np.ndarray
     q_goal: np.ndarray
+    starts: int = 1
+    total_solve_time: float = float("nan")
 
 
 def _check_configuration(q: Any, what: str, limit: float) -> np.ndarray:
@@ -337,11 +343,13 @@ class Collocation:
         return self._solvers[key]
 
     # ------------------------------------------------------------------ initial points
-    def _initial_point(self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None) -> np.ndarray:
+    def _initial_point(
+        self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None, T_guess: float | None = None
+    ) -> np.ndarray:
         s = self.settings
         n = s.intervals
         if warm_start is None:
-            T = float(np.clip(s.T_guess, s.T_min, s.T_max))
+            T = float(np.clip(s.T_guess if T_guess is None else T_guess, s.T_min, s.T_max))
             q, qd, qdd = cold_guess(q_start, q_goal, T, n)
         else:
             if not isinstance(warm_start, Trajectory):
@@ -360,17 +368,22 @@ class Collocation:
         return state
 
     # ------------------------------------------------------------------ solve
-    def solve(self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None = None) -> CollocationResult:
+    def solve(
+        self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None = None, T_guess: float | None = None
+    ) -> CollocationResult:
         """Solve from ``q_start`` to ``q_goal`` (joint configurations), cold or from ``warm_start``.
 
-        A failed solve is reported in ``status``/``success`` (the last iterate is kept), never raised.
+        ``T_guess`` overrides the cold guess's duration (ignored with a warm start). A failed solve
+        is reported in ``status``/``success`` (the last iterate is kept), never raised.
         """
+        if T_guess is not None and not (isinstance(T_guess, (int, float)) and math.isfinite(T_guess) and T_guess > 0):
+            raise ValueError(f"T_guess must be a positive finite number, got {T_guess!r}")
         lim = self.settings.joint_limit
         q_start = _check_configuration(q_start, "q_start", lim)
         q_goal = _check_configuration(q_goal, "q_goal", lim)
         warm = warm_start is not None
         t0 = time.perf_counter()
-        x0 = self._initial_point(q_start, q_goal, warm_start)
+        x0 = self._initial_point(q_start, q_goal, warm_start, T_guess)
         solver = self._solver(warm)
         sol = solver(x0=x0, p=np.concatenate([q_start, q_goal]), lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
         stats = solver.stats()
@@ -406,7 +419,31 @@ class Collocation:
             warm=warm,
             q_start=q_start,
             q_goal=q_goal,
+            total_solve_time=solve_time,
         )
+
+    def solve_best(
+        self,
+        q_start: np.ndarray,
+        q_goal: np.ndarray,
+        T_guesses: Sequence[float] = (1.0, 2.0, 4.0, 8.0),
+        warm_starts: Sequence[Trajectory] = (),
+    ) -> CollocationResult:
+        """Multi-start: cold solves from each ``T_guesses`` duration and one solve per warm start;
+        the successful result with the lowest objective (the lowest-objective failure if none
+        succeeded). The NLPs are non-convex: on the paper query the minimum energy found from
+        T_guess = 8 s is 4 % below the one from 2 s.
+
+        The returned result is that solve's own; ``starts`` and ``total_solve_time`` count all of them.
+        """
+        runs = [self.solve(q_start, q_goal, T_guess=float(t)) for t in T_guesses]
+        runs += [self.solve(q_start, q_goal, warm_start=w) for w in warm_starts]
+        if not runs:
+            raise ValueError("solve_best needs at least one T_guess or warm start")
+        ok = [r for r in runs if r.success and np.isfinite(r.objective)]
+        pool = ok or [r for r in runs if np.isfinite(r.objective)] or runs
+        best = min(pool, key=lambda r: r.objective if np.isfinite(r.objective) else np.inf)
+        return replace(best, starts=len(runs), total_solve_time=float(sum(r.solve_time for r in runs)))
 
     def potential_rise(self, q_start: np.ndarray, q_goal: np.ndarray) -> float:
         """V(q_goal) − V(q_start): a lower bound of the energy E_a of any motion between them."""
@@ -425,6 +462,7 @@ def collocate(
     warm_start: Trajectory | None = None,
     branch: int = 1,
     configurations: bool = False,
+    multistart: Sequence[float] = (),
 ) -> CollocationResult:
     """Locally optimal continuous motion from ``start`` to ``goal`` by direct collocation.
 
@@ -437,6 +475,9 @@ def collocate(
     arm, settings : the NLP is built once per (arm, criterion, settings) in the process and reused.
     warm_start : Trajectory, optional
         Initial point (any producer's trajectory); the cold guess otherwise.
+    multistart : sequence of float
+        If given, :meth:`Collocation.solve_best` over cold guesses of these durations (plus the
+        warm start, if any): the best local optimum found.
 
     Raises
     ------
@@ -455,4 +496,7 @@ def collocate(
     key = (arm, criterion, settings)
     if key not in _CACHE:
         _CACHE[key] = Collocation(arm, criterion, settings)
+    if len(multistart):
+        warm = [warm_start] if warm_start is not None else []
+        return _CACHE[key].solve_best(q_start, q_goal, T_guesses=tuple(multistart), warm_starts=warm)
     return _CACHE[key].solve(q_start, q_goal, warm_start)

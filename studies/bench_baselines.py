@@ -16,6 +16,10 @@ a row of its own) and every query is solved
   iterations against the cold solve's and the objective gap to the cold optimum (one warm solve
   each: the NLP is already built, so it is a repeated solve; its time is the row's median).
 
+* multistart: :meth:`Collocation.solve_best` over cold guesses of durations 1, 2, 4, 8 s; the gap of
+  its objective to the single cold solve's shows how much the local optima differ (its time is the
+  total of the four solves).
+
 TOPP-RA rows: the time per retimed path (median of ``repeats``) of the straight line on several grid
 sizes and of the minimum-time collocation's own path, with the grid size, duration and peak ratio.
 
@@ -37,6 +41,8 @@ from r2opt import Arm, Trajectory, inverse, reachable
 __all__ = ["run", "cell_pairs", "warm_starts", "PAPER_QUERY"]
 
 PAPER_QUERY = (np.array([-1.00, -0.20]), np.array([1.40, 1.40]))
+#: cold-guess durations of the multi-start rows [s]
+MULTISTART = (1.0, 2.0, 4.0, 8.0)
 
 
 def cell_pairs(arm: Arm, n_pairs: int, seed: int = 2026, k: int = 2) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -133,6 +139,16 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                         "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in timed])),
                         "repeats": len(timed),
                     })  # fmt: skip
+            best = colloc.solve_best(qa, qb, T_guesses=MULTISTART)
+            rows.append({
+                "method": "collocation", "criterion": criterion, "row": "multistart", **base(name, a, b),
+                "warm_from": "T_guess " + "/".join(f"{t:g}" for t in MULTISTART), "status": best.status,
+                "success": best.success, "iterations": best.iterations, "iterations_cold": first.iterations,
+                "objective": best.objective, "objective_gap": best.objective / first.objective - 1.0,
+                "T": best.figures.T if best.figures else np.nan, "E_a": best.figures.E_a if best.figures else np.nan,
+                "node_energy": best.node_energy, "peak_ratio": best.figures.peak_ratio if best.figures else np.nan,
+                "solve_time_median": best.total_solve_time, "repeats": 1,
+            })  # fmt: skip
             done += 1
             if progress:
                 progress(done, total)

@@ -138,3 +138,13 @@ def test_bad_input():
         CollocationSettings(ipopt={"tol": [1e-3]})
     with pytest.raises(ValueError, match="warm_start"):
         collocate(A, B, warm_start=np.zeros((5, 2)))
+
+
+def test_multistart_keeps_the_best_local_optimum(min_energy):
+    best = collocate(A, B, "energy", multistart=(1.0, 2.0, 4.0, 8.0))
+    assert best.success and best.starts == 4
+    assert best.objective <= min_energy.objective * (1 + 1e-9)
+    assert best.total_solve_time >= best.solve_time
+    assert best.figures.E_a == pytest.approx(best.node_energy, rel=0.02)
+    with pytest.raises(ValueError, match="T_guess"):
+        Collocation(ARM, "time").solve(inverse(ARM, A), inverse(ARM, B), T_guess=-1.0)
