@@ -14,6 +14,12 @@ limits hold at the grid by construction, and the dense check reports what happen
 ``torque_margin`` (default 0) shrinks the limits given to TOPP-RA if a caller wants slack; it is
 never applied silently.
 
+The path should have a continuous q'' (a C² path: a collocation answer, a clamped spline through
+samples, a straight line). TOPP-RA evaluates the path at each grid point once, so where q'' jumps at
+a breakpoint (a C¹ path, such as a previous TOPP-RA output) the torque is checked on one side only;
+:func:`retime` logs a warning, and the dense figures show the consequence (1.3 % over the limit when
+the retimed straight line is retimed again on the paper query).
+
 toppra (which loads matplotlib) is imported inside :func:`retime` only.
 """
 
@@ -133,6 +139,18 @@ def _end_velocities(algo, geo: TrajectoryPath, grid: np.ndarray) -> tuple[float,
     return sd_start, sd_end
 
 
+def _curvature_jump(path: Trajectory) -> float:
+    """Largest jump of q''(s) across the path's interior breakpoints, relative to max |q''|."""
+    knots = path.knots[1:-1]
+    if len(knots) == 0 or path.poly.c.shape[0] < 3:
+        return 0.0
+    d2 = path.poly.derivative(2)
+    eps = 1e-9 * path.duration
+    left, right = d2(knots - eps), d2(knots + eps)
+    scale = max(float(np.abs(d2(path.knots)).max()), 1e-12)
+    return float(np.abs(right - left).max() / scale)
+
+
 def retime(path: Trajectory, arm: Arm = Arm(), settings: RetimeSettings = RetimeSettings()) -> RetimeResult:
     """Time-optimal, rest-to-rest retiming of ``path`` under ``arm``'s torque limits (TOPP-RA).
 
@@ -158,6 +176,14 @@ def retime(path: Trajectory, arm: Arm = Arm(), settings: RetimeSettings = Retime
     t1 = time.perf_counter()
     geo = TrajectoryPath(path)
     grid = path_grid(path, settings.grid_intervals)
+    if not np.any(np.linalg.norm(geo(grid, 1), axis=-1) > 0.0):
+        raise ValueError(f"path {path.label!r} does not move (zero tangent everywhere): nothing to retime")
+    jump = _curvature_jump(path)
+    if jump > 1e-6:
+        logger.warning(
+            "path %r has q'' jumping by %.3g (relative) at its breakpoints: TOPP-RA checks the torque "
+            "on one side of each breakpoint only; read the dense figures", path.label, jump,
+        )  # fmt: skip
     lim = (1.0 - settings.torque_margin) * np.array(arm.tau_max)
     constraint = toppra.constraint.JointTorqueConstraint(
         InverseDynamics(arm),

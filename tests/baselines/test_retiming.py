@@ -59,6 +59,8 @@ def test_uncontrollable_path_is_a_status():
 def test_bad_input():
     with pytest.raises(ValueError, match="Trajectory"):
         retime(np.zeros((4, 2)))
+    with pytest.raises(ValueError, match="does not move"):
+        retime(Trajectory.hold(QA, 1.0))
     with pytest.raises(ValueError, match="grid_intervals"):
         RetimeSettings(grid_intervals=1)
     with pytest.raises(ValueError, match="torque_margin"):
@@ -80,3 +82,16 @@ def test_package_import_loads_neither_toppra_nor_matplotlib():
     code = "import sys, baselines; print('toppra' in sys.modules, 'matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_c1_path_is_flagged(caplog):
+    """A TOPP-RA output is only C¹ (q'' jumps at its knots): retiming it again logs a warning."""
+    first = retime(straight_line(QA, QB), settings=RetimeSettings(grid_intervals=50))
+    with caplog.at_level("WARNING", logger="baselines.retiming"):
+        again = retime(first.trajectory, settings=RetimeSettings(grid_intervals=50))
+    assert any("one side" in rec.message for rec in caplog.records)
+    assert again.figures is not None  # still scored, and the figures tell the truth
+    caplog.clear()
+    with caplog.at_level("WARNING", logger="baselines.retiming"):
+        retime(Trajectory.from_samples(np.linspace(0, 1, 5), np.linspace(QA, QB, 5)))
+    assert not any("one side" in rec.message for rec in caplog.records)
