@@ -19,6 +19,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studies.commands.arm_info",
     "studies.commands.study",
     "studies.commands.solve",
+    "studies.commands.store_cli",
+    "studies.commands.baselines_cli",
 )
 
 

@@ -40,7 +40,7 @@ from .manifest import write_manifest
 from .paper import ga_settings_for
 from .scoring import trajectory_row
 from .settings import CompareSettings, settings_dict
-from .stores import cached_store
+from store.cache import cached_store
 
 __all__ = ["run_compare", "random_pairs", "summarise"]
 
@@ -105,7 +105,7 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
             for preset in settings.presets:
                 gs = ga_settings_for(preset, settings.generations)
                 st = cached_store(n, crit, gs, settings.seed, goals=goals, arm=arm, workers=settings.workers,
-                                  cache=cache, progress=prog(f"build n_C={n} {crit} {preset}"))
+                                  directory=cache, progress=prog(f"build n_C={n} {crit} {preset}"))
                 planners[preset] = st.planner()
             for i, (a, b) in enumerate(pairs):
                 ca, cb = grid.cell_of(a), grid.cell_of(b)

@@ -31,7 +31,7 @@ from . import paper_values as PV
 from .manifest import write_manifest
 from .scoring import trajectory_row
 from .settings import PaperSettings, settings_dict
-from .stores import cached_store
+from store.cache import cached_store
 
 __all__ = ["run_paper", "ga_settings_for", "table1"]
 
@@ -113,7 +113,7 @@ def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | Non
                 grid = Grid(n, arm)
                 goal_cell = grid.cell_of(B)
                 st = cached_store(n, criterion, gs, settings.seed, goals=[goal_cell], arm=arm,
-                                  workers=settings.workers, cache=cache,
+                                  workers=settings.workers, directory=cache,
                                   progress=prog(f"build n_C={n} {criterion} {preset}"))
                 planner = st.planner()
                 for recon, smooth in (("paper", False), ("smoothed", True)):

@@ -15,7 +15,8 @@ from studies.scoring import samples_table, trajectory_row
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("solve", help="solve one problem with the GA, collocation or TOPP-RA and print its figures")
-    p.add_argument("--from", dest="start", type=str, required=True, help="start point X,Y")
+    p.add_argument("--from", dest="start", type=str, required=True,
+                   help="start point X,Y (write --from=-1,-0.2 when X is negative)")
     p.add_argument("--to", dest="goal", type=str, required=True, help="goal point X,Y")
     p.add_argument("--method", choices=("ga", "collocation", "retime"), default="ga")
     p.add_argument("--criterion", choices=("time", "energy"), default="time")

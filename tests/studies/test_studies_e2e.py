@@ -69,7 +69,7 @@ def test_compare_quick(tmp_path):
 
 def test_cli_solve_ga_writes_csv(tmp_path, capsys):
     csv = tmp_path / "traj.csv"
-    rc = main(["solve", "--from", "-1,-0.2", "--to", "1.4,1.4", "--method", "ga", "--generations", "20",
+    rc = main(["solve", "--from=-1,-0.2", "--to=1.4,1.4", "--method", "ga", "--generations", "20",
                "--csv", str(csv)])
     assert rc == 0
     info = json.loads(capsys.readouterr().out)
@@ -80,7 +80,7 @@ def test_cli_solve_ga_writes_csv(tmp_path, capsys):
 
 
 def test_cli_rejects_unreachable_point(capsys):
-    assert main(["solve", "--from", "3,0", "--to", "1,1"]) == 2
+    assert main(["solve", "--from=3,0", "--to=1,1"]) == 2
     assert "reach" in capsys.readouterr().err
 
 
