@@ -14,6 +14,7 @@ ga/<preset>                  the GA on that cell pair, ``ga_seeds`` seeds (plain
 ga-nopolish/default          the default GA with its polish switched off
 collocation-cold             CasADi/IPOPT direct collocation from its documented cold guess
 collocation-warm             the same, warm-started from tree-smoothed/default
+collocation-best             the best of cold starts over several durations and the warm start
 retime-tree                  TOPP-RA along the path of tree-smoothed/default
 retime-line                  TOPP-RA along the straight joint line
 ===========================  ==============================================================
@@ -144,10 +145,14 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
                             add(method, res.trajectory, res.wall_time, seed=s,
                                 status=(pol.status if pol is not None else "ok"),
                                 iterations=(pol.iterations if pol is not None else None))
-                for method, warm in (("collocation-cold", None), ("collocation-warm", warm_traj)):
-                    r = colloc[crit].solve(qs, qg, warm_start=warm)
-                    add(method, r.trajectory if r.trajectory is not None else None, r.solve_time, status=r.status,
-                        iterations=r.iterations, solver_time_s=r.solver_time,
+                for method, solve in (
+                    ("collocation-cold", lambda: colloc[crit].solve(qs, qg)),
+                    ("collocation-warm", lambda: colloc[crit].solve(qs, qg, warm_start=warm_traj)),
+                    ("collocation-best", lambda: colloc[crit].solve_best(qs, qg, warm_starts=(warm_traj,))),
+                ):
+                    r = solve()
+                    add(method, r.trajectory if r.trajectory is not None else None, r.total_solve_time,
+                        status=r.status, iterations=r.iterations, solver_time_s=r.solver_time,
                         extra={"success": r.success, "objective": r.objective})
                 for method, path in (("retime-tree", warm_traj), ("retime-line", straight_line(qs, qg))):
                     r = retime(path, arm)

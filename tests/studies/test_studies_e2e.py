@@ -55,7 +55,7 @@ def test_compare_quick(tmp_path):
     s = CompareSettings.quick()
     tables = run_compare(s, tmp_path, cache=tmp_path / "cache")
     df = pd.read_csv(tmp_path / "compare.csv")
-    per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 2 + 2
+    per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 3 + 2
     assert len(df) == len(s.cells) * len(s.criteria) * s.pairs * per_pair
     assert {"pair", "criterion", "n_cells", "method", "seed", "status", "iterations", "time_s", "offset_start",
             "offset_goal", *FIGURE_COLUMNS} <= set(df.columns)
