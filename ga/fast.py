@@ -7,7 +7,7 @@ the reference draws, in the same order (:mod:`ga.streams`):
 
 * initial population: N·L uniforms, string by string;
 * per generation: (N−1)·k tournament indices, then (u, c) per pair, then the mutation gaps and
-  normals, interleaved.
+  normal pairs, interleaved (:func:`ga.streams.mutation_draws`).
 
 Fitness values agree with the reference's to round-off (~1e-15 relative), so the two paths make
 the same choices unless two strings' fitness values differ by less than that.
@@ -52,7 +52,7 @@ def _argmin(f):
 
 @nb.njit(cache=True)
 def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef,
-                Z, Z2, f, f2, M, acc, parts, work, hb, hm, xbest):  # fmt: skip
+                Z, Z2, f, f2, M, E, parts, work, hb, hm, xbest):  # fmt: skip
     """Evolve one problem; results into hb, hm (G+1,) and xbest (L,). ``state`` advances in place."""
     L = 1 + 2 * m
     n = m + 1
@@ -68,7 +68,7 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
         Z[0, i] = lo + (hi - lo) * S.uniform(state)
         for v in range(1, L):
             Z[v + 2, i] = math.pi - two_pi * S.uniform(state)
-    fitness_f(Z, 0, N, prm, amom, coef, f, M, acc, parts, work)
+    fitness_f(Z, 0, N, prm, amom, coef, f, M, E, parts, work)
     b = _argmin(f)
     hb[0] = f[b]
     hm[0] = f.sum() / N
@@ -85,9 +85,10 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
             fw = f[w]
             for _ in range(1, k):
                 c = S.below(state, N)
-                if f[c] < fw:
-                    w = c
-                    fw = f[c]
+                fc = f[c]
+                better = fc < fw  # branch-free: the comparison is unpredictable
+                w = c if better else w
+                fw = fc if better else fw
             Z2[0, s] = Z[0, w]
             for r in range(3, L + 2):
                 Z2[r, s] = Z[r, w]
@@ -103,11 +104,18 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
                     Z2[r, bb] = t
         # mutation by gap sampling over the (N-1)·L values of slots 1 … N-1
         if pm > 0.0 and total > 0:
+            have = False
+            spare = 0.0
             pos = S.gap(state, il, total)
             while pos < total:
                 s = 1 + pos // L
                 v = pos - (s - 1) * L
-                z = S.normal(state)
+                if have:
+                    z = spare
+                    have = False
+                else:
+                    z, spare = S.normal_pair(state)
+                    have = True
                 r = _row(v)
                 x = Z2[r, s] + sigma * z
                 if v == 0:
@@ -116,7 +124,7 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
                     x = min(max(x, -math.pi), math.pi)
                 Z2[r, s] = x
                 pos += 1 + S.gap(state, il, total)
-        fitness_f(Z2, 1, N, prm, amom, coef, f2, M, acc, parts, work)
+        fitness_f(Z2, 1, N, prm, amom, coef, f2, M, E, parts, work)
         Z, Z2 = Z2, Z
         f, f2 = f2, f
         b = _argmin(f)
@@ -131,34 +139,36 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
 def _evolve_batch(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, X, F, HB, HM):
     n = m + 1
     R = 3 + 2 * n
+    S_ = int(prm[15])
     Z = np.empty((R, N))
     Z2 = np.empty((R, N))
     f = np.empty(N)
     f2 = np.empty(N)
     M = np.empty((2 * (n + 1), N))
-    acc = np.empty(N)
+    E = np.empty((n * (S_ + 1) + 1, N))
     parts = np.empty((9, N))
     work = np.empty((20 + 6 * (n + 1), N))
     for p in range(states.shape[0]):
         F[p] = _evolve_one(states[p], qs[p, 0], qs[p, 1], qg[p, 0], qg[p, 1], N, G, k, m, pc, pm, il, sigma,
-                           lo, hi, prm, amom, coef, Z, Z2, f, f2, M, acc, parts, work, HB[p], HM[p], X[p])  # fmt: skip
+                           lo, hi, prm, amom, coef, Z, Z2, f, f2, M, E, parts, work, HB[p], HM[p], X[p])  # fmt: skip
 
 
 @nb.njit(cache=True, parallel=True)
 def _evolve_batch_parallel(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, X, F, HB, HM):
     n = m + 1
     R = 3 + 2 * n
+    S_ = int(prm[15])
     for p in nb.prange(states.shape[0]):
         Z = np.empty((R, N))
         Z2 = np.empty((R, N))
         f = np.empty(N)
         f2 = np.empty(N)
         M = np.empty((2 * (n + 1), N))
-        acc = np.empty(N)
+        E = np.empty((n * (S_ + 1) + 1, N))
         parts = np.empty((9, N))
         work = np.empty((20 + 6 * (n + 1), N))
         F[p] = _evolve_one(states[p], qs[p, 0], qs[p, 1], qg[p, 0], qg[p, 1], N, G, k, m, pc, pm, il, sigma,
-                           lo, hi, prm, amom, coef, Z, Z2, f, f2, M, acc, parts, work, HB[p], HM[p], X[p])  # fmt: skip
+                           lo, hi, prm, amom, coef, Z, Z2, f, f2, M, E, parts, work, HB[p], HM[p], X[p])  # fmt: skip
 
 
 def evolve_fast(

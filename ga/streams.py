@@ -12,7 +12,9 @@ Draws (all from the 64-bit output ``r``):
 
 * uniform  u = (r >> 11) · 2⁻⁵³ ∈ [0, 1)
 * below(n) = ((r >> 32) · n) >> 32 ∈ {0 … n−1}   (Lemire's multiply-shift; bias < n / 2³²)
-* normal   z = √(−2 ln(1 − u1)) · cos(2π u2)      (Box–Muller, one value per two uniforms)
+* normals  (z1, z2) = √(−2 ln(1 − u1)) · (cos 2π u2, sin 2π u2)   (Box–Muller, a pair per two
+  uniforms; a mutation loop uses the second of a pair for its next mutation, and drops an
+  unused one at its end)
 * gap(p)   = ⌊ln(1 − u) / ln(1 − p)⌋              (failures before the next success of a
   Bernoulli(p) sequence: drawing the gap to the next mutated value replaces one draw per value)
 """
@@ -23,6 +25,8 @@ import math
 
 import numba as nb
 import numpy as np
+
+from r2opt._kernel_ops import sincos
 
 __all__ = ["stream_state", "stream_states", "uniform_block", "below_block", "pair_draws", "mutation_draws"]
 
@@ -91,10 +95,11 @@ def below(s, n):
 
 
 @nb.njit(inline="always")
-def normal(s):
-    u1 = uniform(s)
-    u2 = uniform(s)
-    return math.sqrt(-2.0 * math.log(1.0 - u1)) * math.cos(2.0 * math.pi * u2)
+def normal_pair(s):
+    """Two independent N(0, 1) values from two uniforms (Box–Muller)."""
+    r = math.sqrt(-2.0 * math.log(1.0 - uniform(s)))
+    sn, cs = sincos(2.0 * math.pi * uniform(s))
+    return r * cs, r * sn
 
 
 @nb.njit(inline="always")
@@ -141,16 +146,24 @@ def pair_draws(s, npairs, m):
 @nb.njit(cache=True)
 def mutation_draws(s, total, p, inv_log1mp):
     """Mutated positions among ``total`` values (Bernoulli(p) each, by gap sampling) and their N(0, 1)
-    steps, in the order drawn: gap, normal, gap, normal, …, until a gap runs past the end."""
+    steps, in the order drawn: gap, normal pair, gap, (spare), gap, normal pair, …, until a gap
+    runs past the end."""
     pos = np.empty(total, np.int64)
     z = np.empty(total)
     k = 0
     if p <= 0.0 or total <= 0:
         return pos[:0], z[:0]
+    spare = 0.0
+    have = False
     i = gap(s, inv_log1mp, total)
     while i < total:
         pos[k] = i
-        z[k] = normal(s)
+        if have:
+            z[k] = spare
+            have = False
+        else:
+            z[k], spare = normal_pair(s)
+            have = True
         k += 1
         i += 1 + gap(s, inv_log1mp, total)
     return pos[:k], z[:k]

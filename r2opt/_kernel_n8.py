@@ -187,3 +187,53 @@ def base_n8(Z, i0, i1, prm, out):
         T = 8.0 * dt
         fmc = E if energy else T
         out[i] = b1 * fmc + b2 * qd + b3 * qdd + b4 * pd + b5 * pdd + b6p * ot
+
+
+@nb.njit(cache=True, error_model="numpy")
+def moments_n8(Z, i0, i1, amom, M):
+    """Spline moments M[2j + joint] = Σ_r amom[j, r] Q_r, one store-only loop per row."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[0, 0], amom[0, 1], amom[0, 2], amom[0, 3], amom[0, 4], amom[0, 5], amom[0, 6], amom[0, 7], amom[0, 8]
+    for i in range(i0, i1):
+        M[0, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[1, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[1, 0], amom[1, 1], amom[1, 2], amom[1, 3], amom[1, 4], amom[1, 5], amom[1, 6], amom[1, 7], amom[1, 8]
+    for i in range(i0, i1):
+        M[2, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[3, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[2, 0], amom[2, 1], amom[2, 2], amom[2, 3], amom[2, 4], amom[2, 5], amom[2, 6], amom[2, 7], amom[2, 8]
+    for i in range(i0, i1):
+        M[4, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[5, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[3, 0], amom[3, 1], amom[3, 2], amom[3, 3], amom[3, 4], amom[3, 5], amom[3, 6], amom[3, 7], amom[3, 8]
+    for i in range(i0, i1):
+        M[6, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[7, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[4, 0], amom[4, 1], amom[4, 2], amom[4, 3], amom[4, 4], amom[4, 5], amom[4, 6], amom[4, 7], amom[4, 8]
+    for i in range(i0, i1):
+        M[8, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[9, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[5, 0], amom[5, 1], amom[5, 2], amom[5, 3], amom[5, 4], amom[5, 5], amom[5, 6], amom[5, 7], amom[5, 8]
+    for i in range(i0, i1):
+        M[10, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[11, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[6, 0], amom[6, 1], amom[6, 2], amom[6, 3], amom[6, 4], amom[6, 5], amom[6, 6], amom[6, 7], amom[6, 8]
+    for i in range(i0, i1):
+        M[12, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[13, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[7, 0], amom[7, 1], amom[7, 2], amom[7, 3], amom[7, 4], amom[7, 5], amom[7, 6], amom[7, 7], amom[7, 8]
+    for i in range(i0, i1):
+        M[14, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[15, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = amom[8, 0], amom[8, 1], amom[8, 2], amom[8, 3], amom[8, 4], amom[8, 5], amom[8, 6], amom[8, 7], amom[8, 8]
+    for i in range(i0, i1):
+        M[16, i] = a0 * Z[1, i] + a1 * Z[3, i] + a2 * Z[5, i] + a3 * Z[7, i] + a4 * Z[9, i] + a5 * Z[11, i] + a6 * Z[13, i] + a7 * Z[15, i] + a8 * Z[17, i]
+    for i in range(i0, i1):
+        M[17, i] = a0 * Z[2, i] + a1 * Z[4, i] + a2 * Z[6, i] + a3 * Z[8, i] + a4 * Z[10, i] + a5 * Z[12, i] + a6 * Z[14, i] + a7 * Z[16, i] + a8 * Z[18, i]

@@ -112,6 +112,25 @@ def _function(n: int) -> list[str]:
     return L
 
 
+def _moments(n: int) -> list[str]:
+    L = [
+        "",
+        "",
+        '@nb.njit(cache=True, error_model="numpy")',
+        f"def moments_n{n}(Z, i0, i1, amom, M):",
+        '    """Spline moments M[2j + joint] = Σ_r amom[j, r] Q_r, one store-only loop per row."""',
+    ]
+    for j in range(n + 1):
+        coeffs = ", ".join(f"amom[{j}, {r}]" for r in range(n + 1))
+        names = ", ".join(f"a{r}" for r in range(n + 1))
+        L.append(f"    {names} = {coeffs}")
+        for jt in (0, 1):
+            terms = " + ".join(f"a{r} * Z[{1 + 2 * r + jt}, i]" for r in range(n + 1))
+            L.append("    for i in range(i0, i1):")
+            L.append(f"        M[{2 * j + jt}, i] = {terms}")
+    return L
+
+
 def kernel_source(n: int) -> str:
     """Python source of the module with the unrolled kernel for n intervals."""
     head = [
@@ -128,7 +147,7 @@ def kernel_source(n: int) -> str:
         "",
         "from r2opt._kernel_ops import sincos, torque",
     ]
-    return "\n".join(head + _function(n)) + "\n"
+    return "\n".join(head + _function(n) + _moments(n)) + "\n"
 
 
 def module_path(n: int) -> Path:

@@ -37,7 +37,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernel_n8 import base_n8
+from ._kernel_n8 import base_n8, moments_n8
 from ._kernel_ops import sincos, torque
 from .arm import Arm
 from .fitness import FitnessBreakdown, FitnessSpec, spline_stencil
@@ -262,67 +262,82 @@ def fitness_loops(Z, i0, i1, prm, amom, coef, out, work):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def dense_excess(Z, i0, i1, prm, amom, coef, M, acc, out):
-    """Add β6 · (dense f_ot) of columns i0 … i1−1 to ``out``; ``M`` (2(n+1), N) and ``acc`` (N,) are scratch.
+def spline_moments(Z, i0, i1, amom, M):
+    """M (2(n+1), N): spline moments M_j = Σ_r A[j, r] Q_r of both joints (row 2j + joint)."""
+    n = (Z.shape[0] - 1) // 2 - 1
+    if n == 8:
+        moments_n8(Z, i0, i1, amom, M)
+        return
+    for j in range(n + 1):
+        for jt in range(2):
+            row = 2 * j + jt
+            for i in range(i0, i1):
+                M[row, i] = 0.0
+            for r in range(n + 1):
+                a = amom[j, r]
+                src = 1 + 2 * r + jt
+                for i in range(i0, i1):
+                    M[row, i] += a * Z[src, i]
 
-    One vectorised loop per dense point (each stores into one 1-D array only).
+
+@nb.njit(cache=True, error_model="numpy")
+def dense_excess(Z, i0, i1, prm, amom, coef, M, E, out):
+    """Add β6 · (dense f_ot) of columns i0 … i1−1 to ``out``.
+
+    ``M`` (2(n+1), N) and ``E`` (n(S+1)+1, N) are scratch: one vectorised loop per dense point
+    stores that point's torque excess into its row of E (a loop that accumulates into an array
+    instead does not vectorise), then the rows are summed per string.
     """
     n = (Z.shape[0] - 1) // 2 - 1
     t1m, t2m = prm[5], prm[6]
     l1, l2, m1, m2, g = prm[0], prm[1], prm[2], prm[3], prm[4]
     S = int(prm[15])
-    for j in range(n + 1):          # spline moments M_j = Σ_r A[j, r] Q_r
-        for jt in range(2):
-            Mr = M[2 * j + jt]
-            for i in range(i0, i1):
-                Mr[i] = 0.0
-            for r in range(n + 1):
-                a = amom[j, r]
-                Zr = Z[1 + 2 * r + jt]
-                for i in range(i0, i1):
-                    Mr[i] += a * Zr[i]
-    for i in range(i0, i1):
-        acc[i] = 0.0
+    spline_moments(Z, i0, i1, amom, M)
+    p = 0
     for j in range(n + 1):
         jj = j if j < n else n - 1  # the end point is θ = 1 of the last interval
-        Qa1, Qa2, Qb1, Qb2 = Z[1 + 2 * jj], Z[2 + 2 * jj], Z[3 + 2 * jj], Z[4 + 2 * jj]
-        Ma1, Ma2, Mb1, Mb2 = M[2 * jj], M[2 * jj + 1], M[2 * jj + 2], M[2 * jj + 3]
-        dts = Z[0]
+        ra, rb, ma, mb = 1 + 2 * jj, 3 + 2 * jj, 2 * jj, 2 * jj + 2
         for t in range(S + 1 if j < n else 1):
             ti = t if j < n else S + 1
             u, th, qa, qb, da, db = coef[0, ti], coef[1, ti], coef[2, ti], coef[3, ti], coef[4, ti], coef[5, ti]
             for i in range(i0, i1):
-                iv = 1.0 / dts[i]
-                q1 = u * Qa1[i] + th * Qb1[i] + qa * Ma1[i] + qb * Mb1[i]
-                q2 = u * Qa2[i] + th * Qb2[i] + qa * Ma2[i] + qb * Mb2[i]
-                qd1 = ((Qb1[i] - Qa1[i]) + da * Ma1[i] + db * Mb1[i]) * iv
-                qd2 = ((Qb2[i] - Qa2[i]) + da * Ma2[i] + db * Mb2[i]) * iv
-                qdd1 = (u * Ma1[i] + th * Mb1[i]) * (iv * iv)
-                qdd2 = (u * Ma2[i] + th * Mb2[i]) * (iv * iv)
+                iv = 1.0 / Z[0, i]
+                Qa1, Qa2, Qb1, Qb2 = Z[ra, i], Z[ra + 1, i], Z[rb, i], Z[rb + 1, i]
+                Ma1, Ma2, Mb1, Mb2 = M[ma, i], M[ma + 1, i], M[mb, i], M[mb + 1, i]
+                q1 = u * Qa1 + th * Qb1 + qa * Ma1 + qb * Mb1
+                q2 = u * Qa2 + th * Qb2 + qa * Ma2 + qb * Mb2
+                qd1 = ((Qb1 - Qa1) + da * Ma1 + db * Mb1) * iv
+                qd2 = ((Qb2 - Qa2) + da * Ma2 + db * Mb2) * iv
+                qdd1 = (u * Ma1 + th * Mb1) * (iv * iv)
+                qdd2 = (u * Ma2 + th * Mb2) * (iv * iv)
                 s1, c1 = sincos(q1)
                 s2, c2 = sincos(q2)
                 c12 = c1 * c2 - s1 * s2
                 t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, qd1, qd2, qdd1, qdd2)
-                acc[i] += max(abs(t1) - t1m, 0.0) + max(abs(t2) - t2m, 0.0)
+                E[p, i] = max(abs(t1) - t1m, 0.0) + max(abs(t2) - t2m, 0.0)
+            p += 1
     sc = prm[12] / (S + 1)
     for i in range(i0, i1):
-        out[i] += sc * acc[i]
+        acc = 0.0
+        for k in range(p):
+            acc += E[k, i]
+        out[i] += sc * acc
 
 
 class Scratch:
     """Scratch arrays of the kernels for populations of up to N strings of n intervals."""
 
-    __slots__ = ("M", "acc", "parts", "work")
+    __slots__ = ("M", "E", "parts", "work")
 
-    def __init__(self, n: int, N: int) -> None:
+    def __init__(self, n: int, N: int, S: int = 3) -> None:
         self.M = np.empty((2 * (n + 1), N))
-        self.acc = np.empty(N)
+        self.E = np.empty((n * (S + 1) + 1, N))
         self.parts = np.empty((9, N))
         self.work = np.empty((work_rows(n), N))
 
 
 @nb.njit(cache=True)
-def fitness_f(Z, i0, i1, prm, amom, coef, out, M, acc, parts, work):
+def fitness_f(Z, i0, i1, prm, amom, coef, out, M, E, parts, work):
     """f of the strings in columns i0 … i1−1 of ``Z`` (R, N) into ``out`` (N,): the GA's hot path.
 
     n = 8 (m = 7) runs the unrolled kernel :func:`r2opt._kernel_n8.base_n8` plus
@@ -332,7 +347,7 @@ def fitness_f(Z, i0, i1, prm, amom, coef, out, M, acc, parts, work):
     if n == 8:
         base_n8(Z, i0, i1, prm, out)
         if prm[14] != 0.0:
-            dense_excess(Z, i0, i1, prm, amom, coef, M, acc, out)
+            dense_excess(Z, i0, i1, prm, amom, coef, M, E, out)
     else:
         fitness_loops(Z, i0, i1, prm, amom, coef, parts, work)
         for i in range(i0, i1):
@@ -389,9 +404,9 @@ def fitness_fast(
     x, x3, qs, qg = _problems(x, q_start, q_goal, spec)
     kd = kernel_data(arm, spec)
     P, N, _ = x3.shape
-    sc = Scratch(spec.n, N)
+    sc = Scratch(spec.n, N, spec.points_per_interval)
     f = np.empty((P, N))
     for p in range(P):
         Z = columns_from_strings(x3[p], qs[p], qg[p])
-        fitness_f(Z, 0, N, kd.prm, kd.amom, kd.coef, f[p], sc.M, sc.acc, sc.parts, sc.work)
+        fitness_f(Z, 0, N, kd.prm, kd.amom, kd.coef, f[p], sc.M, sc.E, sc.parts, sc.work)
     return f.reshape(x.shape[:-1])

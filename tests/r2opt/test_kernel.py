@@ -89,7 +89,7 @@ def test_hot_path_leaves_other_columns_alone():
     Z = K.columns_from_strings(_strings(20), QS, QG)
     sc = K.Scratch(8, 20)
     out = np.full(20, -7.0)
-    K.fitness_f(Z, 3, 11, kd.prm, kd.amom, kd.coef, out, sc.M, sc.acc, sc.parts, sc.work)
+    K.fitness_f(Z, 3, 11, kd.prm, kd.amom, kd.coef, out, sc.M, sc.E, sc.parts, sc.work)
     assert np.all(out[:3] == -7.0) and np.all(out[11:] == -7.0) and np.all(out[3:11] > 0)
 
 
