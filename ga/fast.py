@@ -16,6 +16,7 @@ the same choices unless two strings' fitness values differ by less than that.
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 from typing import Callable
 
 import numba as nb
@@ -135,7 +136,7 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
     return f[b]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, nogil=True)
 def _evolve_batch(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, X, F, HB, HM):
     n = m + 1
     R = 3 + 2 * n
@@ -153,24 +154,6 @@ def _evolve_batch(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, am
                            lo, hi, prm, amom, coef, Z, Z2, f, f2, M, E, parts, work, HB[p], HM[p], X[p])  # fmt: skip
 
 
-@nb.njit(cache=True, parallel=True)
-def _evolve_batch_parallel(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, X, F, HB, HM):
-    n = m + 1
-    R = 3 + 2 * n
-    S_ = int(prm[15])
-    for p in nb.prange(states.shape[0]):
-        Z = np.empty((R, N))
-        Z2 = np.empty((R, N))
-        f = np.empty(N)
-        f2 = np.empty(N)
-        M = np.empty((2 * (n + 1), N))
-        E = np.empty((n * (S_ + 1) + 1, N))
-        parts = np.empty((9, N))
-        work = np.empty((20 + 6 * (n + 1), N))
-        F[p] = _evolve_one(states[p], qs[p, 0], qs[p, 1], qg[p, 0], qg[p, 1], N, G, k, m, pc, pm, il, sigma,
-                           lo, hi, prm, amom, coef, Z, Z2, f, f2, M, E, parts, work, HB[p], HM[p], X[p])  # fmt: skip
-
-
 def evolve_fast(
     states: np.ndarray,
     q_start: np.ndarray,
@@ -184,8 +167,9 @@ def evolve_fast(
     """Evolve P problems; ``states`` (P, 4) advance in place. Same returns as
     :func:`ga.reference.evolve_reference`.
 
-    ``threads`` > 1 spreads the problems over numba threads (each problem still runs on one
-    thread with its own stream, so the results do not depend on it).
+    ``threads`` > 1 runs contiguous slices of the problems in that many Python threads (the
+    compiled batch releases the GIL); each problem runs on one thread with its own stream, so the
+    results do not depend on the thread count.
     """
     P = len(states)
     N, L, m, G, k = settings.population, settings.string_length, settings.m, settings.generations, settings.tournament
@@ -199,22 +183,22 @@ def evolve_fast(
     HM = np.empty((P, G + 1))
     qs = np.ascontiguousarray(q_start, dtype=float)
     qg = np.ascontiguousarray(q_goal, dtype=float)
+
+    def batch(sl: slice) -> None:
+        st = np.ascontiguousarray(states[sl])
+        _evolve_batch(st, qs[sl], qg[sl], N, G, k, m, settings.p_crossover, pm, il, settings.sigma, lo, hi,
+                      kd.prm, kd.amom, kd.coef, X[sl], F[sl], HB[sl], HM[sl])  # fmt: skip
+        states[sl] = st
+
     chunk = P if progress is None else CHUNK
     for a in range(0, P, max(chunk, 1)):
         sl = slice(a, min(a + chunk, P))
-        st = np.ascontiguousarray(states[sl])
-        args = (st, qs[sl], qg[sl], N, G, k, m, settings.p_crossover, pm, il, settings.sigma, lo, hi,
-                kd.prm, kd.amom, kd.coef, X[sl], F[sl], HB[sl], HM[sl])  # fmt: skip
-        if threads > 1:
-            previous = nb.get_num_threads()
-            nb.set_num_threads(min(threads, nb.config.NUMBA_NUM_THREADS))
-            try:
-                _evolve_batch_parallel(*args)
-            finally:
-                nb.set_num_threads(previous)
+        if threads > 1 and sl.stop - sl.start > 1:
+            cuts = np.linspace(sl.start, sl.stop, min(threads, sl.stop - sl.start) + 1).astype(int)
+            with ThreadPoolExecutor(len(cuts) - 1) as pool:
+                list(pool.map(batch, [slice(int(c0), int(c1)) for c0, c1 in zip(cuts[:-1], cuts[1:])]))
         else:
-            _evolve_batch(*args)
-        states[sl] = st
+            batch(sl)
         if progress is not None:
             progress(sl.stop, P)
     return X, F, HB, HM
