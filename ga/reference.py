@@ -75,6 +75,8 @@ def evolve_reference(
     rows = np.arange(P)
     npairs = (N - 1) // 2
     col = np.arange(L)
+    if P == 0:
+        return np.empty((0, L)), np.empty(0), np.empty((0, G + 1)), np.empty((0, G + 1))
 
     X = initial_population(states, settings)
     f = _fitness(X, q_start, q_goal, arm, spec)

@@ -130,7 +130,11 @@ def solve_many(
     before = r2opt.evaluate_strings(x_ga, qs, qg, arm, spec)
     x, after, pol = x_ga, before, None
     if settings.polish and P:
-        from .polish import get_polisher
+        try:
+            from .polish import get_polisher
+        except ImportError as exc:  # ga/polish.py (CasADi/IPOPT) is a separate module
+            msg = f"settings.polish=True needs ga.polish ({exc}); use polish=False for the plain GA"
+            raise ImportError(msg) from exc
 
         polisher = get_polisher(arm, spec, dt_bounds=settings.dt_bounds)
         pol = list(polisher.polish_many(x_ga, qs, qg))

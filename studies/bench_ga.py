@@ -100,11 +100,16 @@ def throughput(quick: bool = False, progress=None) -> pd.DataFrame:
         G_ref = 20 if quick else 60
         P_ref, P_fast = 4, (16 if quick else 64)
         sr = s.with_(generations=G_ref)
-        gr_w, gr_c = _timed(lambda: evolve_reference(S.stream_states(range(P_ref)), qs[:P_ref], qg[:P_ref], ARM, spec, sr), 1 if quick else 3)
-        evolve_fast(S.stream_states(range(2)), qs[:2], qg[:2], ARM, spec, s)  # compile or load the cache
-        gf_w, gf_c = _timed(lambda: evolve_fast(S.stream_states(range(P_fast)), qs[:P_fast], qg[:P_fast], ARM, spec, s), reps)
-        evolve_fast(S.stream_states(range(2)), qs[:2], qg[:2], ARM, spec, s, threads=2)
-        g2_w, g2_c = _timed(lambda: evolve_fast(S.stream_states(range(P_fast)), qs[:P_fast], qg[:P_fast], ARM, spec, s, threads=2), reps)
+        def ref_ga():
+            evolve_reference(S.stream_states(range(P_ref)), qs[:P_ref], qg[:P_ref], ARM, spec, sr)
+
+        def fast_ga(threads=1, P=P_fast):
+            evolve_fast(S.stream_states(range(P)), qs[:P], qg[:P], ARM, spec, s, threads=threads)
+
+        gr_w, gr_c = _timed(ref_ga, 1 if quick else 3)
+        fast_ga(P=2)  # compile or load the cache
+        gf_w, gf_c = _timed(fast_ga, reps)
+        g2_w, g2_c = _timed(lambda: fast_ga(threads=2), reps)
         n_r, n_f = P_ref * sr.evaluations(), P_fast * s.evaluations()
         rows.append(dict(what="GA", term=term, path="reference", evaluations=n_r,
                          evals_per_s_wall=n_r / gr_w, evals_per_s_cpu=n_r / gr_c))  # fmt: skip

@@ -83,3 +83,9 @@ def test_no_variation_keeps_the_selected_strings():
 def test_bad_inputs_raise(call, word):
     with pytest.raises(ValueError, match=word):
         call()
+
+
+@pytest.mark.parametrize("backend", ["reference", "fast"])
+def test_empty_batch(backend):
+    b = solve_many(np.zeros((0, 2)), np.zeros((0, 2)), "time", REF.with_(backend=backend), [])
+    assert len(b) == 0 and b.x.shape == (0, 15) and b.history_best.shape == (0, 31)
