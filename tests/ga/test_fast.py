@@ -88,3 +88,22 @@ def test_no_mutation_and_full_mutation():
         r = solve_many(qs, qg, "time", s.with_(backend="reference"), [3])
         assert np.array_equal(f.x, r.x)
         assert 0.05 <= f.x[0, 0] <= 1.6 and np.all(np.abs(f.x[0, 1:]) <= np.pi)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(m=3, population=11, tournament=2),
+        dict(m=7, population=10, tournament=1, p_crossover=1.0, p_mutation=0.2),
+        dict(m=5, population=30, dt_bounds=(0.2, 0.9), weights=r2opt.Weights(1.0, 0.1, 0.0, 0.3, 0.2, 3.0)),
+    ],
+)
+@pytest.mark.parametrize("term", ["paper", "dense"])
+def test_fast_equals_reference_for_other_settings(kw, term):
+    s = GASettings(torque_term=term, polish=False, generations=25, **kw)
+    qs, qg = _problems(2, seed=8)
+    fast = solve_many(qs, qg, "energy", s, [1, 2])
+    ref = solve_many(qs, qg, "energy", s.with_(backend="reference"), [1, 2])
+    assert np.array_equal(fast.x, ref.x)
+    lo, hi = s.dt_bounds
+    assert np.all((fast.x[:, 0] >= lo) & (fast.x[:, 0] <= hi))
