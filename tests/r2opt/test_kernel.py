@@ -3,6 +3,8 @@
 import numba
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import r2opt
 from r2opt import kernel as K
@@ -101,3 +103,18 @@ def test_generated_kernel_is_up_to_date(n):
 def test_bad_string_length_raises():
     with pytest.raises(ValueError, match="length"):
         K.evaluate_strings_fast(np.zeros((3, 14)), QS, QG, ARM)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    dt=st.floats(0.05, 1.6),
+    q=st.lists(st.floats(-np.pi, np.pi), min_size=18, max_size=18),
+    term=st.sampled_from(["paper", "dense"]),
+    criterion=st.sampled_from(["time", "energy"]),
+)
+def test_property_hot_path_equals_reference(dt, q, term, criterion):
+    x = np.array([dt, *q[:14]])
+    qs, qg = np.array(q[14:16]), np.array(q[16:18])
+    spec = r2opt.FitnessSpec(criterion, torque_term=term)
+    ref = r2opt.evaluate_strings(x[None], qs, qg, ARM, spec).f
+    _close(ref, K.fitness_fast(x[None], qs, qg, ARM, spec), "f")
