@@ -21,6 +21,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studies.commands.solve",
     "studies.commands.store_cli",
     "studies.commands.baselines_cli",
+    "studies.commands.ga_cli",
 )
 
 
