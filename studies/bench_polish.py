@@ -241,17 +241,17 @@ def weights_candidates() -> dict[str, list[tuple[str, Weights, int]]]:
         ("old/10", low_t, 3),
         ("old/10, ot 100", Weights(1.0, 1e-5, 1e-7, 1e-3, 1e-3, 100.0), 3),
         ("old x10", Weights(1.0, 1e-3, 1e-5, 1e-1, 1e-1, 10.0), 3),
-        ("old/10, S=7", low_t, 7),
         ("old/10, S=15", low_t, 15),
     ]
     energy_sets = [
         ("old guess", old_e, 3),
         ("no smoothing", Weights(1.0, 0.0, 0.0, 0.0, 0.0, 10.0), 3),
-        ("pdd 1", Weights(1.0, 1e-3, 1e-5, 1e-2, 1.0, 10.0), 3),
-        ("pdd 3", Weights(1.0, 1e-3, 1e-5, 1e-2, 3.0, 10.0), 3),
         ("pdd 10", Weights(1.0, 1e-3, 1e-5, 1e-2, 10.0, 10.0), 3),
-        ("pdd 30", Weights(1.0, 1e-3, 1e-5, 1e-2, 30.0, 10.0), 3),
         ("pd 10", Weights(1.0, 1e-3, 1e-5, 10.0, 1e-2, 10.0), 3),
+        ("pd 10 qd 1", Weights(1.0, 1.0, 1e-5, 10.0, 1e-2, 10.0), 3),
+        ("pd 10 qd 3", Weights(1.0, 3.0, 1e-5, 10.0, 1e-2, 10.0), 3),
+        ("pd 10 qd 10", Weights(1.0, 10.0, 1e-5, 10.0, 1e-2, 10.0), 3),
+        ("pd 10 qd 30", Weights(1.0, 30.0, 1e-5, 10.0, 1e-2, 10.0), 3),
     ]
     return {"time": time_sets, "energy": energy_sets}
 
