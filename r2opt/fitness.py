@@ -33,7 +33,14 @@ Indices:
 Fitness: f = β1 f_MC + β2 q̇ + β3 q̈ + β4 ṗ + β5 p̈ + β6 f_ot                 (2)
 
 Default weights β (:meth:`Weights.default`) are chosen so that each criterion does what its name
-says; see the README, "Assumptions", for the measurements behind them.
+says, measured on multi-start IPOPT optima of f (dense torque term) for A → B and 10 random pairs
+(docs/polish.md, ``python -m studies.bench_polish --weights``):
+
+* time:   β = (1, 1e-5, 1e-7, 1e-3, 1e-3, 10); the smoothing terms are 0.25 % of f and move T by
+  < 0.1 %; β6 = 10 already drives f_ot to 0 (β6 = 100 gives the same optima).
+* energy: β = (1, 10, 1e-5, 10, 1e-2, 10); the discrete E_a above can be driven far below the
+  continuous energy ∫Σ|τ_i q̇_i| dt (below the |ΔV| bound), and only strong q̇ and ṗ terms stop it:
+  the optimum's dense E_a is then a median 10 % above the string family's minimum.
 """
 
 from __future__ import annotations
@@ -99,9 +106,13 @@ class Weights:
         return np.array(astuple(self), dtype=float)
 
 
+# Measured by the weights study of ``studies/bench_polish.py`` (docs/polish.md): multi-start IPOPT
+# optima of f with the dense torque term on A -> B and 10 random pairs, judged at 1 ms.
 _DEFAULT_WEIGHTS = {
-    "time": Weights(mc=1.0, qd=1e-4, qdd=1e-6, pd=1e-2, pdd=1e-2, ot=10.0),
-    "energy": Weights(mc=1.0, qd=1e-3, qdd=1e-5, pd=1e-2, pdd=1e-2, ot=10.0),
+    # T within 0.3 % of the string minimum time (median), smoothing 0.25 % of f
+    "time": Weights(mc=1.0, qd=1e-5, qdd=1e-7, pd=1e-3, pdd=1e-3, ot=10.0),
+    # the discrete E_a can be gamed far below the true energy; q̇ and ṗ at these weights stop that
+    "energy": Weights(mc=1.0, qd=10.0, qdd=1e-5, pd=10.0, pdd=1e-2, ot=10.0),
 }
 
 
