@@ -77,8 +77,9 @@ def test_polish_improves_random_strings_to_a_kkt_point(spec):
         assert r.improved and r.f_after < 0.5 * r.f_before  # random strings are far from any optimum
         assert r.f_before == float(evaluate_strings(x, QS, QG, ARM, spec).f)
         assert r.f_after == float(evaluate_strings(r.x, QS, QG, ARM, spec).f)
-        if r.success:  # the slacks are tight at a solution: IPOPT's objective is the fitness
-            assert r.f_nlp == pytest.approx(r.f_after, rel=1e-8, abs=1e-10)
+        # the slacks are tight at a solution up to the barrier gap: IPOPT's objective is the fitness
+        if r.success:
+            assert r.f_nlp == pytest.approx(r.f_after, rel=1e-6, abs=1e-9)
         assert P.dt_bounds[0] <= r.x[0] <= P.dt_bounds[1]
         assert np.all(np.abs(r.x[1:]) <= np.pi)
 
