@@ -38,9 +38,10 @@ says, measured on multi-start IPOPT optima of f (dense torque term) for A → B 
 
 * time:   β = (1, 1e-5, 1e-7, 1e-3, 1e-3, 10); the smoothing terms are 0.25 % of f and move T by
   < 0.1 %; β6 = 10 already drives f_ot to 0 (β6 = 100 gives the same optima).
-* energy: β = (1, 10, 1e-5, 10, 1e-2, 10); the discrete E_a above can be driven far below the
+* energy: β = (1, 10, 1e-5, 10, 1e-2, 100); the discrete E_a above can be driven far below the
   continuous energy ∫Σ|τ_i q̇_i| dt (below the |ΔV| bound), and only strong q̇ and ṗ terms stop it:
-  the optimum's dense E_a is then a median 10 % above the string family's minimum.
+  the optimum's dense E_a is then a median 10 % above the string family's minimum; against these
+  terms β6 = 10 left f_ot > 0 on one problem, β6 = 100 leaves it 0 on all.
 """
 
 from __future__ import annotations
@@ -112,7 +113,7 @@ _DEFAULT_WEIGHTS = {
     # T within 0.3 % of the string minimum time (median), smoothing 0.25 % of f
     "time": Weights(mc=1.0, qd=1e-5, qdd=1e-7, pd=1e-3, pdd=1e-3, ot=10.0),
     # the discrete E_a can be gamed far below the true energy; q̇ and ṗ at these weights stop that
-    "energy": Weights(mc=1.0, qd=10.0, qdd=1e-5, pd=10.0, pdd=1e-2, ot=10.0),
+    "energy": Weights(mc=1.0, qd=10.0, qdd=1e-5, pd=10.0, pdd=1e-2, ot=100.0),
 }
 
 

@@ -252,6 +252,7 @@ def weights_candidates() -> dict[str, list[tuple[str, Weights, int]]]:
         ("pd 10 qd 3", Weights(1.0, 3.0, 1e-5, 10.0, 1e-2, 10.0), 3),
         ("pd 10 qd 10", Weights(1.0, 10.0, 1e-5, 10.0, 1e-2, 10.0), 3),
         ("pd 10 qd 30", Weights(1.0, 30.0, 1e-5, 10.0, 1e-2, 10.0), 3),
+        ("pd 10 qd 10, ot 100", Weights(1.0, 10.0, 1e-5, 10.0, 1e-2, 100.0), 3),
     ]
     return {"time": time_sets, "energy": energy_sets}
 
@@ -292,7 +293,7 @@ def weights_study(
                     dict(
                         criterion=criterion, weights=label, problem=prob.name, p_start=prob.p_start, p_goal=prob.p_goal,
                         beta=tuple(w.as_array()), points_per_interval=S, f=best.f_after, T=float(b.T), E_a_string=float(b.E_a),
-                        E_a_dense=d.E_a, peak_ratio=d.peak_ratio, feasible=d.feasible,
+                        E_a_dense=d.E_a, f_ot=float(b.f_ot), peak_ratio=d.peak_ratio, feasible=d.feasible,
                         reg_share=float(1.0 - w.mc * b.f_mc / b.f) if b.f > 0 else 0.0,
                         success_rate=float(np.mean([r.success for r in res])),
                         seconds=time.perf_counter() - t0,
