@@ -53,6 +53,7 @@ __all__ = [
     "multistart_strings",
     "multistart",
     "SUCCESS_STATUS",
+    "fitness_function",
 ]
 
 log = logging.getLogger(__name__)
