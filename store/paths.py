@@ -19,8 +19,10 @@ last sample's, so reconstruction starts and ends on the GA's own end configurati
 
 Each kept cell also has a *turn* w_i ∈ {−1, 0, 1}: its configuration for reconstruction is the
 representative's inverse kinematics (angles in ]−π, π]) with q1 moved by 2π w_i, the copy nearest
-to the mean q1 of the samples credited to the cell. Without it a motion that passes q1 = ±π (the
-arm pointing along −x) would be rebuilt with a jump of 2π; the end cells keep w = 0.
+to the mean q1 of the samples credited to the cell, kept inside the joint range [−π, π] by the
+reconstruction. Without it a motion that runs near q1 = ±π (the arm pointing along −x) through a
+cell whose representative lies across the −x axis would be rebuilt with a jump of 2π; the end
+cells keep w = 0.
 """
 
 from __future__ import annotations

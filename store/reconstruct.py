@@ -12,9 +12,15 @@ N = Σ n_i:
   interior knots' configurations then get P passes of the [1, 2, 1]/4 filter
   q_i ← q_{i−1}/4 + q_i/2 + q_{i+1}/4 (P = 0: the spline passes through every visited cell's
   configuration; P ≥ 1 damps the zig-zag between neighbouring cells' representative points that
-  the cell grid imposes); again the clamped cubic spline through the knots.
+  the cell grid imposes). The motion through the knots is :func:`smooth_interpolant`: a piecewise
+  cubic Hermite curve with the shape-preserving (PCHIP, Fritsch–Carlson) slopes and zero slopes
+  at both ends (rest to rest). Unlike the clamped spline it never overshoots its knots — with
+  cells' dwell times as uneven as a GA's motion gives, the clamped spline swings far outside the
+  knots (and the joint range) — and it is C¹, so torques stay finite and are checked densely.
 
-q(c_i) includes the cell's turn: q1 moved by 2π w_i (:mod:`store.paths`).
+q(c_i) includes the cell's turn: q1 moved by 2π w_i and kept in the joint range [−π, π]
+(:mod:`store.paths`): a cell whose representative's q1 lies across ±π from the motion gets q1 = ±π
+instead of a jump of 2π.
 
 These mirror the compiled walk of :mod:`store.walk` operation for operation (tested).
 
@@ -35,7 +41,8 @@ from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory, dense_figu
 
 from .paths import CellPath
 
-__all__ = ["hold_samples", "smooth_knots", "hold_trajectory", "smooth_trajectory", "feasibility_scale"]
+__all__ = ["hold_samples", "smooth_knots", "smooth_interpolant", "hold_trajectory", "smooth_trajectory",
+           "feasibility_scale"]
 
 #: the time-scaling factor aims this far (relative) inside the torque limits
 SCALE_MARGIN = 5e-4
@@ -43,7 +50,7 @@ SCALE_MARGIN = 5e-4
 
 def _path_configs(path: CellPath, configs: np.ndarray) -> np.ndarray:
     q = configs[path.cells, np.where(path.branches > 0, 0, 1)].copy()
-    q[:, 0] += path.turns * (2.0 * np.pi)
+    q[:, 0] = np.minimum(np.maximum(q[:, 0] + path.turns * (2.0 * np.pi), -np.pi), np.pi)
     return q
 
 
@@ -74,11 +81,37 @@ def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, l
     return Trajectory.from_samples(*hold_samples(path, configs, sample_period), label=label)
 
 
+def smooth_interpolant(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> Trajectory:
+    """Cubic Hermite through knots (t_i, q_i) with PCHIP slopes and q̇ = 0 at both ends.
+
+    Interior slopes (per joint), h_i = t_{i+1} − t_i, d_i = (q_{i+1} − q_i)/h_i:
+    m_i = 0 where d_{i−1} d_i ≤ 0, else (w1 + w2)/(w1/d_{i−1} + w2/d_i) with w1 = 2h_i + h_{i−1},
+    w2 = h_i + 2h_{i−1}; m_1 = m_L = 0. The curve stays between neighbouring knot values.
+    """
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if len(t) < 3:
+        return Trajectory.from_samples(t, q, label=label)  # 1 point: hold; 2: the rest-to-rest cubic
+    from scipy.interpolate import CubicHermiteSpline, PPoly
+
+    h = np.diff(t)[:, None]
+    d = np.diff(q, axis=0) / h
+    m = np.zeros_like(q)
+    w1 = 2 * h[1:] + h[:-1]
+    w2 = h[1:] + 2 * h[:-1]
+    same = (d[:-1] * d[1:]) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hm = (w1 + w2) / (w1 / d[:-1] + w2 / d[1:])
+    m[1:-1] = np.where(same, hm, 0.0)
+    spl = CubicHermiteSpline(t - t[0], q, m, axis=0)
+    return Trajectory(PPoly(spl.c, spl.x), label)
+
+
 def smooth_trajectory(
     path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, smoothing: int = 0,
     label: str = "smooth",
 ) -> Trajectory:
-    return Trajectory.from_samples(*smooth_knots(path, configs, sample_period, scale, smoothing), label=label)
+    return smooth_interpolant(*smooth_knots(path, configs, sample_period, scale, smoothing), label=label)
 
 
 def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:
@@ -120,8 +153,7 @@ def feasibility_scale(
         return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
     k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
     for _ in range(max_raises):
-        # k times slower: the check's step grows with k, so it resolves the motion as finely as at k = 1
-        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt * k, tol)
+        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt, tol)
         if figs.feasible:
             return float(k), True
         if not figs.joint_range_ok:

@@ -33,7 +33,7 @@ S_i = n_1 + … + n_{i−1} the index of the first sample of c_i, N = Σ n_i):
   interior knots' configurations then get the store's number of [1, 2, 1]/4 smoothing passes.
 
 A leaf's branch field holds (turn + 1)·2 + branch bit: q1 of the cell's configuration is moved by
-2π·turn (:mod:`store.paths`).
+2π·turn and kept inside the joint range [−π, π] (:mod:`store.paths`).
 """
 
 from __future__ import annotations
@@ -162,7 +162,7 @@ def _answer(I, F, s, g, smooth):
             b = branches[i]
             c = o_cfg + 4 * cells[i] + 2 * (b & 1)
             out[i, 0] = (start + 0.5 * (counts[i] - 1)) * scale
-            out[i, 1] = F[c] + ((b >> 1) - 1) * _TWO_PI
+            out[i, 1] = min(max(F[c] + ((b >> 1) - 1) * _TWO_PI, -np.pi), np.pi)
             out[i, 2] = F[c + 1]
             start += counts[i]
         out[0, 0] = 0.0
@@ -187,7 +187,7 @@ def _answer(I, F, s, g, smooth):
     for i in range(L):
         b = branches[i]
         c = o_cfg + 4 * cells[i] + 2 * (b & 1)
-        q1 = F[c] + ((b >> 1) - 1) * _TWO_PI
+        q1 = min(max(F[c] + ((b >> 1) - 1) * _TWO_PI, -np.pi), np.pi)
         q2 = F[c + 1]
         for _ in range(counts[i]):
             out[j, 0] = j * delta

@@ -12,7 +12,7 @@ from store import (
     build_store,
 )
 from store.paths import cell_path
-from store.reconstruct import hold_samples, smooth_knots
+from store.reconstruct import hold_samples, smooth_interpolant, smooth_knots
 
 
 def test_every_pair_follows_its_loop_erased_ga_path(store16, planner16):
@@ -68,7 +68,7 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
             k = t["scale"][row] / 1.05
             ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period, k,
                                   store16.smoothing)
-            faster = dense_figures(r2opt.Trajectory.from_samples(ts, qs), store16.grid.arm)
+            faster = dense_figures(smooth_interpolant(ts, qs), store16.grid.arm)
             assert faster.peak_ratio > figs.peak_ratio
 
 
