@@ -6,18 +6,18 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from conftest import REAL_GA, small_settings  # noqa: E402
+from conftest import REAL_GA, build_settings, small_settings  # noqa: E402
 
 if not REAL_GA:
     import fake_ga
 
     fake_ga.install()
 
-from store import BuildSettings, build_store  # noqa: E402
+from store import build_store  # noqa: E402
 
 journal = sys.argv[1]
 build_store(
     16, "time", small_settings(), seed=3, workers=0, journal=journal,
     progress=lambda done, total: time.sleep(0.05),
-    settings=BuildSettings(batch_size=2),
+    settings=build_settings(batch_size=2),
 )  # fmt: skip

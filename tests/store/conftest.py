@@ -27,6 +27,16 @@ def real_ga_available() -> bool:
 
 REAL_GA = real_ga_available()
 
+#: dense-check step of the test builds: 5 ms instead of 1 ms keeps the 16-cell builds quick
+TEST_DENSE_DT = 5e-3
+
+
+def build_settings(**kw):
+    """BuildSettings of every test build (equal settings give byte-equal stores)."""
+    from store import BuildSettings
+
+    return BuildSettings(dense_dt=TEST_DENSE_DT, **kw)
+
 
 def small_settings():
     """Small GA settings for tests (few generations, no polish: seconds, not minutes)."""
@@ -52,7 +62,7 @@ def ga_settings():
 def store16(ga_settings):
     from store import build_store
 
-    return build_store(16, "time", ga_settings, seed=3, workers=0)
+    return build_store(16, "time", ga_settings, seed=3, workers=0, settings=build_settings())
 
 
 @pytest.fixture(scope="session")

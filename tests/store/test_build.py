@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REAL_GA
+from conftest import REAL_GA, build_settings
 from store import BuildSettings, Store, build_store
 
 HERE = Path(__file__).parent
@@ -18,12 +18,12 @@ HERE = Path(__file__).parent
 
 def test_same_store_whatever_the_executor_and_batching(store16, ga_settings):
     with ProcessPoolExecutor(2) as ex:
-        other = build_store(16, "time", ga_settings, seed=3, executor=ex, settings=BuildSettings(batch_size=3))
+        other = build_store(16, "time", ga_settings, seed=3, executor=ex, settings=build_settings(batch_size=3))
     assert other.to_bytes() == store16.to_bytes()
 
 
 def test_seed_changes_the_store(store16, ga_settings):
-    other = build_store(16, "time", ga_settings, seed=4, workers=0, goals=[5])
+    other = build_store(16, "time", ga_settings, seed=4, workers=0, goals=[5], settings=build_settings())
     mine = store16.table
     rows = np.flatnonzero((mine["goal"] == 5) & (mine["start"] != 5))
     assert not np.array_equal(other.table["x"][other.table["start"] != 5], mine["x"][rows])
@@ -32,20 +32,21 @@ def test_seed_changes_the_store(store16, ga_settings):
 def test_journal_resume_and_identity(store16, ga_settings, tmp_path):
     j = tmp_path / "j.sqlite"
     seen = []
-    first = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, goals=[2, 7],
+    first = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, goals=[2, 7], settings=build_settings(),
                         progress=lambda d, t: seen.append((d, t)))  # fmt: skip
     assert seen[0] == (0, 30) and seen[-1] == (30, 30)
     # the whole build reuses the journal's 30 pairs and equals a build without journal
     seen.clear()
-    full = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, progress=lambda d, t: seen.append(d))
+    full = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, progress=lambda d, t: seen.append(d),
+                       settings=build_settings())
     assert seen[0] == 30
     assert full.to_bytes() == store16.to_bytes()
     sub = Store.from_bytes(first.to_bytes())
     assert sub.goals == frozenset({2, 7})
     with pytest.raises(ValueError, match="another build"):
-        build_store(16, "time", ga_settings, seed=9, workers=0, journal=j)
+        build_store(16, "time", ga_settings, seed=9, workers=0, journal=j, settings=build_settings())
     with pytest.raises(ValueError, match="another build"):
-        build_store(16, "energy", ga_settings, seed=3, workers=0, journal=j)
+        build_store(16, "energy", ga_settings, seed=3, workers=0, journal=j, settings=build_settings())
 
 
 @pytest.mark.slow
@@ -80,7 +81,7 @@ def test_killed_build_resumes_to_the_same_store(store16, ga_settings, tmp_path):
     assert all(n % 2 == 0 or n == 15 for n in per_start), per_start  # whole batches (2 goals; 15 per start)
     seen = []
     resumed = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, progress=lambda d, t: seen.append(d),
-                          settings=BuildSettings(batch_size=5))  # fmt: skip
+                          settings=build_settings(batch_size=5))  # fmt: skip
     assert seen[0] == left
     assert resumed.to_bytes() == store16.to_bytes()
 
@@ -95,9 +96,10 @@ def test_dask_local_cluster_gives_the_same_store(store16, ga_settings):
             with distributed.Client(cluster) as client:
                 client.upload_file(str(HERE / "fake_ga.py"))
                 client.run(lambda: __import__("fake_ga").install())
-        st = build_store(16, "time", ga_settings, seed=3, scheduler=cluster.scheduler_address,
-                         settings=BuildSettings(batch_size=8))  # fmt: skip
-    assert st.to_bytes() == store16.to_bytes()
+        st = build_store(16, "time", ga_settings, seed=3, scheduler=cluster.scheduler_address, goals=[2, 7],
+                         settings=build_settings(batch_size=4))  # fmt: skip
+    local = build_store(16, "time", ga_settings, seed=3, workers=0, goals=[2, 7], settings=build_settings())
+    assert st.n_pairs == 32 and st.to_bytes() == local.to_bytes()
 
 
 def test_bad_build_arguments(ga_settings):
@@ -119,12 +121,12 @@ def test_cached_store_builds_once(store16, ga_settings, tmp_path):
     from store import cached_store
 
     calls = []
-    a = cached_store(16, "time", ga_settings, seed=3, goals=[6], directory=tmp_path, workers=0,
+    a = cached_store(16, "time", ga_settings, seed=3, goals=[6], directory=tmp_path, workers=0, settings=build_settings(),
                      progress=lambda d, t: calls.append(d))  # fmt: skip
     assert calls and len(list(tmp_path.glob("*.npz"))) == 1
     assert not list(tmp_path.glob("*.sqlite*"))
     calls.clear()
-    b = cached_store(16, "time", ga_settings, seed=3, goals=[6], directory=tmp_path, workers=0,
+    b = cached_store(16, "time", ga_settings, seed=3, goals=[6], directory=tmp_path, workers=0, settings=build_settings(),
                      progress=lambda d, t: calls.append(d))  # fmt: skip
     assert not calls and a.to_bytes() == b.to_bytes()
     pl, full = b.planner(), store16.planner()

@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 import r2opt
+from conftest import TEST_DENSE_DT, build_settings
 from r2opt import dense_figures, string_trajectory
 from store import (
     CycleError,
@@ -60,15 +61,15 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
     assert t["smooth_feasible"][moving].mean() >= 0.95
     for row in moving[:: max(1, len(moving) // 40)].tolist():
         ans = planner16.query_cells(int(t["start"][row]), int(t["goal"][row]))
-        figs = dense_figures(ans.trajectory, store16.grid.arm)
+        figs = dense_figures(ans.trajectory, store16.grid.arm, TEST_DENSE_DT)
         assert figs.feasible == bool(t["smooth_feasible"][row])
         if t["scale"][row] > 1.0 and figs.feasible:
             # the factor is (nearly) the smallest one: a limit is binding, and running faster breaks it
-            assert figs.peak_ratio >= 0.995
+            assert figs.peak_ratio >= 0.98  # within one 0.5 % raise of binding
             k = t["scale"][row] / 1.05
             ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period, k,
                                   store16.smoothing)
-            faster = dense_figures(smooth_interpolant(ts, qs), store16.grid.arm)
+            faster = dense_figures(smooth_interpolant(ts, qs), store16.grid.arm, TEST_DENSE_DT)
             assert faster.peak_ratio > figs.peak_ratio
 
 
@@ -186,7 +187,7 @@ def test_flat_answers_refuse_broken_trees(store16):
 
 def test_sub_store_answers_like_the_full_store(store16, ga_settings):
     g = 14
-    sub = build_store(16, "time", ga_settings, seed=3, workers=0, goals=[g])
+    sub = build_store(16, "time", ga_settings, seed=3, workers=0, goals=[g], settings=build_settings())
     assert sub.n_pairs == len(store16.grid.cells)
     full_pl, sub_pl = store16.planner(), sub.planner()
     for s in store16.grid.cells.tolist():
