@@ -115,7 +115,10 @@ def smooth_trajectory(
 
 
 def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:
-    t = np.union1d(traj.grid(dt), traj.knots)
+    # the dense grid, the knots, and points just before the knots: q̈ of the C¹ curve jumps there
+    kn = traj.knots
+    left = kn[1:] - 1e-9 * max(traj.duration, 1.0)
+    t = np.union1d(np.union1d(traj.grid(dt), kn), left[left > 0])
     s = traj.sample(t=t)
     tau = inverse_dynamics(arm, s.q, s.qd, s.qdd)
     grav = gravity(arm, s.q)
@@ -141,10 +144,12 @@ def feasibility_scale(
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
 
-    k comes from the linear bounds of the module docstring on the unscaled spline's dense grid;
-    the scaled trajectory (:meth:`r2opt.Trajectory.time_scaled`, equal to the spline through the
-    knots a query returns up to round-off) is then checked by :func:`r2opt.dense_figures`, and k
-    raised by 0.5 % while that check fails on torque. Returns ``(k, feasible)``; ``feasible`` is
+    k comes from the linear bounds of the module docstring on the unscaled curve's dense grid,
+    its knots and the left limits at its knots (q̈ of the C¹ curve jumps there); the scaled
+    trajectory (:meth:`r2opt.Trajectory.time_scaled`, equal to the curve through the knots a
+    query returns up to round-off) is then checked by :func:`r2opt.dense_figures` at the step
+    k·dense_dt (the same resolution of the motion as the unscaled check), and k raised by 0.5 %
+    while that check fails on torque. Returns ``(k, feasible)``; ``feasible`` is
     False only where no time scaling can help (the joint range is broken, or the check still fails
     after ``max_raises`` raises).
     """
@@ -153,7 +158,9 @@ def feasibility_scale(
         return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
     k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
     for _ in range(max_raises):
-        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt, tol)
+        # k times slower: the check's step grows with k, so it resolves the motion as finely as the
+        # unscaled check (a 1 ms check of a motion slowed 30 times would cost 30 times as much)
+        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt * k, tol)
         if figs.feasible:
             return float(k), True
         if not figs.joint_range_ok:
