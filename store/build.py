@@ -66,16 +66,15 @@ class BuildSettings:
         Goal cells per batch (one start cell per batch); one journal transaction per batch.
     reductions : Reductions
         Key order and lossless reductions of the tries (:mod:`store.trie`).
-    smoothing : int
-        Passes of the [1, 2, 1]/4 filter over the smoothed reconstruction's interior knots
-        (:mod:`store.reconstruct`); 0 puts a knot on every visited cell's configuration.
+    knots : int
+        K, the equally spaced knots of the smoothed reconstruction (:mod:`store.reconstruct`).
     """
 
     sample_period: float = 0.02
     dense_dt: float = 1e-3
     batch_size: int = 256
     reductions: Reductions = field(default_factory=Reductions)
-    smoothing: int = 1
+    knots: int = 9
 
     def __post_init__(self) -> None:
         for name in ("sample_period", "dense_dt"):
@@ -84,8 +83,8 @@ class BuildSettings:
                 raise ValueError(f"BuildSettings.{name} must be a positive number, got {v!r}")
         if not (isinstance(self.batch_size, int) and self.batch_size >= 1):
             raise ValueError(f"BuildSettings.batch_size must be an integer >= 1, got {self.batch_size!r}")
-        if not (isinstance(self.smoothing, int) and 0 <= self.smoothing <= 100):
-            raise ValueError(f"BuildSettings.smoothing must be an integer in [0, 100], got {self.smoothing!r}")
+        if not (isinstance(self.knots, int) and 2 <= self.knots <= 10_000):
+            raise ValueError(f"BuildSettings.knots must be an integer >= 2, got {self.knots!r}")
         if not isinstance(self.reductions, Reductions):
             raise ValueError("BuildSettings.reductions must be a store.trie.Reductions")
 
@@ -95,7 +94,7 @@ class BuildSettings:
             "sample_period": float(self.sample_period),
             "dense_dt": float(self.dense_dt),
             "reductions": dataclasses.asdict(self.reductions),
-            "smoothing": int(self.smoothing),
+            "knots": int(self.knots),
         }
 
 
@@ -112,7 +111,7 @@ class BatchTask:
     goals: tuple[int, ...]
     sample_period: float
     dense_dt: float
-    smoothing: int = 0
+    knots: int = 9
 
 
 def _jsonable(obj):
@@ -160,7 +159,7 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
             raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
-        k, ok = feasibility_scale(path, grid.configs, task.sample_period, arm, task.dense_dt, smoothing=task.smoothing)
+        k, ok = feasibility_scale(path, grid.configs, task.sample_period, arm, task.dense_dt, knots=task.knots)
         rec = np.concatenate(
             [X[i], [f[i], figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2, float(figs.feasible), k, float(ok)]]
         )
@@ -280,7 +279,7 @@ def build_store(
                  len(batches))
         tasks = [
             BatchTask(grid.n_cells, arm, criterion, ga_settings, seed, s, gs, settings.sample_period,
-                      settings.dense_dt, settings.smoothing)
+                      settings.dense_dt, settings.knots)
             for s, gs in batches
         ]  # fmt: skip
         t0 = time.perf_counter()

@@ -92,22 +92,12 @@ class Answer:
 
     @property
     def trajectory(self) -> Trajectory:
-        """The continuous motion through (t, q).
-
-        Hold (the paper's): the clamped cubic spline through the N samples (r2opt's rule for
-        samples). Smoothed: the shape-preserving Hermite curve of
-        :func:`store.reconstruct.smooth_interpolant` through the knots.
-        """
+        """The continuous motion: the clamped cubic spline through (t, q) (r2opt's rule for samples)."""
         c = self._lazy()
         if "trajectory" not in c:
             s, g = self.pair
             label = f"store {'smooth' if self.smooth else 'hold'} {s}->{g}"
-            if self.smooth:
-                from .reconstruct import smooth_interpolant
-
-                c["trajectory"] = smooth_interpolant(self.t, self.q, label=label)
-            else:
-                c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
+            c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
         return c["trajectory"]
 
     def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

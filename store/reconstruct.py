@@ -7,16 +7,15 @@ N = Σ n_i:
 * :func:`hold_samples` — the paper's reconstruction: N samples, q_j = q(c_i) for
   S_i ≤ j < S_i + n_i, at t_j = j δ; made continuous by the project's one rule for samples (the
   clamped cubic spline, :meth:`r2opt.Trajectory.from_samples`).
-* :func:`smooth_knots` — one knot per visited cell, q(c_i) at t_i = (S_i + (n_i − 1)/2) δ (the
-  middle of the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k; the
-  interior knots' configurations then get P passes of the [1, 2, 1]/4 filter
-  q_i ← q_{i−1}/4 + q_i/2 + q_{i+1}/4 (P = 0: the spline passes through every visited cell's
-  configuration; P ≥ 1 damps the zig-zag between neighbouring cells' representative points that
-  the cell grid imposes). The motion through the knots is :func:`smooth_interpolant`: a piecewise
-  cubic Hermite curve with the shape-preserving (PCHIP, Fritsch–Carlson) slopes and zero slopes
-  at both ends (rest to rest). Unlike the clamped spline it never overshoots its knots — with
-  cells' dwell times as uneven as a GA's motion gives, the clamped spline swings far outside the
-  knots (and the joint range) — and it is C¹, so torques stay finite and are checked densely.
+* :func:`smooth_knots` — the *cell curve*: q(c_i) at t_i = (S_i + (n_i − 1)/2) δ (the middle of
+  the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k, joined by straight
+  segments, resampled at K equally spaced instants (``BuildSettings.knots``, 9 = m + 2 by
+  default: as many configurations as a GA string), the end configurations kept exactly; made
+  continuous by the same clamped cubic spline. A knot per visited cell makes the motion follow
+  the zig-zag between neighbouring cells' representative points, which the tight τ2 limit of
+  the default arm punishes (measured: the median time-scaling factor at n_C = 256 was ~5× larger
+  than with K = 9); resampling at equal steps also keeps the spline from swinging out of the
+  joint range, which it did through knots as unevenly spaced as the cells' dwell times.
 
 q(c_i) includes the cell's turn: q1 moved by 2π w_i and kept in the joint range [−π, π]
 (:mod:`store.paths`): a cell whose representative's q1 lies across ±π from the motion gets q1 = ±π
@@ -41,8 +40,7 @@ from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory, dense_figu
 
 from .paths import CellPath
 
-__all__ = ["hold_samples", "smooth_knots", "smooth_interpolant", "hold_trajectory", "smooth_trajectory",
-           "feasibility_scale"]
+__all__ = ["hold_samples", "smooth_knots", "hold_trajectory", "smooth_trajectory", "feasibility_scale"]
 
 #: the time-scaling factor aims this far (relative) inside the torque limits
 SCALE_MARGIN = 5e-4
@@ -61,61 +59,35 @@ def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> t
 
 
 def smooth_knots(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, smoothing: int = 0
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(t (L,), q (L, 2)) of the smoothed reconstruction's knots (module docstring)."""
+    """(t (K,), q (K, 2)) of the smoothed reconstruction's knots (module docstring)."""
+    from .walk import resample_knots
+
     counts = path.counts.astype(np.int64)
     start = np.concatenate([[0], np.cumsum(counts)[:-1]])
     step = scale * sample_period
     t = (start + 0.5 * (counts - 1)) * step
     t[0] = 0.0
     t[-1] = (counts.sum() - 1) * step
-    q = _path_configs(path, configs)
-    if len(q) > 2:
-        for _ in range(int(smoothing)):
-            q[1:-1] = 0.25 * q[:-2] + 0.5 * q[1:-1] + 0.25 * q[2:]
-    return t, q
+    ck = np.concatenate([t[:, None], _path_configs(path, configs)], axis=1)
+    out = resample_knots(ck, knots)
+    return out[:, 0].copy(), out[:, 1:].copy()
 
 
 def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, label: str = "hold") -> Trajectory:
     return Trajectory.from_samples(*hold_samples(path, configs, sample_period), label=label)
 
 
-def smooth_interpolant(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> Trajectory:
-    """Cubic Hermite through knots (t_i, q_i) with PCHIP slopes and q̇ = 0 at both ends.
-
-    Interior slopes (per joint), h_i = t_{i+1} − t_i, d_i = (q_{i+1} − q_i)/h_i:
-    m_i = 0 where d_{i−1} d_i ≤ 0, else (w1 + w2)/(w1/d_{i−1} + w2/d_i) with w1 = 2h_i + h_{i−1},
-    w2 = h_i + 2h_{i−1}; m_1 = m_L = 0. The curve stays between neighbouring knot values.
-    """
-    t = np.asarray(t, dtype=float)
-    q = np.asarray(q, dtype=float)
-    if len(t) < 3:
-        return Trajectory.from_samples(t, q, label=label)  # 1 point: hold; 2: the rest-to-rest cubic
-    from scipy.interpolate import CubicHermiteSpline, PPoly
-
-    h = np.diff(t)[:, None]
-    d = np.diff(q, axis=0) / h
-    m = np.zeros_like(q)
-    w1 = 2 * h[1:] + h[:-1]
-    w2 = h[1:] + 2 * h[:-1]
-    same = (d[:-1] * d[1:]) > 0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        hm = (w1 + w2) / (w1 / d[:-1] + w2 / d[1:])
-    m[1:-1] = np.where(same, hm, 0.0)
-    spl = CubicHermiteSpline(t - t[0], q, m, axis=0)
-    return Trajectory(PPoly(spl.c, spl.x), label)
-
-
 def smooth_trajectory(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, smoothing: int = 0,
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9,
     label: str = "smooth",
 ) -> Trajectory:
-    return smooth_interpolant(*smooth_knots(path, configs, sample_period, scale, smoothing), label=label)
+    return Trajectory.from_samples(*smooth_knots(path, configs, sample_period, scale, knots), label=label)
 
 
 def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:
-    # the dense grid, the knots, and points just before the knots: q̈ of the C¹ curve jumps there
+    # the dense grid, the knots, and points just before the knots (where q̈ may jump)
     kn = traj.knots
     left = kn[1:] - 1e-9 * max(traj.duration, 1.0)
     t = np.union1d(np.union1d(traj.grid(dt), kn), left[left > 0])
@@ -140,7 +112,7 @@ def feasibility_scale(
     dense_dt: float = DEFAULT_DENSE_DT,
     tol: float = FEASIBILITY_TOL,
     max_raises: int = 40,
-    smoothing: int = 0,
+    knots: int = 9,
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
 
@@ -153,7 +125,7 @@ def feasibility_scale(
     False only where no time scaling can help (the joint range is broken, or the check still fails
     after ``max_raises`` raises).
     """
-    base = smooth_trajectory(path, configs, sample_period, smoothing=smoothing)
+    base = smooth_trajectory(path, configs, sample_period, knots=knots)
     if len(path.cells) < 2:
         return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
     k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)

@@ -121,8 +121,9 @@ class Store:
         return float(self.meta["build"]["sample_period"])
 
     @property
-    def smoothing(self) -> int:
-        return int(self.meta["build"].get("smoothing", 0))
+    def knots(self) -> int:
+        """K, the knots of the smoothed reconstruction."""
+        return int(self.meta["build"]["knots"])
 
     @property
     def n_pairs(self) -> int:
@@ -176,7 +177,7 @@ class Store:
             g = self.grid
             self._cache["packed"] = pack(
                 self.tries, self.pair_row(), g.configs, self.table["scale"], self.sample_period,
-                g.arm.reach, g.arm.inner_reach, g.width, g.side, self.smoothing,
+                g.arm.reach, g.arm.inner_reach, g.width, g.side, self.knots,
             )  # fmt: skip
         return self._cache["packed"]
 

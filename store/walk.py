@@ -16,7 +16,7 @@ Float array ``F``::
     F[0] sample period δ   F[1] R = l1 + l2   F[2] cell width w   F[3] inner radius
     F[4] outer radius with slack   F[5] inner radius with slack   F[6] offset of the
     configuration table (n_C·2·2: cell, branch index, joint)   F[7] offset of the per-row
-    time-scaling factors   F[8] smoothing passes
+    time-scaling factors   F[8] knots K of the smoothed reconstruction
 
 Steps 1–6 of section 7: (1) the key [s:g] from the tables A, B; (2) the current tree is the start
 cell's; (3) follow the key bits to a leaf and compare its check bits; (4) the leaf gives the sample
@@ -28,9 +28,10 @@ Reconstructions (the first knot at 0, δ the sample period, c_i the visited cell
 S_i = n_1 + … + n_{i−1} the index of the first sample of c_i, N = Σ n_i):
 
 * hold (the paper's): N samples q_j = q(c_i) for S_i ≤ j < S_i + n_i at t_j = j δ;
-* smooth: one knot per visited cell, q(c_i) at t_i = (S_i + (n_i − 1)/2) δ, with t_1 = 0 and
-  t_L = (N − 1) δ, all times multiplied by the pair's stored time-scaling factor k ≥ 1; the
-  interior knots' configurations then get the store's number of [1, 2, 1]/4 smoothing passes.
+* smooth: the cell curve — q(c_i) at t_i = (S_i + (n_i − 1)/2) δ, with t_1 = 0 and
+  t_L = (N − 1) δ, all times multiplied by the pair's stored time-scaling factor k ≥ 1, joined by
+  straight segments — resampled at K equally spaced instants (K = m + 2 = 9 by default: a GA
+  string's worth of configurations), the ends kept exactly.
 
 A leaf's branch field holds (turn + 1)·2 + branch bit: q1 of the cell's configuration is moved by
 2π·turn and kept inside the joint range [−π, π] (:mod:`store.paths`).
@@ -59,7 +60,7 @@ _TWO_PI = 2.0 * np.pi
 
 def pack(tries, pair_row: np.ndarray, configs: np.ndarray, scales: np.ndarray, sample_period: float,
          reach: float, inner_reach: float, width: float, side: int,
-         smoothing: int = 0) -> tuple[np.ndarray, np.ndarray]:
+         knots: int = 9) -> tuple[np.ndarray, np.ndarray]:
     """The two flat arrays of the walk (module docstring)."""
     n = len(tries.roots)
     parts = [tries.roots, tries.child, tries.leaves.reshape(-1), tries.key_a, tries.key_b, pair_row.reshape(-1)]
@@ -78,7 +79,7 @@ def pack(tries, pair_row: np.ndarray, configs: np.ndarray, scales: np.ndarray, s
     F = np.empty(_FH + len(cfg) + len(scales))
     tol = 1e-12
     F[:_FH] = [sample_period, reach, width, inner_reach, reach * (1 + tol), inner_reach * (1 - tol) - tol,
-               _FH, _FH + len(cfg), smoothing]
+               _FH, _FH + len(cfg), knots]
     F[_FH : _FH + len(cfg)] = cfg
     F[_FH + len(cfg) :] = scales
     return I, F
@@ -167,18 +168,7 @@ def _answer(I, F, s, g, smooth):
             start += counts[i]
         out[0, 0] = 0.0
         out[L - 1, 0] = (start - 1) * scale
-        passes = int(F[8])
-        if passes > 0 and L > 2:
-            prev = np.empty(2)
-            for _ in range(passes):
-                prev[0] = out[0, 1]
-                prev[1] = out[0, 2]
-                for i in range(1, L - 1):
-                    for j in range(2):
-                        cur = out[i, j + 1]
-                        out[i, j + 1] = 0.25 * prev[j] + 0.5 * cur + 0.25 * out[i + 1, j + 1]
-                        prev[j] = cur
-        return OK, row, out
+        return OK, row, _resample(out, int(F[8]))
     N = 0
     for i in range(L):
         N += counts[i]
@@ -195,6 +185,37 @@ def _answer(I, F, s, g, smooth):
             out[j, 2] = q2
             j += 1
     return OK, row, out
+
+
+@numba.njit(cache=True, nogil=True)
+def _resample(ck, K):
+    """The piecewise-linear curve through the cell knots ck (L, 3: t, q1, q2) at K equal steps."""
+    L = ck.shape[0]
+    if L < 2:
+        return ck
+    T = ck[L - 1, 0]
+    out = np.empty((K, 3))
+    step = T / (K - 1)
+    i = 0
+    for j in range(K):
+        tj = j * step if j < K - 1 else T
+        while i < L - 2 and ck[i + 1, 0] < tj:
+            i += 1
+        w = (tj - ck[i, 0]) / (ck[i + 1, 0] - ck[i, 0])
+        w = min(max(w, 0.0), 1.0)
+        out[j, 0] = tj
+        out[j, 1] = ck[i, 1] + w * (ck[i + 1, 1] - ck[i, 1])
+        out[j, 2] = ck[i, 2] + w * (ck[i + 1, 2] - ck[i, 2])
+    out[0, 1] = ck[0, 1]
+    out[0, 2] = ck[0, 2]
+    out[K - 1, 1] = ck[L - 1, 1]
+    out[K - 1, 2] = ck[L - 1, 2]
+    return out
+
+
+def resample_knots(ck: np.ndarray, knots: int) -> np.ndarray:
+    """Python entry to the compiled resampling (the same code the query runs)."""
+    return _resample(np.ascontiguousarray(ck, dtype=float), int(knots))
 
 
 @numba.njit(cache=True, nogil=True)

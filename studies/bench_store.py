@@ -151,8 +151,13 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     g = Grid(slice_n)
     n_goals = 1 if quick else 4
     goal_cells = g.cells[:: max(1, len(g.cells) // n_goals)][:n_goals].tolist()
-    for label, settings in (("default GA (dense term + polish)", GASettings.default()),
-                            ("plain GA (paper)", GASettings.paper())):
+    try:
+        import ga.polish  # noqa: F401
+
+        default = ("default GA (dense term + polish)", GASettings.default())
+    except ImportError:  # the polish is optional: measure the dense term alone and say so
+        default = ("default GA without polish (ga.polish missing)", GASettings.default(polish=False))
+    for label, settings in (default, ("plain GA (paper)", GASettings.paper())):
         if quick:
             settings = dataclasses.replace(settings, generations=10)
         sl, wall = _build(slice_n, "time", settings, goals=goal_cells, workers=workers)

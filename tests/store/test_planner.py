@@ -13,7 +13,7 @@ from store import (
     build_store,
 )
 from store.paths import cell_path
-from store.reconstruct import hold_samples, smooth_interpolant, smooth_knots
+from store.reconstruct import hold_samples, smooth_knots
 
 
 def test_every_pair_follows_its_loop_erased_ga_path(store16, planner16):
@@ -33,7 +33,7 @@ def test_every_pair_follows_its_loop_erased_ga_path(store16, planner16):
         assert ans.branches.tolist() == path.branches.tolist()
         # the answers are the documented reconstructions, to the bit
         assert ans.turns.tolist() == path.turns.tolist()
-        ts, qs = smooth_knots(path, g.configs, st.sample_period, t["scale"][row], st.smoothing)
+        ts, qs = smooth_knots(path, g.configs, st.sample_period, t["scale"][row], st.knots)
         assert np.array_equal(ans.t, ts) and np.array_equal(ans.q, qs)
         hold = pl.query_cells(s, e, smooth=False)
         th, qh = hold_samples(path, g.configs, st.sample_period)
@@ -68,8 +68,8 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
             assert figs.peak_ratio >= 0.98  # within one 0.5 % raise of binding
             k = t["scale"][row] / 1.05
             ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period, k,
-                                  store16.smoothing)
-            faster = dense_figures(smooth_interpolant(ts, qs), store16.grid.arm, TEST_DENSE_DT)
+                                  store16.knots)
+            faster = dense_figures(r2opt.Trajectory.from_samples(ts, qs), store16.grid.arm, TEST_DENSE_DT)
             assert faster.peak_ratio > figs.peak_ratio
 
 
