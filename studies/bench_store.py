@@ -12,7 +12,8 @@
 
 and returns all rows as one long DataFrame (``table``, ``n_cells``, ``variant``, ``metric``,
 ``value``). The stores for the latency rows are built with reduced GA settings (few generations,
-no polish: the tree shapes, not the answers' quality, decide latency and size), and the build
+no polish) and a 5 ms dense-check step: the tree shapes, not the answers' quality, decide latency
+and size. The build
 throughput at the project's default settings is measured on a slice (every start cell, a few goal
 cells) and projected to the whole grid.
 """
@@ -57,11 +58,12 @@ def _latency(planner, starts: np.ndarray, goals: np.ndarray, smooth: bool) -> np
     return out / 1e3
 
 
-def _build(n_cells, criterion, settings, goals=None, workers=None):
-    from store import build_store
+def _build(n_cells, criterion, settings, goals=None, workers=None, build=None):
+    from store import BuildSettings, build_store
 
     t0 = time.perf_counter()
-    st = build_store(n_cells, criterion, settings, seed=0, goals=goals, workers=workers)
+    st = build_store(n_cells, criterion, settings, seed=0, goals=goals, workers=workers,
+                     settings=build or BuildSettings())  # fmt: skip
     return st, time.perf_counter() - t0
 
 
@@ -69,7 +71,7 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     """Run the benchmark (module docstring); ``quick`` keeps it under ~30 s."""
     from ga import GASettings
 
-    from store import Reductions, Store
+    from store import BuildSettings, Reductions, Store
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -90,13 +92,13 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
 
     stores = {}
     for n in grids:
-        st, wall = _build(n, "time", fast, workers=workers)
+        st, wall = _build(n, "time", fast, workers=workers, build=BuildSettings(dense_dt=5e-3))
         stores[n] = st
         moving = int((st.table["start"] != st.table["goal"]).sum())
         build_rows.append({
             "n_cells": n, "variant": "reduced GA (latency stores)", "pairs": moving, "wall_s": wall,
             "pairs_per_s": moving / wall, "peak_rss_mb": _peak_rss_mb(), "workers": workers,
-            "ga_settings": repr(dataclasses.asdict(fast)), "projected_full_s": wall,
+            "ga_settings": repr(dataclasses.asdict(fast)) + " dense_dt=5ms", "projected_full_s": wall,
         })  # fmt: skip
         rng = np.random.default_rng(n)
         starts = _random_points(rng, n_queries, st.grid.arm.reach)

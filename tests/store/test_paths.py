@@ -86,3 +86,24 @@ def cell_path_of_samples_for(q, g):
     from store.paths import cell_path_of_samples
 
     return cell_path_of_samples(q, g)
+
+
+def test_revisiting_trajectory_is_stored_and_answered_loop_erased():
+    from store import Reductions, Store
+    from store.store import PAIR_COLUMNS
+
+    g = Grid(16)
+    pts = np.array([[1.5, -0.5], [1.5, 0.5], [1.5, -0.5], [0.5, -0.5]])
+    traj = Trajectory.from_samples(np.array([0.0, 0.3, 0.6, 0.9]), inverse(g.arm, pts))
+    path = cell_path(traj, g, 0.02)
+    s, e = int(path.cells[0]), int(path.cells[-1])
+    table = {c: np.zeros(1, dtype=np.dtype(dt)) for c, dt in PAIR_COLUMNS.items() if c != "x"}
+    table.update(start=np.array([s], np.int32), goal=np.array([e], np.int32), x=np.zeros((1, 15)),
+                 scale=np.ones(1))  # fmt: skip
+    meta = {"criterion": "time", "ga_settings": None, "seed": 0, "goals": None,
+            "build": {"sample_period": 0.02, "dense_dt": 1e-3, "knots": 9, "reductions": {}}}  # fmt: skip
+    st = Store.from_paths(g, meta, table, [path], Reductions())
+    for layout in ("flat", "trie"):
+        ans = st.planner(layout).query_cells(s, e, smooth=False)
+        assert ans.cells.tolist() == path.cells.tolist() == [s, e]
+        assert len(ans.t) == path.n_samples  # the erased samples are kept: the duration is unchanged
