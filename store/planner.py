@@ -92,12 +92,22 @@ class Answer:
 
     @property
     def trajectory(self) -> Trajectory:
-        """The continuous motion: the clamped cubic spline through (t, q) (r2opt's rule for samples)."""
+        """The continuous motion through (t, q).
+
+        Hold: the clamped cubic spline through the samples (r2opt's rule for samples). Smoothed:
+        :func:`store.reconstruct.smooth_curve` (that spline, or a shape-preserving Hermite curve
+        where the spline would leave the joint range).
+        """
         c = self._lazy()
         if "trajectory" not in c:
             s, g = self.pair
             label = f"store {'smooth' if self.smooth else 'hold'} {s}->{g}"
-            c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
+            if self.smooth:
+                from .reconstruct import smooth_curve
+
+                c["trajectory"] = smooth_curve(self.t, self.q, label=label)
+            else:
+                c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
         return c["trajectory"]
 
     def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

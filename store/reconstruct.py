@@ -11,7 +11,8 @@ N = Σ n_i:
   the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k, joined by straight
   segments, resampled at K equally spaced instants (``BuildSettings.knots``, 9 = m + 2 by
   default: as many configurations as a GA string), the end configurations kept exactly; made
-  continuous by the same clamped cubic spline. A knot per visited cell makes the motion follow
+  continuous by the same clamped cubic spline, or — where that spline would leave the joint range
+  — by a shape-preserving Hermite curve (:func:`smooth_curve`). A knot per visited cell makes the motion follow
   the zig-zag between neighbouring cells' representative points, which the tight τ2 limit of
   the default arm punishes (measured: the median time-scaling factor at n_C = 256 was ~5× larger
   than with K = 9); resampling at equal steps also keeps the spline from swinging out of the
@@ -40,7 +41,8 @@ from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory, dense_figu
 
 from .paths import CellPath
 
-__all__ = ["hold_samples", "smooth_knots", "hold_trajectory", "smooth_trajectory", "feasibility_scale"]
+__all__ = ["hold_samples", "smooth_knots", "smooth_curve", "hold_trajectory", "smooth_trajectory",
+           "feasibility_scale"]
 
 #: the time-scaling factor aims this far (relative) inside the torque limits
 SCALE_MARGIN = 5e-4
@@ -79,11 +81,64 @@ def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, l
     return Trajectory.from_samples(*hold_samples(path, configs, sample_period), label=label)
 
 
+def _pchip_curve(t: np.ndarray, q: np.ndarray, label: str) -> Trajectory:
+    """Cubic Hermite through knots (t_i, q_i) with PCHIP slopes and q̇ = 0 at both ends.
+
+    Interior slopes (per joint), h_i = t_{i+1} − t_i, d_i = (q_{i+1} − q_i)/h_i:
+    m_i = 0 where d_{i−1} d_i ≤ 0, else (w1 + w2)/(w1/d_{i−1} + w2/d_i) with w1 = 2h_i + h_{i−1},
+    w2 = h_i + 2h_{i−1}; m_1 = m_L = 0. The curve stays between neighbouring knot values.
+    """
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if len(t) < 3:
+        return Trajectory.from_samples(t, q, label=label)  # 1 point: hold; 2: the rest-to-rest cubic
+    from scipy.interpolate import CubicHermiteSpline, PPoly
+
+    h = np.diff(t)[:, None]
+    d = np.diff(q, axis=0) / h
+    m = np.zeros_like(q)
+    w1 = 2 * h[1:] + h[:-1]
+    w2 = h[1:] + 2 * h[:-1]
+    same = (d[:-1] * d[1:]) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hm = (w1 + w2) / (w1 / d[:-1] + w2 / d[1:])
+    m[1:-1] = np.where(same, hm, 0.0)
+    spl = CubicHermiteSpline(t - t[0], q, m, axis=0)
+    return Trajectory(PPoly(spl.c, spl.x), label)
+
+
+#: points per interval of the joint-range test of :func:`smooth_curve` (fixed fractions of each
+#: interval, so the test does not depend on a uniform time scaling of the knots)
+_RANGE_POINTS = 64
+#: the clamped spline is kept when it stays this far inside ±π
+_RANGE_MARGIN = 1e-6
+
+
+def smooth_curve(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> Trajectory:
+    """The smoothed reconstruction's continuous motion through knots (t_i, q_i).
+
+    The clamped cubic spline (r2opt's rule for samples) when it stays inside the joint range
+    (|q| ≤ π − 10⁻⁶ at 64 fixed fractions of every interval); otherwise the shape-preserving
+    cubic Hermite curve (PCHIP slopes, zero slopes at both ends), which never leaves the range of
+    its knots. The test only looks at the path, so it gives the same choice for the knots at any
+    uniform time scaling.
+    """
+    spline = Trajectory.from_samples(t, q, label=label)
+    if len(t) < 3:
+        return spline
+    x = np.asarray(spline.knots)
+    frac = np.linspace(0.0, 1.0, _RANGE_POINTS + 1)
+    pts = (x[:-1, None] + np.diff(x)[:, None] * frac[None, :]).ravel()
+    if np.abs(spline.poly(pts)).max() <= np.pi - _RANGE_MARGIN:
+        return spline
+    return _pchip_curve(t, q, label)
+
+
 def smooth_trajectory(
     path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9,
     label: str = "smooth",
 ) -> Trajectory:
-    return Trajectory.from_samples(*smooth_knots(path, configs, sample_period, scale, knots), label=label)
+    return smooth_curve(*smooth_knots(path, configs, sample_period, scale, knots), label=label)
 
 
 def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:

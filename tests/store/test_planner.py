@@ -13,7 +13,7 @@ from store import (
     build_store,
 )
 from store.paths import cell_path
-from store.reconstruct import hold_samples, smooth_knots
+from store.reconstruct import hold_samples, smooth_curve, smooth_knots
 
 
 def test_every_pair_follows_its_loop_erased_ga_path(store16, planner16):
@@ -69,7 +69,7 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
             k = t["scale"][row] / 1.05
             ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period, k,
                                   store16.knots)
-            faster = dense_figures(r2opt.Trajectory.from_samples(ts, qs), store16.grid.arm, TEST_DENSE_DT)
+            faster = dense_figures(smooth_curve(ts, qs), store16.grid.arm, TEST_DENSE_DT)
             assert faster.peak_ratio > figs.peak_ratio
 
 
@@ -199,3 +199,21 @@ def test_sub_store_answers_like_the_full_store(store16, ga_settings):
         sub_pl.query_cells(1, 13)
     with pytest.raises(ValueError, match="goals"):
         build_store(16, "time", ga_settings, workers=0, goals=[99])
+
+
+def test_smooth_curve_stays_in_the_joint_range():
+    from store.reconstruct import smooth_curve
+
+    # knots that touch q1 = pi: the clamped spline would overshoot it, the fallback may not
+    t = np.linspace(0.0, 1.6, 9)
+    q = np.stack([np.array([0.0, 1.5, 2.8, np.pi, np.pi, 2.9, 2.0, 1.0, 0.5]), np.zeros(9)], axis=1)
+    spline = r2opt.Trajectory.from_samples(t, q)
+    assert np.abs(spline.sample(1e-3).q).max() > np.pi
+    curve = smooth_curve(t, q)
+    s = curve.sample(1e-3)
+    assert np.abs(s.q).max() <= np.pi + 1e-12
+    assert np.allclose(curve.q(t), q) and np.allclose(s.qd[[0, -1]], 0.0)
+    # the same choice at any uniform time scaling, and the plain spline where it stays inside
+    assert np.allclose(smooth_curve(3.7 * t, q).q(3.7 * t), q)
+    inside = q * 0.5
+    assert np.array_equal(smooth_curve(t, inside).poly.c, r2opt.Trajectory.from_samples(t, inside).poly.c)
