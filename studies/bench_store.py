@@ -187,3 +187,50 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     pd.DataFrame(build_rows).to_csv(out_dir / "store_build.csv", index=False)
     df.to_csv(out_dir / "store_bench.csv", index=False)
     return df
+
+
+def measure(store, n_queries: int = 20000, n_checked: int = 400, seed: int = 0) -> dict:
+    """Latency (both layouts, both reconstructions), dense feasibility of random answers and the
+    node counts of every reduction, for one store (the figures of docs/store.md)."""
+    from r2opt import dense_figures
+
+    from store import Reductions
+
+    rng = np.random.default_rng(seed)
+    reach = store.grid.arm.reach
+    starts, goals = _random_points(rng, n_queries, reach), _random_points(rng, n_queries, reach)
+    out: dict = {"n_cells": store.grid.n_cells, "pairs": store.n_pairs, "file_bytes": len(store.to_bytes())}
+    for layout in ("flat", "trie"):
+        pl = store.planner(layout)
+        for smooth in (True, False):
+            lat = _latency(pl, starts, goals, smooth)
+            key = f"{layout}_{'smooth' if smooth else 'hold'}"
+            out[f"{key}_median_us"] = float(np.median(lat))
+            out[f"{key}_p99_us"] = float(np.percentile(lat, 99))
+    pl = store.planner()
+    ok = sum(dense_figures(pl.query(a, b).trajectory, store.grid.arm).feasible
+             for a, b in zip(starts[:n_checked].tolist(), goals[:n_checked].tolist()))  # fmt: skip
+    out["random_answers_feasible_1ms"] = ok / n_checked
+    t = store.table
+    mv = t["start"] != t["goal"]
+    out["smooth_feasible_rate"] = float(t["smooth_feasible"][mv].mean())
+    out["ga_feasible_rate"] = float(t["feasible"][mv].mean())
+    out["scale_p10_p50_p90_p99"] = np.percentile(t["scale"][mv], [10, 50, 90, 99]).round(3).tolist()
+    for name, red in (("unpruned_concat", Reductions.none("concat")), ("paper_concat", Reductions.paper("concat")),
+                      ("merge_absorb_morton4", Reductions("morton4", True, True, False)),
+                      ("all_concat", Reductions("concat", True, True, True))):
+        s = store.with_reductions(red).tries.stats
+        out[f"nodes_{name}"] = s["nodes"]
+    out["nodes_default"] = store.tries.stats["nodes"]
+    out["reduction_vs_unpruned"] = out["nodes_unpruned_concat"] / out["nodes_default"]
+    out["trie_bytes_default"] = store.tries.nbytes
+    return out
+
+
+if __name__ == "__main__":  # python -m studies.bench_store STORE.npz: the figures of one store as JSON
+    import json
+    import sys
+
+    from store import Store
+
+    print(json.dumps(measure(Store.load(sys.argv[1])), indent=1))
