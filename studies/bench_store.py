@@ -227,10 +227,51 @@ def measure(store, n_queries: int = 20000, n_checked: int = 400, seed: int = 0) 
     return out
 
 
-if __name__ == "__main__":  # python -m studies.bench_store STORE.npz: the figures of one store as JSON
+def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
+    """Median time-scaling factor each smoothed-reconstruction variant would need, on random pairs.
+
+    Variants: the GA's own answer; a knot per visited cell through the clamped spline (with and
+    without four [1, 2, 1]/4 passes); the cell curve resampled at 9 and 5 knots (spline); at 9
+    knots through the shape-preserving Hermite curve.
+    """
+    from r2opt import Trajectory, string_trajectory
+
+    from store.reconstruct import SCALE_MARGIN, _min_scale, _path_configs, _pchip_curve, smooth_knots
+
+    g = store.grid
+    t = store.table
+    paths = store.paths()
+    rows = np.random.default_rng(seed).choice(np.flatnonzero(t["start"] != t["goal"]), n_pairs, replace=False)
+    res: dict[str, list[float]] = {}
+
+    def add(name, traj):
+        res.setdefault(name, []).append(_min_scale(traj, g.arm, 1e-3, SCALE_MARGIN))
+
+    for r in rows.tolist():
+        p = paths[r]
+        add("ga_answer", string_trajectory(t["x"][r], g.configs[p.cells[0], 0], g.configs[p.cells[-1], 0]))
+        counts = p.counts
+        start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        tk = (start + 0.5 * (counts - 1)) * store.sample_period
+        tk[0], tk[-1] = 0.0, (counts.sum() - 1) * store.sample_period
+        qk = _path_configs(p, g.configs)
+        add("knot_per_cell_spline", Trajectory.from_samples(tk, qk))
+        q4 = qk.copy()
+        for _ in range(4):
+            if len(q4) > 2:
+                q4[1:-1] = 0.25 * q4[:-2] + 0.5 * q4[1:-1] + 0.25 * q4[2:]
+        add("knot_per_cell_spline_4_passes", Trajectory.from_samples(tk, q4))
+        for k in (9, 5):
+            add(f"resampled_{k}_spline", Trajectory.from_samples(*smooth_knots(p, g.configs, store.sample_period, 1.0, k)))
+        add("resampled_9_hermite", _pchip_curve(*smooth_knots(p, g.configs, store.sample_period, 1.0, 9), "h"))
+    return {f"median_scale_{k}": float(np.median(v)) for k, v in res.items()}
+
+
+if __name__ == "__main__":  # python -m studies.bench_store STORE.npz [--variants]: one store's figures as JSON
     import json
     import sys
 
     from store import Store
 
-    print(json.dumps(measure(Store.load(sys.argv[1])), indent=1))
+    st = Store.load(sys.argv[1])
+    print(json.dumps(reconstruction_variants(st) if "--variants" in sys.argv else measure(st), indent=1))
