@@ -7,14 +7,20 @@ N = Σ n_i:
 * :func:`hold_samples` — the paper's reconstruction: N samples, q_j = q(c_i) for
   S_i ≤ j < S_i + n_i, at t_j = j δ; made continuous by the project's one rule for samples (the
   clamped cubic spline, :meth:`r2opt.Trajectory.from_samples`).
-* :func:`smooth_knots` — one knot per visited cell, q(c_i) at t_i = (S_i + (n_i − 1)/2) δ (the
-  middle of the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k; the
-  interior knots' configurations then get P passes of the [1, 2, 1]/4 filter
-  q_i ← q_{i−1}/4 + q_i/2 + q_{i+1}/4 (P = 0: the spline passes through every visited cell's
-  configuration; P ≥ 1 damps the zig-zag between neighbouring cells' representative points that
-  the cell grid imposes); again the clamped cubic spline through the knots.
+* :func:`smooth_knots` — the *cell curve*: q(c_i) at t_i = (S_i + (n_i − 1)/2) δ (the middle of
+  the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k, joined by straight
+  segments, resampled at K equally spaced instants (``BuildSettings.knots``, 9 = m + 2 by
+  default: as many configurations as a GA string), the end configurations kept exactly; made
+  continuous by the same clamped cubic spline, or — where that spline would leave the joint range
+  — by a shape-preserving Hermite curve (:func:`smooth_curve`). A knot per visited cell makes the motion follow
+  the zig-zag between neighbouring cells' representative points, which the tight τ2 limit of
+  the default arm punishes (measured: the median time-scaling factor at n_C = 256 was ~5× larger
+  than with K = 9); resampling at equal steps also keeps the spline from swinging out of the
+  joint range, which it did through knots as unevenly spaced as the cells' dwell times.
 
-q(c_i) includes the cell's turn: q1 moved by 2π w_i (:mod:`store.paths`).
+q(c_i) includes the cell's turn: q1 moved by 2π w_i and kept in the joint range [−π, π]
+(:mod:`store.paths`): a cell whose representative's q1 lies across ±π from the motion gets q1 = ±π
+instead of a jump of 2π.
 
 These mirror the compiled walk of :mod:`store.walk` operation for operation (tested).
 
@@ -35,7 +41,8 @@ from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory, dense_figu
 
 from .paths import CellPath
 
-__all__ = ["hold_samples", "smooth_knots", "hold_trajectory", "smooth_trajectory", "feasibility_scale"]
+__all__ = ["hold_samples", "smooth_knots", "smooth_curve", "hold_trajectory", "smooth_trajectory",
+           "feasibility_scale"]
 
 #: the time-scaling factor aims this far (relative) inside the torque limits
 SCALE_MARGIN = 5e-4
@@ -43,7 +50,7 @@ SCALE_MARGIN = 5e-4
 
 def _path_configs(path: CellPath, configs: np.ndarray) -> np.ndarray:
     q = configs[path.cells, np.where(path.branches > 0, 0, 1)].copy()
-    q[:, 0] += path.turns * (2.0 * np.pi)
+    q[:, 0] = np.minimum(np.maximum(q[:, 0] + path.turns * (2.0 * np.pi), -np.pi), np.pi)
     return q
 
 
@@ -54,35 +61,91 @@ def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> t
 
 
 def smooth_knots(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, smoothing: int = 0
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(t (L,), q (L, 2)) of the smoothed reconstruction's knots (module docstring)."""
+    """(t (K,), q (K, 2)) of the smoothed reconstruction's knots (module docstring)."""
+    from .walk import resample_knots
+
     counts = path.counts.astype(np.int64)
     start = np.concatenate([[0], np.cumsum(counts)[:-1]])
     step = scale * sample_period
     t = (start + 0.5 * (counts - 1)) * step
     t[0] = 0.0
     t[-1] = (counts.sum() - 1) * step
-    q = _path_configs(path, configs)
-    if len(q) > 2:
-        for _ in range(int(smoothing)):
-            q[1:-1] = 0.25 * q[:-2] + 0.5 * q[1:-1] + 0.25 * q[2:]
-    return t, q
+    ck = np.concatenate([t[:, None], _path_configs(path, configs)], axis=1)
+    out = resample_knots(ck, knots)
+    return out[:, 0].copy(), out[:, 1:].copy()
 
 
 def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, label: str = "hold") -> Trajectory:
     return Trajectory.from_samples(*hold_samples(path, configs, sample_period), label=label)
 
 
+def _pchip_curve(t: np.ndarray, q: np.ndarray, label: str) -> Trajectory:
+    """Cubic Hermite through knots (t_i, q_i) with PCHIP slopes and q̇ = 0 at both ends.
+
+    Interior slopes (per joint), h_i = t_{i+1} − t_i, d_i = (q_{i+1} − q_i)/h_i:
+    m_i = 0 where d_{i−1} d_i ≤ 0, else (w1 + w2)/(w1/d_{i−1} + w2/d_i) with w1 = 2h_i + h_{i−1},
+    w2 = h_i + 2h_{i−1}; m_1 = m_L = 0. The curve stays between neighbouring knot values.
+    """
+    t = np.asarray(t, dtype=float)
+    q = np.asarray(q, dtype=float)
+    if len(t) < 3:
+        return Trajectory.from_samples(t, q, label=label)  # 1 point: hold; 2: the rest-to-rest cubic
+    from scipy.interpolate import CubicHermiteSpline, PPoly
+
+    h = np.diff(t)[:, None]
+    d = np.diff(q, axis=0) / h
+    m = np.zeros_like(q)
+    w1 = 2 * h[1:] + h[:-1]
+    w2 = h[1:] + 2 * h[:-1]
+    same = (d[:-1] * d[1:]) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hm = (w1 + w2) / (w1 / d[:-1] + w2 / d[1:])
+    m[1:-1] = np.where(same, hm, 0.0)
+    spl = CubicHermiteSpline(t - t[0], q, m, axis=0)
+    return Trajectory(PPoly(spl.c, spl.x), label)
+
+
+#: points per interval of the joint-range test of :func:`smooth_curve` (fixed fractions of each
+#: interval, so the test does not depend on a uniform time scaling of the knots)
+_RANGE_POINTS = 64
+#: the clamped spline is kept when it stays this far inside ±π
+_RANGE_MARGIN = 1e-6
+
+
+def smooth_curve(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> Trajectory:
+    """The smoothed reconstruction's continuous motion through knots (t_i, q_i).
+
+    The clamped cubic spline (r2opt's rule for samples) when it stays inside the joint range
+    (|q| ≤ π − 10⁻⁶ at 64 fixed fractions of every interval); otherwise the shape-preserving
+    cubic Hermite curve (PCHIP slopes, zero slopes at both ends), which never leaves the range of
+    its knots. The test only looks at the path, so it gives the same choice for the knots at any
+    uniform time scaling.
+    """
+    spline = Trajectory.from_samples(t, q, label=label)
+    if len(t) < 3:
+        return spline
+    x = np.asarray(spline.knots)
+    frac = np.linspace(0.0, 1.0, _RANGE_POINTS + 1)
+    pts = (x[:-1, None] + np.diff(x)[:, None] * frac[None, :]).ravel()
+    if np.abs(spline.poly(pts)).max() <= np.pi - _RANGE_MARGIN:
+        return spline
+    return _pchip_curve(t, q, label)
+
+
 def smooth_trajectory(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, smoothing: int = 0,
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9,
     label: str = "smooth",
 ) -> Trajectory:
-    return Trajectory.from_samples(*smooth_knots(path, configs, sample_period, scale, smoothing), label=label)
+    return smooth_curve(*smooth_knots(path, configs, sample_period, scale, knots), label=label)
 
 
 def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:
-    t = np.union1d(traj.grid(dt), traj.knots)
+    # the dense grid, the knots, and points just before the knots (where q̈ may jump)
+    kn = traj.knots
+    left = kn[1:] - 1e-9 * max(traj.duration, 1.0)
+    t = np.union1d(np.union1d(traj.grid(dt), kn), left[left > 0])
     s = traj.sample(t=t)
     tau = inverse_dynamics(arm, s.q, s.qd, s.qdd)
     grav = gravity(arm, s.q)
@@ -104,23 +167,26 @@ def feasibility_scale(
     dense_dt: float = DEFAULT_DENSE_DT,
     tol: float = FEASIBILITY_TOL,
     max_raises: int = 40,
-    smoothing: int = 0,
+    knots: int = 9,
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
 
-    k comes from the linear bounds of the module docstring on the unscaled spline's dense grid;
-    the scaled trajectory (:meth:`r2opt.Trajectory.time_scaled`, equal to the spline through the
-    knots a query returns up to round-off) is then checked by :func:`r2opt.dense_figures`, and k
-    raised by 0.5 % while that check fails on torque. Returns ``(k, feasible)``; ``feasible`` is
+    k comes from the linear bounds of the module docstring on the unscaled curve's dense grid,
+    its knots and the left limits at its knots (q̈ of the C¹ curve jumps there); the scaled
+    trajectory (:meth:`r2opt.Trajectory.time_scaled`, equal to the curve through the knots a
+    query returns up to round-off) is then checked by :func:`r2opt.dense_figures` at the step
+    k·dense_dt (the same resolution of the motion as the unscaled check), and k raised by 0.5 %
+    while that check fails on torque. Returns ``(k, feasible)``; ``feasible`` is
     False only where no time scaling can help (the joint range is broken, or the check still fails
     after ``max_raises`` raises).
     """
-    base = smooth_trajectory(path, configs, sample_period, smoothing=smoothing)
+    base = smooth_trajectory(path, configs, sample_period, knots=knots)
     if len(path.cells) < 2:
         return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
     k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
     for _ in range(max_raises):
-        # k times slower: the check's step grows with k, so it resolves the motion as finely as at k = 1
+        # k times slower: the check's step grows with k, so it resolves the motion as finely as the
+        # unscaled check (a 1 ms check of a motion slowed 30 times would cost 30 times as much)
         figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt * k, tol)
         if figs.feasible:
             return float(k), True

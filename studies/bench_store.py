@@ -12,7 +12,8 @@
 
 and returns all rows as one long DataFrame (``table``, ``n_cells``, ``variant``, ``metric``,
 ``value``). The stores for the latency rows are built with reduced GA settings (few generations,
-no polish: the tree shapes, not the answers' quality, decide latency and size), and the build
+no polish) and a 5 ms dense-check step: the tree shapes, not the answers' quality, decide latency
+and size. The build
 throughput at the project's default settings is measured on a slice (every start cell, a few goal
 cells) and projected to the whole grid.
 """
@@ -57,11 +58,12 @@ def _latency(planner, starts: np.ndarray, goals: np.ndarray, smooth: bool) -> np
     return out / 1e3
 
 
-def _build(n_cells, criterion, settings, goals=None, workers=None):
-    from store import build_store
+def _build(n_cells, criterion, settings, goals=None, workers=None, build=None):
+    from store import BuildSettings, build_store
 
     t0 = time.perf_counter()
-    st = build_store(n_cells, criterion, settings, seed=0, goals=goals, workers=workers)
+    st = build_store(n_cells, criterion, settings, seed=0, goals=goals, workers=workers,
+                     settings=build or BuildSettings())  # fmt: skip
     return st, time.perf_counter() - t0
 
 
@@ -69,7 +71,7 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     """Run the benchmark (module docstring); ``quick`` keeps it under ~30 s."""
     from ga import GASettings
 
-    from store import Reductions, Store
+    from store import BuildSettings, Reductions, Store
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -90,13 +92,13 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
 
     stores = {}
     for n in grids:
-        st, wall = _build(n, "time", fast, workers=workers)
+        st, wall = _build(n, "time", fast, workers=workers, build=BuildSettings(dense_dt=5e-3))
         stores[n] = st
         moving = int((st.table["start"] != st.table["goal"]).sum())
         build_rows.append({
             "n_cells": n, "variant": "reduced GA (latency stores)", "pairs": moving, "wall_s": wall,
             "pairs_per_s": moving / wall, "peak_rss_mb": _peak_rss_mb(), "workers": workers,
-            "ga_settings": repr(dataclasses.asdict(fast)), "projected_full_s": wall,
+            "ga_settings": repr(dataclasses.asdict(fast)) + " dense_dt=5ms", "projected_full_s": wall,
         })  # fmt: skip
         rng = np.random.default_rng(n)
         starts = _random_points(rng, n_queries, st.grid.arm.reach)
@@ -151,8 +153,13 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     g = Grid(slice_n)
     n_goals = 1 if quick else 4
     goal_cells = g.cells[:: max(1, len(g.cells) // n_goals)][:n_goals].tolist()
-    for label, settings in (("default GA (dense term + polish)", GASettings.default()),
-                            ("plain GA (paper)", GASettings.paper())):
+    try:
+        import ga.polish  # noqa: F401
+
+        default = ("default GA (dense term + polish)", GASettings.default())
+    except ImportError:  # the polish is optional: measure the dense term alone and say so
+        default = ("default GA without polish (ga.polish missing)", GASettings.default(polish=False))
+    for label, settings in (default, ("plain GA (paper)", GASettings.paper())):
         if quick:
             settings = dataclasses.replace(settings, generations=10)
         sl, wall = _build(slice_n, "time", settings, goals=goal_cells, workers=workers)
@@ -180,3 +187,91 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     pd.DataFrame(build_rows).to_csv(out_dir / "store_build.csv", index=False)
     df.to_csv(out_dir / "store_bench.csv", index=False)
     return df
+
+
+def measure(store, n_queries: int = 20000, n_checked: int = 400, seed: int = 0) -> dict:
+    """Latency (both layouts, both reconstructions), dense feasibility of random answers and the
+    node counts of every reduction, for one store (the figures of docs/store.md)."""
+    from r2opt import dense_figures
+
+    from store import Reductions
+
+    rng = np.random.default_rng(seed)
+    reach = store.grid.arm.reach
+    starts, goals = _random_points(rng, n_queries, reach), _random_points(rng, n_queries, reach)
+    out: dict = {"n_cells": store.grid.n_cells, "pairs": store.n_pairs, "file_bytes": len(store.to_bytes())}
+    for layout in ("flat", "trie"):
+        pl = store.planner(layout)
+        for smooth in (True, False):
+            lat = _latency(pl, starts, goals, smooth)
+            key = f"{layout}_{'smooth' if smooth else 'hold'}"
+            out[f"{key}_median_us"] = float(np.median(lat))
+            out[f"{key}_p99_us"] = float(np.percentile(lat, 99))
+    pl = store.planner()
+    ok = sum(dense_figures(pl.query(a, b).trajectory, store.grid.arm).feasible
+             for a, b in zip(starts[:n_checked].tolist(), goals[:n_checked].tolist()))  # fmt: skip
+    out["random_answers_feasible_1ms"] = ok / n_checked
+    t = store.table
+    mv = t["start"] != t["goal"]
+    out["smooth_feasible_rate"] = float(t["smooth_feasible"][mv].mean())
+    out["ga_feasible_rate"] = float(t["feasible"][mv].mean())
+    out["scale_p10_p50_p90_p99"] = np.percentile(t["scale"][mv], [10, 50, 90, 99]).round(3).tolist()
+    for name, red in (("unpruned_concat", Reductions.none("concat")), ("paper_concat", Reductions.paper("concat")),
+                      ("merge_absorb_morton4", Reductions("morton4", True, True, False)),
+                      ("all_concat", Reductions("concat", True, True, True))):
+        s = store.with_reductions(red).tries.stats
+        out[f"nodes_{name}"] = s["nodes"]
+    out["nodes_default"] = store.tries.stats["nodes"]
+    out["reduction_vs_unpruned"] = out["nodes_unpruned_concat"] / out["nodes_default"]
+    out["trie_bytes_default"] = store.tries.nbytes
+    return out
+
+
+def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
+    """Median time-scaling factor each smoothed-reconstruction variant would need, on random pairs.
+
+    Variants: the GA's own answer; a knot per visited cell through the clamped spline (with and
+    without four [1, 2, 1]/4 passes); the cell curve resampled at 9 and 5 knots (spline); at 9
+    knots through the shape-preserving Hermite curve.
+    """
+    from r2opt import Trajectory, string_trajectory
+
+    from store.reconstruct import SCALE_MARGIN, _min_scale, _path_configs, _pchip_curve, smooth_knots
+
+    g = store.grid
+    t = store.table
+    paths = store.paths()
+    rows = np.random.default_rng(seed).choice(np.flatnonzero(t["start"] != t["goal"]), n_pairs, replace=False)
+    res: dict[str, list[float]] = {}
+
+    def add(name, traj):
+        res.setdefault(name, []).append(_min_scale(traj, g.arm, 1e-3, SCALE_MARGIN))
+
+    for r in rows.tolist():
+        p = paths[r]
+        add("ga_answer", string_trajectory(t["x"][r], g.configs[p.cells[0], 0], g.configs[p.cells[-1], 0]))
+        counts = p.counts
+        start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        tk = (start + 0.5 * (counts - 1)) * store.sample_period
+        tk[0], tk[-1] = 0.0, (counts.sum() - 1) * store.sample_period
+        qk = _path_configs(p, g.configs)
+        add("knot_per_cell_spline", Trajectory.from_samples(tk, qk))
+        q4 = qk.copy()
+        for _ in range(4):
+            if len(q4) > 2:
+                q4[1:-1] = 0.25 * q4[:-2] + 0.5 * q4[1:-1] + 0.25 * q4[2:]
+        add("knot_per_cell_spline_4_passes", Trajectory.from_samples(tk, q4))
+        for k in (9, 5):
+            add(f"resampled_{k}_spline", Trajectory.from_samples(*smooth_knots(p, g.configs, store.sample_period, 1.0, k)))
+        add("resampled_9_hermite", _pchip_curve(*smooth_knots(p, g.configs, store.sample_period, 1.0, 9), "h"))
+    return {f"median_scale_{k}": float(np.median(v)) for k, v in res.items()}
+
+
+if __name__ == "__main__":  # python -m studies.bench_store STORE.npz [--variants]: one store's figures as JSON
+    import json
+    import sys
+
+    from store import Store
+
+    st = Store.load(sys.argv[1])
+    print(json.dumps(reconstruction_variants(st) if "--variants" in sys.argv else measure(st), indent=1))
