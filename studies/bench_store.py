@@ -10,6 +10,9 @@
 * ``store_build.csv``   — build wall time, pairs per second and peak memory of every build the
   benchmark made, with the GA settings used, and the projected time of the whole grid;
 
+with ``R2OPT_BENCH_DASK=1``, ``store_dask.csv`` (:func:`dask_scaling`: a 1024-cell slice on a
+local Dask cluster of 1 and 2 workers, and the projected full build on N workers);
+
 and returns all rows as one long DataFrame (``table``, ``n_cells``, ``variant``, ``metric``,
 ``value``). The stores for the latency rows are built with reduced GA settings (few generations,
 no polish) and a 5 ms dense-check step: the tree shapes, not the answers' quality, decide latency
@@ -185,7 +188,53 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     lat.reset_index().to_csv(out_dir / "store_latency.csv", index=False)
     pd.DataFrame(size_rows).to_csv(out_dir / "store_sizes.csv", index=False)
     pd.DataFrame(build_rows).to_csv(out_dir / "store_build.csv", index=False)
+    if os.environ.get("R2OPT_BENCH_DASK") and not quick:  # opt-in: about a minute more
+        dk = dask_scaling(out_dir)
+        for _, r in dk.iterrows():
+            df.loc[len(df)] = {"table": "dask", "n_cells": int(r["n_cells"]), "variant": f"{int(r['workers'])} workers",
+                               "metric": "pairs_per_s", "value": float(r["pairs_per_s"])}  # fmt: skip
     df.to_csv(out_dir / "store_bench.csv", index=False)
+    return df
+
+
+def dask_scaling(out_dir: Path, n_cells: int = 1024, n_goals: int = 2, workers=(1, 2), settings=None) -> pd.DataFrame:
+    """Build time and pairs/s of a slice of an n_C-cell build on a local Dask cluster of 1 and 2
+    workers (one thread each), and the projected time of the whole grid on N such workers.
+
+    Writes ``store_dask.csv``. The slice is every start cell with ``n_goals`` goal cells (the
+    build's batches are per start cell, so every worker gets whole batches); the projection
+    assumes the pairs/s of the 2-worker run scale linearly with the worker count.
+    """
+    from distributed import Client, LocalCluster
+    from ga import GASettings
+
+    from store import Grid, build_store
+
+    settings = settings or GASettings.paper()
+    g = Grid(n_cells)
+    goals = g.cells[:: max(1, len(g.cells) // n_goals)][:n_goals].tolist()
+    total = len(g.cells) * (len(g.cells) - 1)
+    rows = []
+    for nw in workers:
+        with LocalCluster(n_workers=nw, threads_per_worker=1, processes=True, host="127.0.0.1",
+                          dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
+            client.run(lambda: None)  # workers up before the clock starts
+            t0 = time.perf_counter()
+            st = build_store(n_cells, "time", settings, seed=0, goals=goals, scheduler=cluster.scheduler_address)
+            wall = time.perf_counter() - t0
+        pairs = int((st.table["start"] != st.table["goal"]).sum())
+        rate = pairs / wall
+        rows.append({"n_cells": n_cells, "workers": nw, "slice_pairs": pairs, "wall_s": wall, "pairs_per_s": rate,
+                     "projected_full_s_on_these_workers": total / rate,
+                     "ga_settings": repr(dataclasses.asdict(settings))})  # fmt: skip
+    df = pd.DataFrame(rows)
+    if len(df) >= 2:
+        per_worker = df["pairs_per_s"].iloc[-1] / df["workers"].iloc[-1]
+        df["speedup_vs_1_worker"] = df["pairs_per_s"] / df["pairs_per_s"].iloc[0]
+        for n in (8, 32, 128):
+            df[f"projected_full_s_on_{n}_workers"] = total / (per_worker * n)
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    df.to_csv(Path(out_dir) / "store_dask.csv", index=False)
     return df
 
 
