@@ -11,12 +11,13 @@ N = Σ n_i:
   the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k, joined by straight
   segments, resampled at K equally spaced instants (``BuildSettings.knots``, 9 = m + 2 by
   default: as many configurations as a GA string), the end configurations kept exactly; made
-  continuous by the same clamped cubic spline, or — where that spline would leave the joint range
-  — by a shape-preserving Hermite curve (:func:`smooth_curve`). A knot per visited cell makes the motion follow
-  the zig-zag between neighbouring cells' representative points, which the tight τ2 limit of
-  the default arm punishes (measured: the median time-scaling factor at n_C = 256 was ~5× larger
-  than with K = 9); resampling at equal steps also keeps the spline from swinging out of the
-  joint range, which it did through knots as unevenly spaced as the cells' dwell times.
+  continuous by the same clamped cubic spline, or — where that spline would leave the joint
+  range — by a shape-preserving Hermite curve (:func:`smooth_curve`). A knot per visited cell
+  makes the motion follow the zig-zag between neighbouring cells' representative points, which
+  the tight τ2 limit of the default arm punishes (measured at n_C = 256: median time-scaling
+  factor 32 with a knot per cell, 7.5 with K = 9; docs/store.md); equal steps also keep the
+  spline from swinging far out of the joint range, as it did through knots as unevenly spaced
+  as the cells' dwell times.
 
 q(c_i) includes the cell's turn: q1 moved by 2π w_i and kept in the joint range [−π, π]
 (:mod:`store.paths`): a cell whose representative's q1 lies across ±π from the motion gets q1 = ±π
@@ -31,6 +32,7 @@ These mirror the compiled walk of :mod:`store.walk` operation for operation (tes
 smallest k ≥ 1 (:func:`feasibility_scale`). Gravity alone stays inside the limits for the default
 arm, so such a k always exists. The factor is then checked by :func:`r2opt.dense_figures` on the
 scaled trajectory itself (raised by 0.5 % steps if a peak between grid points still breaks it).
+One dense check per pair when no scaling is needed, one more torque evaluation when it is.
 """
 
 from __future__ import annotations
