@@ -6,10 +6,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from conftest import REAL_GA, build_settings, small_settings  # noqa: E402
+from store_helpers import REAL_GA, build_settings, small_settings  # noqa: E402
 
 if not REAL_GA:
-    import fake_ga
+    import store_fake_ga as fake_ga
 
     fake_ga.install()
 

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import r2opt
-from conftest import TEST_DENSE_DT, build_settings
+from store_helpers import TEST_DENSE_DT, build_settings
 from r2opt import dense_figures, string_trajectory
 from store import (
     CycleError,

@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import REAL_GA
+from store_helpers import REAL_GA
 from store import Store
 from studies.commands import store_cli
 

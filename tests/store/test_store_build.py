@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REAL_GA, build_settings
+from store_helpers import REAL_GA, build_settings
 from store import BuildSettings, Store, build_store
 
 HERE = Path(__file__).parent
@@ -54,7 +54,7 @@ def test_killed_build_resumes_to_the_same_store(store16, ga_settings, tmp_path):
     j = tmp_path / "killed.sqlite"
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(HERE.parents[1]), env.get("PYTHONPATH", "")])
-    proc = subprocess.Popen([sys.executable, str(HERE / "build_child.py"), str(j)], env=env)
+    proc = subprocess.Popen([sys.executable, str(HERE / "store_build_child.py"), str(j)], env=env)
     done = 0
     try:
         deadline = time.monotonic() + 120
@@ -94,8 +94,8 @@ def test_dask_local_cluster_gives_the_same_store(store16, ga_settings):
     ) as cluster:
         if not REAL_GA:
             with distributed.Client(cluster) as client:
-                client.upload_file(str(HERE / "fake_ga.py"))
-                client.run(lambda: __import__("fake_ga").install())
+                client.upload_file(str(HERE / "store_fake_ga.py"))
+                client.run(lambda: __import__("store_fake_ga").install())
         st = build_store(16, "time", ga_settings, seed=3, scheduler=cluster.scheduler_address, goals=[2, 7],
                          settings=build_settings(batch_size=4))  # fmt: skip
     local = build_store(16, "time", ga_settings, seed=3, workers=0, goals=[2, 7], settings=build_settings())
