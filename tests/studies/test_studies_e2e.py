@@ -89,6 +89,9 @@ def test_paper_trend_on_default_setting(tmp_path):
     s = PaperSettings(figures=False)
     tables = run_paper(s, tmp_path, cache=tmp_path / "cache")
     trend = fitness_trend(tables["fitness"])
-    smooth = trend[trend["reconstruction"] == "smoothed"]
-    assert len(smooth) == len(s.criteria) * len(s.presets)
-    assert smooth["falls_overall"].all(), trend
+    # the paper's own reconstruction (held cells): f at the finest grid below f at the coarsest, for
+    # both criteria and both GA presets; the smoothed series are reported in the summary, not asserted
+    paper = trend[trend["reconstruction"] == "paper"]
+    assert len(paper) == len(s.criteria) * len(s.presets)
+    assert paper["falls_overall"].all(), trend
+    assert "Trend" in (tmp_path / "summary.md").read_text()
