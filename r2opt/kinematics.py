@@ -37,9 +37,14 @@ _REACH_TOL = 1e-12
 
 
 def wrap_angle(a: np.ndarray | float) -> np.ndarray:
-    """Map angles into ]−π, π]: ``a − 2π ceil((a − π) / 2π)``."""
+    """Map angles into ]−π, π]: ``a − 2π ceil((a − π) / 2π)``.
+
+    The subtraction can round one ulp outside the interval (to π + ulp or to −π); those values are
+    put back on π, the interval's closed end.
+    """
     a = np.asarray(a, dtype=float)
-    return a - 2.0 * np.pi * np.ceil((a - np.pi) / (2.0 * np.pi))
+    r = a - 2.0 * np.pi * np.ceil((a - np.pi) / (2.0 * np.pi))
+    return np.where(r <= -np.pi, np.pi, np.minimum(r, np.pi))
 
 
 def elbow(arm: Arm, q: Any) -> Any:

@@ -54,6 +54,20 @@ def test_ik_fk_round_trip_both_branches(p, branch):
     assert np.all(q > -math.pi) and np.all(q <= math.pi)
 
 
+@pytest.mark.parametrize("p", [(-2.0, -1.13e-15), (-2.0, 1e-300), (-2.0, 0.0), (-1.0, -1e-17)])
+def test_ik_angles_stay_in_range_at_the_minus_x_axis(p):
+    """Regression: arctan2 near −π plus the wrap once rounded q1 one ulp above π."""
+    q = r2opt.inverse(ARM, np.array(p), branch=1)
+    assert np.all(q > -math.pi) and np.all(q <= math.pi), q
+
+
+def test_wrap_angle_rounding_edges():
+    a = np.array([-np.pi, np.pi, np.nextafter(-np.pi, -4.0), 3 * np.pi, -3 * np.pi, np.nextafter(np.pi, 4.0)])
+    w = r2opt.wrap_angle(a)
+    assert np.all(w > -np.pi) and np.all(w <= np.pi)
+    assert w[0] == np.pi and w[1] == np.pi
+
+
 def test_ik_batch_equals_single():
     rng = np.random.default_rng(1)
     r = 2.0 * np.sqrt(rng.uniform(size=50))
