@@ -48,6 +48,8 @@ __all__ = ["run_compare", "random_pairs", "summarise"]
 log = logging.getLogger(__name__)
 
 LATENCY_REPEATS = 25
+#: a collocation answer is a gap reference when IPOPT converged and its dense peak ratio is ≤ 1 + this
+REFERENCE_PEAK_TOL = 0.01
 
 
 def random_pairs(arm: r2opt.Arm, grid, n_cells: int, k: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -176,7 +178,11 @@ def summarise(table: pd.DataFrame) -> pd.DataFrame:
     """Medians, spreads, gaps to the collocation optimum, feasibility rates and speed ratios per method."""
     t = table.copy()
     t["value"] = np.where(t["criterion"] == "time", t["T"], t["E_a_dense"])
-    coll = t[t["method"].str.startswith("collocation") & t["feasible"].fillna(False).astype(bool)]
+    # the reference: converged collocation answers within 1 % of the limits on the dense check (the
+    # transcription checks torques at 6 points per interval and can exceed by up to ~0.8 % between them)
+    peak = t[["peak_ratio1", "peak_ratio2"]].max(axis=1)
+    coll = t[t["method"].str.startswith("collocation") & (t["status"] == "Solve_Succeeded")
+             & (peak <= 1.0 + REFERENCE_PEAK_TOL)]
     best = coll.groupby(["criterion", "n_cells", "pair"])["value"].min().rename("best")
     t = t.join(best, on=["criterion", "n_cells", "pair"])
     t["gap"] = t["value"] / t["best"] - 1.0

@@ -111,6 +111,7 @@ def compare_summary_md(summary: pd.DataFrame, settings: Any) -> str:
     out = ["# r2opt study compare — summary\n",
            f"{settings.pairs} seeded random pairs per grid (seed {settings.seed}), n_C ∈ {list(settings.cells)}, "
            f"criteria {list(settings.criteria)}, {settings.ga_seeds} GA seeds per pair. Gaps are relative to the best "
-           f"feasible collocation answer of the same pair (T for time, dense E_a for energy).\n\n"]
+           f"converged collocation answer of the same pair within 1 % of the torque limits on the dense check "
+           f"(T for time, dense E_a for energy).\n\n"]
     out.append(md_table(summary))
     return "".join(out)
