@@ -64,6 +64,10 @@ def _timed(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
     return float(np.median(wall)), float(np.median(cpu))
 
 
+#: strings per call of the numpy scorer in the fitness-alone rows (the core issue's batch)
+SCORER_BATCH = 10_000
+
+
 def _strings(n: int, rng: np.random.Generator) -> np.ndarray:
     x = np.empty((n, 15))
     x[:, 0] = rng.uniform(0.05, 1.6, n)
@@ -81,17 +85,18 @@ def throughput(quick: bool = False, progress=None) -> pd.DataFrame:
         s = GASettings(torque_term=term, polish=False)
         spec = s.spec("time")
         kd = K.kernel_data(ARM, spec)
-        # fitness alone: 16 populations of 100 strings (reference: one numpy call; fast: the kernel)
-        x = _strings(1600, rng).reshape(16, 100, 15)
-        ref_w, ref_c = _timed(lambda: r2opt.evaluate_strings(x, qs[:16, None], qg[:16, None], ARM, spec), reps)
-        Z = K.columns_from_strings(x[0], qs[0], qg[0])
+        # fitness alone: the scorer on one batch of 10,000 strings (one numpy call), the kernel on
+        # populations of 100 strings
+        x = _strings(SCORER_BATCH, rng)
+        ref_w, ref_c = _timed(lambda: r2opt.evaluate_strings(x, qs[0], qg[0], ARM, spec), reps)
+        Z = K.columns_from_strings(x[:100], qs[0], qg[0])
         sc = K.Scratch(spec.n, 100)
         out = np.empty(100)
         kreps = 500 if quick else 3000
         args = (Z, kd.prm, kd.amom, kd.coef, out, sc.M, sc.E, sc.parts, sc.work)
         _repeat_kernel(*args, 1)
         fast_w, fast_c = _timed(lambda: _repeat_kernel(*args, kreps), reps)
-        n_ref, n_fast = 1600, kreps * 99
+        n_ref, n_fast = SCORER_BATCH, kreps * 99
         rows.append(dict(what="fitness", term=term, path="reference", evaluations=n_ref,
                          evals_per_s_wall=n_ref / ref_w, evals_per_s_cpu=n_ref / ref_c))  # fmt: skip
         rows.append(dict(what="fitness", term=term, path="fast", evaluations=n_fast,
