@@ -53,6 +53,11 @@ def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[
                f"({'within' if worst <= 0.005 + 1e-12 else 'outside'} the paper's rounding of 0.005).\n")
 
     out.append("## Fitness per n_C\n")
+    out.append("Reconstructions: *paper* holds each visited cell's configuration for its sample count (made "
+               "continuous by the clamped spline, every cell change is a step within one 0.02 s sample, so its "
+               "torques are impulsive); *smoothed* is r2opt's curve through the visited cells, slowed by the "
+               "stored uniform factor where it would break a limit. f is each preset's own fitness of the "
+               "answer's string (m + 2 = 9 instants); the feasibility columns are the 1 ms dense check.\n\n")
     show = fit[["criterion", "preset", "case", "reconstruction", "n_cells", "f", "paper_f", "T", "dt", "E_a",
                 "peak_ratio1", "peak_ratio2", "tau1_peak", "t_peak1", "feasible"]]
     out.append(md_table(show))
@@ -86,8 +91,10 @@ def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[
     for (crit, preset, recon), g in err.groupby(["criterion", "preset", "reconstruction"], sort=False):
         g = g.sort_values("n_cells")
         dec = {k: bool(np.all(np.diff(g[k].to_numpy(float)) <= 0)) for k in ("QEIC", "TQEIC", "AIEC", "TAIEC")}
-        lines.append(f"- {crit}, {preset}, {recon}: decreasing with n_C for "
-                     f"{', '.join(k for k, v in dec.items() if v) or 'none'} of QEIC, TQEIC, AIEC, TAIEC.\n")
+        n_dec = sum(dec.values())
+        which = ", ".join(k for k, v in dec.items() if v)
+        lines.append(f"- {crit}, {preset}, {recon}: {n_dec} of the 4 criteria decrease monotonically with n_C"
+                     f"{' (' + which + ')' if which else ''}.\n")
     out += lines
     out.append("- The paper: every criterion decreases with n_C.\n")
 
