@@ -95,3 +95,22 @@ def test_paper_trend_on_default_setting(tmp_path):
     assert len(paper) == len(s.criteria) * len(s.presets)
     assert paper["falls_overall"].all(), trend
     assert "Trend" in (tmp_path / "summary.md").read_text()
+
+
+def test_bench_quick(tmp_path):
+    from studies.bench import run_bench
+    from studies.settings import BenchSettings
+
+    s = BenchSettings.quick()
+    tables = run_bench(s, tmp_path)
+    bench = pd.read_csv(tmp_path / "bench.csv")
+    assert set(bench["component"]) == set(s.components)
+    assert len(bench) == len(tables["bench"])
+    man = json.loads((tmp_path / "manifest.json").read_text())
+    assert {c: man["components"][c]["rows"] for c in s.components} == bench["component"].value_counts().to_dict()
+    machine = pd.read_csv(tmp_path / "machine.csv")
+    assert {"cpu", "cores_usable", "memory_gib", "python"} <= set(machine.columns)
+    for comp in s.components:  # each component also keeps its own CSVs
+        assert list((tmp_path / comp).glob("*.csv"))
+    tp = pd.read_csv(tmp_path / "ga" / "ga_throughput.csv")
+    assert (tp["evals_per_s_cpu"] > 0).all()
