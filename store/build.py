@@ -8,7 +8,8 @@ or the caller's own. In each batch the worker
 1. runs :func:`ga.solve_many` with one random stream per pair,
    ``numpy.random.SeedSequence(seed, spawn_key=(start, goal))``;
 2. checks the GA's answer densely (:func:`r2opt.dense_figures` of its trajectory, the clamped
-   spline through the string);
+   spline through the string) and, with ``BuildSettings.scale_answers``, slows an answer that
+   breaks a limit by the smallest uniform factor that makes it pass;
 3. discretises that trajectory at the store's sample period and loop-erases its cell path
    (:mod:`store.paths`);
 4. checks the pair's smoothed reconstruction densely and finds its time-scaling factor
@@ -34,12 +35,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from r2opt import Arm, dense_figures, gravity, string_trajectory
+from r2opt import Arm, dense_figures, evaluate_strings, gravity, string_trajectory
 
 from .grid import Grid
 from .journal import Journal
 from .paths import CellPath, cell_path
-from .reconstruct import feasibility_scale
+from .reconstruct import feasibility_scale, scale_to_feasible
 from .store import Store
 from .trie import Reductions
 
@@ -68,6 +69,12 @@ class BuildSettings:
         Key order and lossless reductions of the tries (:mod:`store.trie`).
     knots : int
         K, the equally spaced knots of the smoothed reconstruction (:mod:`store.reconstruct`).
+    scale_answers : bool
+        Where the GA's answer breaks a torque limit on the dense check, store it run k times slower
+        (Δt·k, the smallest k that passes: :func:`store.reconstruct.scale_to_feasible`), with its
+        f recomputed, instead of the GA's own timing. On by default (r2opt's stores keep feasible
+        answers); off for the paper's plain method (``r2opt build --plain``, the studies' plain
+        stores). The scaled Δt may exceed the GA's upper bound.
     """
 
     sample_period: float = 0.02
@@ -75,8 +82,11 @@ class BuildSettings:
     batch_size: int = 256
     reductions: Reductions = field(default_factory=Reductions)
     knots: int = 9
+    scale_answers: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.scale_answers, bool):
+            raise ValueError(f"BuildSettings.scale_answers must be a bool, got {self.scale_answers!r}")
         for name in ("sample_period", "dense_dt"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
@@ -95,6 +105,7 @@ class BuildSettings:
             "dense_dt": float(self.dense_dt),
             "reductions": dataclasses.asdict(self.reductions),
             "knots": int(self.knots),
+            "scale_answers": bool(self.scale_answers),
         }
 
 
@@ -112,6 +123,7 @@ class BatchTask:
     sample_period: float
     dense_dt: float
     knots: int = 9
+    scale_answers: bool = False
 
 
 def _jsonable(obj):
@@ -150,12 +162,20 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
     qg = grid.configs[goals, 0].copy()
     seeds = [np.random.SeedSequence(task.seed, spawn_key=(s, int(g))) for g in goals]
     batch = solve_many(qs, qg, task.criterion, task.ga_settings, seeds, arm=arm)
-    X = np.asarray(batch.x, dtype=float)
+    X = np.array(batch.x, dtype=float)  # a copy: answers may be time-scaled below
     f = np.asarray(batch.f, dtype=float)
     rows = []
     for i, g in enumerate(goals.tolist()):
         traj = string_trajectory(X[i], qs[i], qg[i])
         figs = dense_figures(traj, arm, task.dense_dt)
+        if task.scale_answers and not figs.feasible and figs.joint_range_ok:
+            k_ans, ok_ans = scale_to_feasible(traj, arm, task.dense_dt)
+            if ok_ans and k_ans > 1.0:  # Δt·k is the same spline run k times slower
+                X[i, 0] *= k_ans
+                traj = string_trajectory(X[i], qs[i], qg[i])
+                figs = dense_figures(traj, arm, task.dense_dt)
+                if hasattr(task.ga_settings, "spec"):
+                    f[i] = float(evaluate_strings(X[i], qs[i], qg[i], arm, task.ga_settings.spec(task.criterion)).f)
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
             raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
@@ -279,7 +299,7 @@ def build_store(
                  len(batches))
         tasks = [
             BatchTask(grid.n_cells, arm, criterion, ga_settings, seed, s, gs, settings.sample_period,
-                      settings.dense_dt, settings.knots)
+                      settings.dense_dt, settings.knots, settings.scale_answers)
             for s, gs in batches
         ]  # fmt: skip
         t0 = time.perf_counter()

@@ -185,6 +185,20 @@ def feasibility_scale(
     base = smooth_trajectory(path, configs, sample_period, knots=knots)
     if len(path.cells) < 2:
         return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
+    return scale_to_feasible(base, arm, dense_dt, tol, max_raises)
+
+
+def scale_to_feasible(
+    base: Trajectory, arm: Arm, dense_dt: float = DEFAULT_DENSE_DT, tol: float = FEASIBILITY_TOL,
+    max_raises: int = 40,
+) -> tuple[float, bool]:
+    """Smallest k ≥ 1 such that ``base`` run k times slower passes the dense check (any trajectory).
+
+    The linear bounds of the module docstring give k; the scaled trajectory is then checked at the
+    step k·dense_dt and k raised by 0.5 % while that check fails on torque. Returns
+    ``(k, feasible)``; ``feasible`` is False where no time scaling helps (see
+    :func:`feasibility_scale`).
+    """
     k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
     for _ in range(max_raises):
         # k times slower: the check's step grows with k, so it resolves the motion as finely as the

@@ -38,7 +38,7 @@ import pandas as pd
 import r2opt
 
 from .manifest import write_manifest
-from .paper import ga_settings_for
+from .paper import build_settings_for, ga_settings_for
 from .scoring import trajectory_row
 from .settings import CompareSettings, settings_dict
 from store.cache import cached_store
@@ -108,6 +108,7 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
             for preset in settings.presets:
                 gs = ga_settings_for(preset, settings.generations)
                 st = cached_store(n, crit, gs, settings.seed, goals=goals, arm=arm, workers=settings.workers,
+                                  settings=build_settings_for(preset),
                                   directory=cache, progress=prog(f"build n_C={n} {crit} {preset}"))
                 planners[preset] = st.planner()
             for i, (a, b) in enumerate(pairs):

@@ -33,7 +33,7 @@ from .scoring import trajectory_row
 from .settings import PaperSettings, settings_dict
 from store.cache import cached_store
 
-__all__ = ["run_paper", "ga_settings_for", "table1"]
+__all__ = ["run_paper", "build_settings_for", "ga_settings_for", "table1"]
 
 log = logging.getLogger(__name__)
 
@@ -50,6 +50,14 @@ def ga_settings_for(preset: str, generations: int | None = None):
     if preset == "default":
         return GASettings.default(**kw)
     raise ValueError(f"unknown GA preset {preset!r} (plain, default)")
+
+
+def build_settings_for(preset: str):
+    """The store build of a preset: the plain method keeps the GA's own timing, the defaults store
+    every answer slowed to meet the limits where it breaks them (``BuildSettings.scale_answers``)."""
+    from store import BuildSettings
+
+    return BuildSettings(scale_answers=(preset == "default"))
 
 
 def table1(cells, start, goal, arm: r2opt.Arm) -> pd.DataFrame:
@@ -113,7 +121,7 @@ def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | Non
                 grid = Grid(n, arm)
                 goal_cell = grid.cell_of(B)
                 st = cached_store(n, criterion, gs, settings.seed, goals=[goal_cell], arm=arm,
-                                  workers=settings.workers, directory=cache,
+                                  workers=settings.workers, directory=cache, settings=build_settings_for(preset),
                                   progress=prog(f"build n_C={n} {criterion} {preset}"))
                 planner = st.planner()
                 for recon, smooth in (("paper", False), ("smoothed", True)):

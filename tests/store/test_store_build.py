@@ -132,3 +132,37 @@ def test_cached_store_builds_once(store16, ga_settings, tmp_path):
     pl, full = b.planner(), store16.planner()
     for s in store16.grid.cells.tolist():
         assert np.array_equal(pl.query_cells(s, 6).q, full.query_cells(s, 6).q)
+
+
+@pytest.mark.skipif(not REAL_GA, reason="needs the real GA")
+def test_scaled_answers_meet_the_limits_and_keep_their_path_shape(tmp_path):
+    """BuildSettings.scale_answers: a GA answer that breaks a limit is stored k times slower (Δt·k)."""
+    import r2opt
+    from ga import GASettings, solve_many
+    from store import build_store
+    from store_helpers import TEST_DENSE_DT, build_settings
+
+    gs = GASettings.default(population=24, generations=20, polish=False)
+    goals = [5, 10]
+    on = build_store(16, "time", gs, seed=4, workers=0, goals=goals, settings=build_settings())
+    off = build_store(16, "time", gs, seed=4, workers=0, goals=goals, settings=build_settings(scale_answers=False))
+    g = on.grid
+    t_on, t_off = on.table, off.table
+    moving = t_on["start"] != t_on["goal"]
+    assert np.array_equal(t_on["start"], t_off["start"]) and np.array_equal(t_on["goal"], t_off["goal"])
+    # without scaling the store holds the GA's own strings
+    rows = np.flatnonzero(moving)
+    qs, qg = g.configs[t_off["start"][rows], 0], g.configs[t_off["goal"][rows], 0]
+    seeds = [np.random.SeedSequence(4, spawn_key=(int(s), int(e))) for s, e in zip(t_off["start"][rows], t_off["goal"][rows])]
+    assert np.array_equal(solve_many(qs, qg, "time", gs, seeds).x, t_off["x"][rows])
+    # with scaling: the same configurations, Δt never shorter, and every stored answer feasible where
+    # the GA's own one was not (the joint range permitting)
+    assert np.array_equal(t_on["x"][rows, 1:], t_off["x"][rows, 1:])
+    assert np.all(t_on["x"][rows, 0] >= t_off["x"][rows, 0])
+    assert (~t_off["feasible"][rows]).any(), "the small GA should leave some answers infeasible"
+    for r in rows:
+        traj = r2opt.string_trajectory(t_on["x"][r], g.configs[t_on["start"][r], 0], g.configs[t_on["goal"][r], 0])
+        figs = r2opt.dense_figures(traj, g.arm, TEST_DENSE_DT)
+        assert figs.feasible == bool(t_on["feasible"][r])
+        if figs.joint_range_ok:
+            assert figs.feasible
