@@ -35,3 +35,18 @@ def test_bad_settings_are_clear_errors(tmp_path, text, msg):
 def test_missing_file(tmp_path):
     with pytest.raises(ValueError, match="does not exist"):
         load_settings(PaperSettings, tmp_path / "nope.toml", "paper")
+
+
+def test_readme_toml_example_loads(tmp_path):
+    """The settings file shown in the README is valid for both studies."""
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    (block,) = re.findall(r"```toml\n(.*?)```", readme, re.S)
+    f = tmp_path / "my-study.toml"
+    f.write_text(block)
+    p = load_settings(PaperSettings, f, "paper")
+    assert p.cells == (4, 16, 64) and p.presets == ("default",) and p.generations == 500 and p.seed == 1
+    c = load_settings(CompareSettings, f, "compare")
+    assert c.pairs == 10 and c.ga_seeds == 5 and c.criteria == ("time",)
