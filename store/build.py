@@ -8,8 +8,9 @@ or the caller's own. In each batch the worker
 1. runs :func:`ga.solve_many` with one random stream per pair,
    ``numpy.random.SeedSequence(seed, spawn_key=(start, goal))``;
 2. checks the GA's answer densely (:func:`r2opt.dense_figures` of its trajectory, the clamped
-   spline through the string) and, with ``BuildSettings.scale_answers``, slows an answer that
-   breaks a limit by the smallest uniform factor that makes it pass;
+   spline through the string) and, with ``BuildSettings.scale_answers``, records the smallest
+   uniform slow-down that makes an answer which breaks a limit pass, with the figures of the
+   slowed answer;
 3. discretises that trajectory at the store's sample period and loop-erases its cell path
    (:mod:`store.paths`);
 4. checks the pair's smoothed reconstruction densely and finds its time-scaling factor
@@ -41,7 +42,7 @@ from .grid import Grid
 from .journal import Journal
 from .paths import CellPath, cell_path
 from .reconstruct import feasibility_scale, scale_to_feasible
-from .store import Store
+from .store import FORMAT_VERSION, Store
 from .trie import Reductions
 
 __all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "BatchTask"]
@@ -49,7 +50,7 @@ __all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "Batch
 log = logging.getLogger(__name__)
 
 #: number of floats after the string in a journal record
-_REC_TAIL = 8
+_REC_TAIL = 9
 
 
 @dataclass(frozen=True)
@@ -70,11 +71,13 @@ class BuildSettings:
     knots : int
         K, the equally spaced knots of the smoothed reconstruction (:mod:`store.reconstruct`).
     scale_answers : bool
-        Where the GA's answer breaks a torque limit on the dense check, store it run k times slower
-        (Δt·k, the smallest k that passes: :func:`store.reconstruct.scale_to_feasible`), with its
-        f recomputed, instead of the GA's own timing. On by default (r2opt's stores keep feasible
-        answers); off for the paper's plain method (``r2opt build --plain``, the studies' plain
-        stores). The scaled Δt may exceed the GA's upper bound.
+        Where the GA's answer breaks a torque limit on the dense check, the stored answer is that
+        string run k times slower (Δt·k, the smallest k that passes:
+        :func:`store.reconstruct.scale_to_feasible`): the pair keeps the GA's own string ``x`` and
+        cell path (so the tree answers keep the GA's timing) and stores ``answer_scale`` = k with
+        the scaled answer's f, T, E_a, peak ratios and feasibility. On by default; off for the
+        paper's plain method (``r2opt build --plain``, the studies' plain stores). Δt·k may exceed
+        the GA's upper bound.
     """
 
     sample_period: float = 0.02
@@ -162,27 +165,28 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
     qg = grid.configs[goals, 0].copy()
     seeds = [np.random.SeedSequence(task.seed, spawn_key=(s, int(g))) for g in goals]
     batch = solve_many(qs, qg, task.criterion, task.ga_settings, seeds, arm=arm)
-    X = np.array(batch.x, dtype=float)  # a copy: answers may be time-scaled below
+    X = np.asarray(batch.x, dtype=float)
     f = np.asarray(batch.f, dtype=float)
     rows = []
     for i, g in enumerate(goals.tolist()):
         traj = string_trajectory(X[i], qs[i], qg[i])
         figs = dense_figures(traj, arm, task.dense_dt)
+        k_ans, f_ans = 1.0, f[i]
         if task.scale_answers and not figs.feasible and figs.joint_range_ok:
-            k_ans, ok_ans = scale_to_feasible(traj, arm, task.dense_dt)
-            if ok_ans and k_ans > 1.0:  # Δt·k is the same spline run k times slower
-                X[i, 0] *= k_ans
-                traj = string_trajectory(X[i], qs[i], qg[i])
-                figs = dense_figures(traj, arm, task.dense_dt)
+            k, ok = scale_to_feasible(traj, arm, task.dense_dt)
+            if ok and k > 1.0:  # the stored answer: the same string with Δt·k (the spline run k times slower)
+                xk = X[i].copy()
+                xk[0] *= k
+                figs = dense_figures(string_trajectory(xk, qs[i], qg[i]), arm, task.dense_dt)
+                k_ans = k
                 if hasattr(task.ga_settings, "spec"):
-                    f[i] = float(evaluate_strings(X[i], qs[i], qg[i], arm, task.ga_settings.spec(task.criterion)).f)
+                    f_ans = float(evaluate_strings(xk, qs[i], qg[i], arm, task.ga_settings.spec(task.criterion)).f)
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
             raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
         k, ok = feasibility_scale(path, grid.configs, task.sample_period, arm, task.dense_dt, knots=task.knots)
-        rec = np.concatenate(
-            [X[i], [f[i], figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2, float(figs.feasible), k, float(ok)]]
-        )
+        rec = np.concatenate([X[i], [f_ans, figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2,
+                                     float(figs.feasible), k, float(ok), k_ans]])  # fmt: skip
         rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches, path.turns])))
     return rows
 
@@ -193,7 +197,7 @@ def _trivial_row(grid: Grid, c: int, string_length: int) -> tuple[np.ndarray, np
     m = (string_length - 1) // 2
     x = np.concatenate([[0.0], np.tile(q, m)])
     ratio = np.abs(gravity(grid.arm, q)) / np.array(grid.arm.tau_max)
-    rec = np.concatenate([x, [0.0, 0.0, 0.0, ratio[0], ratio[1], float(np.all(ratio <= 1.0)), 1.0, 1.0]])
+    rec = np.concatenate([x, [0.0, 0.0, 0.0, ratio[0], ratio[1], float(np.all(ratio <= 1.0)), 1.0, 1.0, 1.0]])
     return rec, np.array([[c], [1], [1], [0]], dtype=np.int64)
 
 
@@ -283,6 +287,7 @@ def build_store(
         "ga_settings": _jsonable(ga_settings),
         "seed": seed,
         "build": settings.to_dict(),
+        "record": {"format_version": FORMAT_VERSION, "tail": _REC_TAIL},  # a journal of another layout is refused
     }
     goal_set = set(grid.cells.tolist()) if goal_list is None else set(goal_list)
     wanted = {(s, g) for s in grid.cells.tolist() for g in goal_set if s != g}
@@ -372,6 +377,7 @@ def assemble_store(
         "feasible": tail[:, 5] > 0.5,
         "scale": tail[:, 6].copy(),
         "smooth_feasible": tail[:, 7] > 0.5,
+        "answer_scale": tail[:, 8].copy(),
     }
     paths = []
     for k in keys:

@@ -46,7 +46,7 @@ from .trie import Reductions, Tries, build_tries, key_tables
 __all__ = ["Store", "FORMAT_NAME", "FORMAT_VERSION", "PAIR_COLUMNS"]
 
 FORMAT_NAME = "r2opt-store"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 #: per-pair columns and their dtypes
 PAIR_COLUMNS: dict[str, str] = {
     "start": "<i4",
@@ -60,6 +60,7 @@ PAIR_COLUMNS: dict[str, str] = {
     "feasible": "|b1",
     "scale": "<f8",
     "smooth_feasible": "|b1",
+    "answer_scale": "<f8",
 }
 _TRIE_MEMBERS = ("roots", "child", "leaves")
 
@@ -167,6 +168,7 @@ class Store:
             "feasible": bool(t["feasible"][row]),
             "scale": float(t["scale"][row]),
             "smooth_feasible": bool(t["smooth_feasible"][row]),
+            "answer_scale": float(t["answer_scale"][row]),
         }
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
@@ -318,6 +320,11 @@ class Store:
                 version = header.get("version")
                 if not isinstance(version, int) or version < 1:
                     raise _RefusedError(f"{name}: bad store version {version!r}")
+                if version < FORMAT_VERSION:
+                    raise _RefusedError(
+                        f"{name}: store file version {version} is older than this r2opt reads (version "
+                        f"{FORMAT_VERSION}: per-pair answer_scale added); rebuild it with r2opt build"
+                    )
                 if version > FORMAT_VERSION:
                     raise _RefusedError(
                         f"{name}: store file version {version} is newer than this r2opt reads (version {FORMAT_VERSION})"

@@ -135,8 +135,9 @@ def test_cached_store_builds_once(store16, ga_settings, tmp_path):
 
 
 @pytest.mark.skipif(not REAL_GA, reason="needs the real GA")
-def test_scaled_answers_meet_the_limits_and_keep_their_path_shape(tmp_path):
-    """BuildSettings.scale_answers: a GA answer that breaks a limit is stored k times slower (Δt·k)."""
+def test_scaled_answers_meet_the_limits_and_keep_the_ga_path(tmp_path):
+    """BuildSettings.scale_answers: a pair keeps the GA's string and cell path; its stored answer is
+    that string run answer_scale times slower, with that answer's figures."""
     import r2opt
     from ga import GASettings, solve_many
     from store import build_store
@@ -148,21 +149,22 @@ def test_scaled_answers_meet_the_limits_and_keep_their_path_shape(tmp_path):
     off = build_store(16, "time", gs, seed=4, workers=0, goals=goals, settings=build_settings(scale_answers=False))
     g = on.grid
     t_on, t_off = on.table, off.table
-    moving = t_on["start"] != t_on["goal"]
-    assert np.array_equal(t_on["start"], t_off["start"]) and np.array_equal(t_on["goal"], t_off["goal"])
-    # without scaling the store holds the GA's own strings
-    rows = np.flatnonzero(moving)
+    rows = np.flatnonzero(t_on["start"] != t_on["goal"])
+    for col in ("start", "goal", "x", "scale"):  # the same strings, so the same paths and tree answers
+        assert np.array_equal(t_on[col], t_off[col]), col
     qs, qg = g.configs[t_off["start"][rows], 0], g.configs[t_off["goal"][rows], 0]
     seeds = [np.random.SeedSequence(4, spawn_key=(int(s), int(e))) for s, e in zip(t_off["start"][rows], t_off["goal"][rows])]
     assert np.array_equal(solve_many(qs, qg, "time", gs, seeds).x, t_off["x"][rows])
-    # with scaling: the same configurations, Δt never shorter, and every stored answer feasible where
-    # the GA's own one was not (the joint range permitting)
-    assert np.array_equal(t_on["x"][rows, 1:], t_off["x"][rows, 1:])
-    assert np.all(t_on["x"][rows, 0] >= t_off["x"][rows, 0])
+    assert np.all(t_off["answer_scale"] == 1.0) and np.all(t_on["answer_scale"] >= 1.0)
     assert (~t_off["feasible"][rows]).any(), "the small GA should leave some answers infeasible"
+    assert (t_on["answer_scale"][rows] > 1.0).any()
     for r in rows:
-        traj = r2opt.string_trajectory(t_on["x"][r], g.configs[t_on["start"][r], 0], g.configs[t_on["goal"][r], 0])
-        figs = r2opt.dense_figures(traj, g.arm, TEST_DENSE_DT)
+        x = t_on["x"][r].copy()
+        x[0] *= t_on["answer_scale"][r]
+        qa, qb = g.configs[t_on["start"][r], 0], g.configs[t_on["goal"][r], 0]
+        figs = r2opt.dense_figures(r2opt.string_trajectory(x, qa, qb), g.arm, TEST_DENSE_DT)
         assert figs.feasible == bool(t_on["feasible"][r])
+        assert np.isclose(figs.T, t_on["T"][r], rtol=0, atol=1e-12)
+        assert np.isclose(t_on["f"][r], r2opt.evaluate_strings(x, qa, qb, g.arm, gs.spec("time")).f, rtol=1e-12)
         if figs.joint_range_ok:
             assert figs.feasible

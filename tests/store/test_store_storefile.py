@@ -77,6 +77,12 @@ def test_newer_version_is_refused(store16):
         Store.from_bytes(data)
 
 
+def test_older_version_is_refused_with_a_rebuild_hint(store16):
+    data = _rewrite(store16.to_bytes(), lambda h: h.update(version=FORMAT_VERSION - 1))
+    with pytest.raises(ValueError, match="older.*rebuild"):
+        Store.from_bytes(data)
+
+
 def test_altered_content_is_refused(store16):
     def edit(a):
         a["scale"] = a["scale"] * 1.01
