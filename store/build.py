@@ -36,7 +36,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from r2opt import Arm, dense_figures, evaluate_strings, gravity, string_trajectory
+from r2opt import FEASIBILITY_TOL, Arm, dense_figures, evaluate_strings, gravity, string_trajectory
 
 from .grid import Grid
 from .journal import Journal
@@ -172,8 +172,8 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
         traj = string_trajectory(X[i], qs[i], qg[i])
         figs = dense_figures(traj, arm, task.dense_dt)
         k_ans, f_ans = 1.0, f[i]
-        if task.scale_answers and not figs.feasible and figs.joint_range_ok:
-            k, ok = scale_to_feasible(traj, arm, task.dense_dt)
+        if task.scale_answers and figs.peak_ratio > 1.0 + FEASIBILITY_TOL:
+            k, ok = scale_to_feasible(traj, arm, task.dense_dt, torque_only=True)
             if ok and k > 1.0:  # the stored answer: the same string with Δt·k (the spline run k times slower)
                 xk = X[i].copy()
                 xk[0] *= k

@@ -190,23 +190,24 @@ def feasibility_scale(
 
 def scale_to_feasible(
     base: Trajectory, arm: Arm, dense_dt: float = DEFAULT_DENSE_DT, tol: float = FEASIBILITY_TOL,
-    max_raises: int = 40,
+    max_raises: int = 40, torque_only: bool = False,
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that ``base`` run k times slower passes the dense check (any trajectory).
 
     The linear bounds of the module docstring give k; the scaled trajectory is then checked at the
     step k·dense_dt and k raised by 0.5 % while that check fails on torque. Returns
     ``(k, feasible)``; ``feasible`` is False where no time scaling helps (see
-    :func:`feasibility_scale`).
+    :func:`feasibility_scale`). With ``torque_only`` the check is the torque limits alone (a
+    motion that leaves the joint range still gets the k that makes its torques feasible).
     """
     k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
     for _ in range(max_raises):
         # k times slower: the check's step grows with k, so it resolves the motion as finely as the
         # unscaled check (a 1 ms check of a motion slowed 30 times would cost 30 times as much)
         figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt * k, tol)
-        if figs.feasible:
+        if figs.feasible or (torque_only and figs.peak_ratio <= 1.0 + tol):
             return float(k), True
-        if not figs.joint_range_ok:
+        if not figs.joint_range_ok and not torque_only:
             return float(k), False
         k *= 1.005
     return float(k), False

@@ -166,5 +166,5 @@ def test_scaled_answers_meet_the_limits_and_keep_the_ga_path(tmp_path):
         assert figs.feasible == bool(t_on["feasible"][r])
         assert np.isclose(figs.T, t_on["T"][r], rtol=0, atol=1e-12)
         assert np.isclose(t_on["f"][r], r2opt.evaluate_strings(x, qa, qb, g.arm, gs.spec("time")).f, rtol=1e-12)
-        if figs.joint_range_ok:
-            assert figs.feasible
+        assert figs.peak_ratio <= 1.0 + r2opt.FEASIBILITY_TOL  # every stored answer meets the torque limits
+        assert figs.feasible == figs.joint_range_ok
