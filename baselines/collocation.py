@@ -309,7 +309,6 @@ class Collocation:
 
         self._nlp = {"x": x, "p": p, "f": f, "g": g}
         self._n_x = x.shape[0]
-        self._n_pow = n_pow
         # bounds
         lbx = np.full(self._n_x, -np.inf)
         ubx = np.full(self._n_x, np.inf)

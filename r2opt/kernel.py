@@ -10,8 +10,8 @@ stated there), equal to it to round-off on the same strings (tested), arranged f
 * **Angle-sum identities.** Per configuration only sin/cos of q1 and q2 are evaluated;
   cos(q1+q2) = c1 c2 − s1 s2 and sin(q1+q2) = s1 c2 + c1 s2 (kinematics and torques).
 * **A vectorisable sin/cos** (:func:`r2opt._kernel_ops.sincos`): Cody–Waite reduction by π/2 and
-  the fdlibm minimax polynomials on [−π/4, π/4], branch-free quadrant selection (≤ 1.1e-16 off
-  libm on [−12, 12]).
+  the fdlibm minimax polynomials on [−π/4, π/4], branch-free quadrant selection (≤ 2.3e-16 off
+  libm on [−30, 30], tested).
 * **Unrolled for m = 7.** :func:`r2opt._kernel_n8.base_n8` is generated source
   (:mod:`r2opt._kernel_source`): the whole string in local variables, one store per string.
 * **The dense torque term from spline moments** (:func:`dense_excess`). The clamped cubic spline

@@ -28,6 +28,8 @@ range), so a damaged file never gives an answer.
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import hashlib
 import io
 import json
@@ -103,8 +105,13 @@ class Store:
         return cls(grid, dict(meta), table, tries)
 
     def with_reductions(self, reductions: Reductions) -> "Store":
-        """The same answers in tries with other reductions (for example the unpruned ones)."""
-        return Store.from_paths(self.grid, self.meta, self.table, self.paths(), reductions)
+        """The same answers in tries with other reductions (for example the unpruned ones).
+
+        The header records the new reductions: a saved copy rebuilds its key tables from them.
+        """
+        meta = copy.deepcopy(self.meta)
+        meta.setdefault("build", {})["reductions"] = dataclasses.asdict(reductions)
+        return Store.from_paths(self.grid, meta, self.table, self.paths(), reductions)
 
     def __repr__(self) -> str:
         return (

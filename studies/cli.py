@@ -20,8 +20,6 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studies.commands.study",
     "studies.commands.solve",
     "studies.commands.store_cli",
-    "studies.commands.baselines_cli",
-    "studies.commands.ga_cli",
 )
 
 

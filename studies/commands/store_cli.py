@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import sys
 
@@ -11,6 +10,7 @@ import numpy as np
 
 import r2opt
 
+from ..scoring import samples_table
 from .arm_info import parse_point
 
 
@@ -104,10 +104,7 @@ def run_query(args: argparse.Namespace) -> int:
     ans = st.planner().query(parse_point(args.start), parse_point(args.goal), smooth=not args.hold)
     traj = ans.trajectory
     arm = st.grid.arm
-    t = traj.grid(args.dt)
-    s = traj.sample(t=t)
-    p = r2opt.forward(arm, s.q)
-    tau = r2opt.inverse_dynamics(arm, s.q, s.qd, s.qdd)
+    samples = samples_table(traj, arm, args.dt)
     figs = r2opt.dense_figures(traj, arm)
     stored = ans.stored
     summary = {
@@ -124,14 +121,10 @@ def run_query(args: argparse.Namespace) -> int:
         "offset": list(ans.offset),
         "stored": stored,
     }
-    cols = {"t": t, "q1": s.q[:, 0], "q2": s.q[:, 1], "x": p[:, 0], "y": p[:, 1], "tau1": tau[:, 0], "tau2": tau[:, 1]}
     if args.format == "json":
-        print(json.dumps({"samples": {k: v.tolist() for k, v in cols.items()}, "summary": summary}, indent=1))
+        print(json.dumps({"samples": samples.to_dict(orient="list"), "summary": summary}, indent=1))
         return 0
-    w = csv.writer(sys.stdout, lineterminator="\n")
-    w.writerow(list(cols))
-    for row in zip(*cols.values()):
-        w.writerow([f"{v:.6g}" for v in row])
+    samples.to_csv(sys.stdout, index=False, float_format="%.6g", lineterminator="\n")
     print(
         f"# cells {summary['start_cell']}->{summary['goal_cell']} via {len(summary['cells'])} cells, "
         f"T={figs.T:.4g} s, E_a={figs.E_a:.4g} J, peak ratios {figs.peak_ratio1:.3f}/{figs.peak_ratio2:.3f}, "

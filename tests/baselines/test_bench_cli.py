@@ -1,21 +1,10 @@
-"""The benchmark helpers and the ``baseline`` CLI verbs (registered on a fresh parser)."""
-
-import argparse
-import json
+"""The benchmark helpers of studies/bench_baselines.py (the CLI is tested in tests/studies)."""
 
 import numpy as np
 import pytest
 
 from r2opt import Arm, reachable
 from studies.bench_baselines import cell_pairs, summarise, warm_starts
-from studies.commands import baselines_cli
-
-
-def _parser():
-    parser = argparse.ArgumentParser()
-    sub = parser.add_subparsers(dest="command")
-    baselines_cli.register(sub)
-    return parser
 
 
 def test_cell_pairs_are_seeded_distinct_and_reachable():
@@ -29,29 +18,6 @@ def test_cell_pairs_are_seeded_distinct_and_reachable():
         assert not np.array_equal(p, q)
         assert reachable(arm, p) and reachable(arm, q)
     assert len({(tuple(p), tuple(q)) for p, q in a}) == 6
-
-
-def test_cli_collocate_prints_the_result(capsys):
-    args = _parser().parse_args(["baseline", "collocate", "--intervals", "20"])
-    assert args.func(args) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["success"] and out["criterion"] == "time"
-    assert out["objective"] == pytest.approx(out["figures"]["T"])
-    assert 1.0 < out["objective"] < 1.3
-
-
-def test_cli_retime_prints_the_result(capsys):
-    args = _parser().parse_args(["baseline", "retime", "--grid", "50"])
-    assert args.func(args) == 0
-    out = json.loads(capsys.readouterr().out)
-    assert out["status"] == "Ok" and out["grid_points"] == 51
-    assert out["figures"]["feasible"] is True
-
-
-def test_cli_unreachable_point_is_a_value_error():
-    args = _parser().parse_args(["baseline", "retime", "--goal", "3,0"])
-    with pytest.raises(ValueError, match="out of reach"):
-        args.func(args)
 
 
 def test_warm_starts_are_rest_to_rest_between_the_ends():

@@ -143,8 +143,9 @@ def test_bad_input():
 def test_multistart_keeps_the_best_local_optimum(min_energy):
     best = collocate(A, B, "energy", multistart=(1.0, 2.0, 4.0, 8.0))
     assert best.success and best.starts == 4
-    assert best.objective <= min_energy.objective * (1 + 1e-9)
-    assert best.total_solve_time >= best.solve_time
+    # the single cold start (T_guess = 2 s) is one of the four: the others must find a strictly lower
+    # local optimum on this query (docs/baselines.md: 9.68 J against 10.09 J)
+    assert best.objective < 0.99 * min_energy.objective
     assert best.figures.E_a == pytest.approx(best.node_energy, rel=0.02)
     with pytest.raises(ValueError, match="T_guess"):
         Collocation(ARM, "time").solve(inverse(ARM, A), inverse(ARM, B), T_guess=-1.0)

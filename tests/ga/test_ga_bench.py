@@ -15,8 +15,9 @@ def test_quick_benchmark_writes_csvs(tmp_path):
     assert (tp.evals_per_s_cpu > 0).all() and len(df) == len(tp)
     conv = pd.read_csv(tmp_path / "ga_convergence.csv")
     assert set(conv.criterion) == {"time", "energy"}
-    last = conv.groupby(["term", "criterion"]).median_gap_to_last.last()
-    assert (last == 0.0).all()
+    # the GA improves over the run: the median gap of the first generation to the last is positive
+    first = conv.groupby(["term", "criterion"]).median_gap_to_last.first()
+    assert (first > 0.0).all()
     # elitism: the median best f never rises
     for _, g in conv.groupby(["term", "criterion"]):
         assert (g.median_best_f.diff().dropna() <= 1e-12).all()

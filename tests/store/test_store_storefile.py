@@ -130,3 +130,15 @@ def test_other_format_name_is_refused(store16):
     data = _rewrite(store16.to_bytes(), lambda h: h.update(format="something-else"))
     with pytest.raises(ValueError, match="not an r2opt store"):
         Store.from_bytes(data)
+
+
+def test_other_reductions_survive_a_save_load_round_trip(store16, tmp_path):
+    """with_reductions records its own reductions in the header, so a reloaded store walks its tries right."""
+    from store import Reductions
+
+    other = store16.with_reductions(Reductions.none("concat"))
+    back = Store.from_bytes(other.to_bytes())
+    p0, p1 = store16.planner(layout="trie"), back.planner(layout="trie")
+    for s, g in zip(store16.table["start"].tolist(), store16.table["goal"].tolist()):
+        a, b = p0.query_cells(s, g), p1.query_cells(s, g)
+        assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q)

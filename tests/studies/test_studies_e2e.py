@@ -114,3 +114,27 @@ def test_bench_quick(tmp_path):
         assert list((tmp_path / comp).glob("*.csv"))
     tp = pd.read_csv(tmp_path / "ga" / "ga_throughput.csv")
     assert (tp["evals_per_s_cpu"] > 0).all()
+
+
+def test_cli_solve_ga_paper_preset(capsys):
+    assert main(["solve", "--preset", "plain", "--generations", "20", "--criterion", "energy", "--seed", "3"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["polish"] is False and out["generations"] == 20 and len(out["x"]) == 15
+    assert out["evaluations"] == 100 + 20 * 99
+    assert out["own_breakdown"]["f"] == pytest.approx(out["f_before_polish"])
+    assert "polish_result" not in out
+
+
+def test_cli_solve_collocation(capsys):
+    assert main(["solve", "--method", "collocation", "--intervals", "20"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["success"] and out["status"] == "Solve_Succeeded" and out["intervals"] == 20
+    assert out["objective"] == pytest.approx(out["figures"]["T"])
+    assert 1.0 < out["objective"] < 1.3
+
+
+def test_cli_solve_retime(capsys):
+    assert main(["solve", "--method", "retime", "--grid", "50"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["status"] == "Ok" and out["grid_points"] == 51
+    assert out["figures"]["feasible"] is True
