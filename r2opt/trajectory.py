@@ -14,7 +14,9 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
-from scipy.interpolate import CubicSpline, PPoly
+from scipy.interpolate import PPoly
+
+from ._spline import clamped_spline
 
 from .arm import Arm
 from .dynamics import inverse_dynamics
@@ -77,8 +79,7 @@ class Trajectory:
         if len(t) == 1:
             return cls.hold(q[0], 0.0, label)
         t = t - t[0]
-        spline = CubicSpline(t, q, axis=0, bc_type="clamped")
-        return cls(PPoly(spline.c, spline.x), label)
+        return cls(PPoly(clamped_spline(t, q), t), label)  # CubicSpline(bc_type="clamped"), compiled
 
     @classmethod
     def from_constant_acceleration(

@@ -7,7 +7,8 @@ or the caller's own. In each batch the worker
 
 1. runs :func:`ga.solve_many` with one random stream per pair,
    ``numpy.random.SeedSequence(seed, spawn_key=(start, goal))``;
-2. checks the GA's answer densely (:func:`r2opt.dense_figures` of its trajectory, the clamped
+2. checks the GA's answer densely (:func:`r2opt.dense_fast.dense_figures_fast`, the compiled
+   :func:`r2opt.dense_figures`, of its trajectory, the clamped
    spline through the string) and, with ``BuildSettings.scale_answers``, records the smallest
    uniform slow-down that makes an answer which breaks a limit pass, with the figures of the
    slowed answer;
@@ -36,7 +37,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from r2opt import FEASIBILITY_TOL, Arm, dense_figures, evaluate_strings, gravity, string_trajectory
+from r2opt import FEASIBILITY_TOL, Arm, evaluate_strings, gravity, string_trajectory
+from r2opt.dense_fast import dense_figures_fast
 
 from .grid import Grid
 from .journal import Journal
@@ -170,14 +172,14 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
     rows = []
     for i, g in enumerate(goals.tolist()):
         traj = string_trajectory(X[i], qs[i], qg[i])
-        figs = dense_figures(traj, arm, task.dense_dt)
+        figs = dense_figures_fast(traj, arm, task.dense_dt)
         k_ans, f_ans = 1.0, f[i]
         if task.scale_answers and figs.peak_ratio > 1.0 + FEASIBILITY_TOL:
             k, ok = scale_to_feasible(traj, arm, task.dense_dt, torque_only=True)
             if ok and k > 1.0:  # the stored answer: the same string with Δt·k (the spline run k times slower)
                 xk = X[i].copy()
                 xk[0] *= k
-                figs = dense_figures(string_trajectory(xk, qs[i], qg[i]), arm, task.dense_dt)
+                figs = dense_figures_fast(string_trajectory(xk, qs[i], qg[i]), arm, task.dense_dt)
                 k_ans = k
                 if hasattr(task.ga_settings, "spec"):
                     f_ans = float(evaluate_strings(xk, qs[i], qg[i], arm, task.ga_settings.spec(task.criterion)).f)

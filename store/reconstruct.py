@@ -30,8 +30,9 @@ These mirror the compiled walk of :mod:`store.walk` operation for operation (tes
 τ_k = G + (τ − G)/k². With u = 1/k² ∈ (0, 1], every dense point and joint gives a linear bound
 |G_i + d_i u| ≤ τ_i,max (1 − margin), d = τ − G; the largest u meeting all of them gives the
 smallest k ≥ 1 (:func:`feasibility_scale`). Gravity alone stays inside the limits for the default
-arm, so such a k always exists. The factor is then checked by :func:`r2opt.dense_figures` on the
-scaled trajectory itself (raised by 0.5 % steps if a peak between grid points still breaks it).
+arm, so such a k always exists (:func:`r2opt.dense_fast.min_time_scale`). The factor is then
+checked on the scaled motion by the compiled dense check (:func:`r2opt.dense_fast.dense_figures_fast`,
+equal to :func:`r2opt.dense_figures` to round-off), and raised by 0.5 % steps if that still fails.
 One dense check per pair when no scaling is needed, one more torque evaluation when it is.
 """
 
@@ -39,7 +40,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory, dense_figures, gravity, inverse_dynamics
+from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory
+from r2opt.dense_fast import dense_figures_fast, min_time_scale
 
 from .paths import CellPath
 
@@ -143,24 +145,6 @@ def smooth_trajectory(
     return smooth_curve(*smooth_knots(path, configs, sample_period, scale, knots), label=label)
 
 
-def _min_scale(traj: Trajectory, arm: Arm, dt: float, margin: float) -> float:
-    # the dense grid, the knots, and points just before the knots (where q̈ may jump)
-    kn = traj.knots
-    left = kn[1:] - 1e-9 * max(traj.duration, 1.0)
-    t = np.union1d(np.union1d(traj.grid(dt), kn), left[left > 0])
-    s = traj.sample(t=t)
-    tau = inverse_dynamics(arm, s.q, s.qd, s.qdd)
-    grav = gravity(arm, s.q)
-    d = tau - grav
-    lim = np.array(arm.tau_max) * (1.0 - margin)
-    if np.any(np.abs(grav) > lim):
-        raise ValueError("gravity alone breaks the torque limits: no time scaling makes this motion feasible")
-    with np.errstate(divide="ignore", invalid="ignore"):
-        bound = np.where(d > 0, (lim - grav) / d, np.where(d < 0, (lim + grav) / -d, np.inf))
-    u = float(min(1.0, bound.min()))
-    return 1.0 if u >= 1.0 else 1.0 / np.sqrt(u)
-
-
 def feasibility_scale(
     path: CellPath,
     configs: np.ndarray,
@@ -174,17 +158,17 @@ def feasibility_scale(
     """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
 
     k comes from the linear bounds of the module docstring on the unscaled curve's dense grid,
-    its knots and the left limits at its knots (q̈ of the C¹ curve jumps there); the scaled
-    trajectory (:meth:`r2opt.Trajectory.time_scaled`, equal to the curve through the knots a
-    query returns up to round-off) is then checked by :func:`r2opt.dense_figures` at the step
-    k·dense_dt (the same resolution of the motion as the unscaled check), and k raised by 0.5 %
+    its knots and the left limits at its knots (q̈ of the C¹ curve jumps there); the motion run k
+    times slower (equal to the curve through the knots a query returns, up to round-off) is then
+    checked densely at the same points of the path as the unscaled check (the step k·dense_dt of
+    :func:`r2opt.dense_figures` on :meth:`r2opt.Trajectory.time_scaled`), and k raised by 0.5 %
     while that check fails on torque. Returns ``(k, feasible)``; ``feasible`` is
     False only where no time scaling can help (the joint range is broken, or the check still fails
     after ``max_raises`` raises).
     """
     base = smooth_trajectory(path, configs, sample_period, knots=knots)
     if len(path.cells) < 2:
-        return 1.0, dense_figures(base, arm, dense_dt, tol).feasible
+        return 1.0, dense_figures_fast(base, arm, dense_dt, tol).feasible
     return scale_to_feasible(base, arm, dense_dt, tol, max_raises)
 
 
@@ -200,11 +184,12 @@ def scale_to_feasible(
     :func:`feasibility_scale`). With ``torque_only`` the check is the torque limits alone (a
     motion that leaves the joint range still gets the k that makes its torques feasible).
     """
-    k = _min_scale(base, arm, dense_dt, SCALE_MARGIN)
+    k, figs = min_time_scale(base, arm, dense_dt, SCALE_MARGIN, tol)
     for _ in range(max_raises):
         # k times slower: the check's step grows with k, so it resolves the motion as finely as the
         # unscaled check (a 1 ms check of a motion slowed 30 times would cost 30 times as much)
-        figs = dense_figures(base if k == 1.0 else base.time_scaled(k), arm, dense_dt * k, tol)
+        if k != 1.0:
+            figs = dense_figures_fast(base, arm, dense_dt, tol, scale=k)
         if figs.feasible or (torque_only and figs.peak_ratio <= 1.0 + tol):
             return float(k), True
         if not figs.joint_range_ok and not torque_only:

@@ -285,7 +285,8 @@ def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
     """
     from r2opt import Trajectory, string_trajectory
 
-    from store.reconstruct import SCALE_MARGIN, _min_scale, _path_configs, _pchip_curve, smooth_knots
+    from r2opt.dense_fast import min_time_scale
+    from store.reconstruct import SCALE_MARGIN, _path_configs, _pchip_curve, smooth_knots
 
     g = store.grid
     t = store.table
@@ -294,7 +295,7 @@ def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
     res: dict[str, list[float]] = {}
 
     def add(name, traj):
-        res.setdefault(name, []).append(_min_scale(traj, g.arm, 1e-3, SCALE_MARGIN))
+        res.setdefault(name, []).append(min_time_scale(traj, g.arm, 1e-3, SCALE_MARGIN)[0])
 
     for r in rows.tolist():
         p = paths[r]

@@ -1,0 +1,251 @@
+r"""Compiled dense checks: :func:`r2opt.dense_figures` and the time-scaling bound in numba.
+
+:func:`r2opt.dense_figures` (numpy) is the definition; this module computes the same figures on
+the same points, compiled, for the store's build, which checks every pair's answers densely (a
+numpy check costs about 1 ms a trajectory, this one a few µs). Equal to the reference to
+round-off (tested).
+
+* **The points.** The uniform grid t_j = j T/n (n = ⌈T/dt − 10⁻⁹⌉, as
+  :meth:`r2opt.Trajectory.grid`) merged with the breakpoints, each point once, in order: the
+  reference's ``union1d(grid, knots)``. The piece of a point is the one that starts at or before it
+  (right-continuous, the last piece at T), as :class:`scipy.interpolate.PPoly` evaluates.
+* **Run k times slower.** q_k(t) = q(t/k) has q̇_k = q̇/k and q̈_k = q̈/k²; figures of the scaled
+  motion are taken at t_j·k, the same points of the path (what
+  ``dense_figures(traj.time_scaled(k), arm, dt·k)`` samples), without building it.
+* **The smallest slow-down.** With G(q) the gravity torque and d = τ − G at a point, the motion
+  run k times slower has τ_k = G + d/k², so u = 1/k² must satisfy |G_i + d_i u| ≤ τ_i,max(1 − margin)
+  at every point; the largest such u ∈ (0, 1] gives k (:func:`min_time_scale`). The bound also takes
+  the left limits at the breakpoints, where q̈ of a C¹ curve jumps.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ._kernel_ops import sincos, torque
+from .arm import Arm
+from .dense import FEASIBILITY_TOL, DenseFigures
+from .trajectory import DEFAULT_DENSE_DT, Trajectory
+
+__all__ = ["dense_figures_fast", "min_time_scale", "FIG_ROWS"]
+
+#: entries of the compiled scan's output vector, in order
+FIG_ROWS = ("E_a", "peak_ratio1", "peak_ratio2", "tau1_peak", "tau2_peak", "t_peak1", "t_peak2",
+            "excess_integral", "excess_max", "joint_range_ok", "u_bound")
+
+_RANGE_SLACK = 1e-9  # |q| ≤ π + 1e-9, as the reference
+
+
+@nb.njit(cache=True)
+def _eval_piece(c, i, tau, out):
+    """q, q', q'' of piece i at local time tau into out (6,): Horner on the coefficient table."""
+    k = c.shape[0]
+    for j in range(2):
+        p0 = 0.0
+        p1 = 0.0
+        p2 = 0.0
+        for r in range(k):
+            a = c[r, i, j]
+            p2 = p2 * tau + p1
+            p1 = p1 * tau + p0
+            p0 = p0 * tau + a
+        out[j] = p0
+        out[2 + j] = p1
+        out[4 + j] = 2.0 * p2
+
+
+@nb.njit(cache=True)
+def _scan(x, c, prm, dt, k, want_bound, margin, res):
+    """Figures of the piecewise polynomial (x, c) run k times slower (module docstring) into res.
+
+    prm = (l1, l2, m1, m2, g, τ1max, τ2max). Returns the number of points.
+    """
+    l1, l2, m1, m2, g, tm1, tm2 = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
+    nk = x.shape[0]
+    T = x[nk - 1]
+    n = max(int(math.ceil(T / dt - 1e-9)), 1)
+    step = T / n
+    ik = 1.0 / k
+    ik2 = ik * ik
+    v = np.empty(6)
+    lim1 = tm1 * (1.0 - margin)
+    lim2 = tm2 * (1.0 - margin)
+    u = 1.0
+    e_int = 0.0
+    x_int = 0.0
+    x_max = 0.0
+    pk1 = -1.0
+    pk2 = -1.0
+    tp1 = 0.0
+    tp2 = 0.0
+    tq1 = 0.0
+    tq2 = 0.0
+    range_ok = 1.0
+    prev_t = 0.0
+    prev_p = 0.0
+    prev_x = 0.0
+    npts = 0
+    jg = 0  # next grid index
+    jk = 0  # next breakpoint index
+    piece = 0
+    last = nk - 2
+    while jg <= n or jk < nk:
+        tg = jg * step if jg < n else T
+        tk = x[jk] if jk < nk else np.inf
+        if jg <= n and tg < tk:
+            t = tg
+            jg += 1
+        elif jg <= n and tg == tk:
+            t = tg
+            jg += 1
+            jk += 1
+        else:
+            t = tk
+            jk += 1
+        t = min(max(t, 0.0), T)
+        while piece < last and x[piece + 1] <= t:
+            piece += 1
+        _eval_piece(c, piece, t - x[piece], v)
+        q1 = v[0]
+        q2 = v[1]
+        s1, c1 = sincos(q1)
+        s2, c2 = sincos(q2)
+        c12 = c1 * c2 - s1 * s2
+        qd1 = v[2] * ik
+        qd2 = v[3] * ik
+        t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, qd1, qd2, v[4] * ik2, v[5] * ik2)
+        if abs(q1) > np.pi + _RANGE_SLACK or abs(q2) > np.pi + _RANGE_SLACK:
+            range_ok = 0.0
+        r1 = abs(t1) / tm1
+        r2 = abs(t2) / tm2
+        ts = t * k
+        if r1 > pk1:
+            pk1 = r1
+            tq1 = t1
+            tp1 = ts
+        if r2 > pk2:
+            pk2 = r2
+            tq2 = t2
+            tp2 = ts
+        p = abs(t1 * qd1) + abs(t2 * qd2)
+        ex = max(abs(t1) - tm1, 0.0) + max(abs(t2) - tm2, 0.0)
+        x_max = max(x_max, ex)
+        if npts > 0:
+            h = ts - prev_t
+            e_int += 0.5 * h * (p + prev_p)
+            x_int += 0.5 * h * (ex + prev_x)
+        prev_t = ts
+        prev_p = p
+        prev_x = ex
+        npts += 1
+        if want_bound:
+            u = _bound(l1, l2, m1, m2, g, c1, c12, s2, c2, t1, t2, lim1, lim2, u)
+            if piece > 0 and t == x[piece]:  # left limit of the previous piece at its end
+                _eval_piece(c, piece - 1, t - x[piece - 1], v)
+                qd1 = v[2] * ik
+                qd2 = v[3] * ik
+                t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, qd1, qd2, v[4] * ik2, v[5] * ik2)
+                u = _bound(l1, l2, m1, m2, g, c1, c12, s2, c2, t1, t2, lim1, lim2, u)
+    res[0] = e_int
+    res[1] = pk1
+    res[2] = pk2
+    res[3] = tq1
+    res[4] = tq2
+    res[5] = tp1
+    res[6] = tp2
+    res[7] = x_int
+    res[8] = x_max
+    res[9] = range_ok
+    res[10] = u
+    return npts
+
+
+@nb.njit(cache=True, inline="always")
+def _bound(l1, l2, m1, m2, g, c1, c12, s2, c2, t1, t2, lim1, lim2, u):
+    """u ← min(u, largest u' with |G_i + (τ_i − G_i) u'| ≤ lim_i); −1 when gravity alone breaks a limit."""
+    g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
+    if u < 0.0 or abs(g1) > lim1 or abs(g2) > lim2:
+        return -1.0
+    d1 = t1 - g1
+    d2 = t2 - g2
+    if d1 > 0.0:
+        u = min(u, (lim1 - g1) / d1)
+    elif d1 < 0.0:
+        u = min(u, (lim1 + g1) / -d1)
+    if d2 > 0.0:
+        u = min(u, (lim2 - g2) / d2)
+    elif d2 < 0.0:
+        u = min(u, (lim2 + g2) / -d2)
+    return u
+
+
+def _arm_params(arm: Arm) -> np.ndarray:
+    return np.array([arm.l1, arm.l2, arm.m1, arm.m2, arm.g, arm.tau_max[0], arm.tau_max[1]], dtype=float)
+
+
+def _run(traj: Trajectory, arm: Arm, dt: float, k: float, bound: bool, margin: float) -> np.ndarray:
+    if not (dt > 0 and np.isfinite(dt)):
+        raise ValueError(f"dt must be positive and finite, got {dt!r}")
+    if not (k > 0 and np.isfinite(k)):
+        raise ValueError(f"time-scaling factor must be positive and finite, got {k!r}")
+    res = np.empty(len(FIG_ROWS))
+    x = np.ascontiguousarray(traj.poly.x, dtype=float)
+    c = np.ascontiguousarray(traj.poly.c, dtype=float)
+    _scan(x, c, _arm_params(arm), float(dt), float(k), bound, float(margin), res)
+    return res
+
+
+def _figures(res: np.ndarray, T: float, tol: float) -> DenseFigures:
+    range_ok = bool(res[9] > 0.5)
+    return DenseFigures(
+        T=T,
+        E_a=float(res[0]),
+        peak_ratio1=float(res[1]),
+        peak_ratio2=float(res[2]),
+        tau1_peak=float(res[3]),
+        tau2_peak=float(res[4]),
+        t_peak1=float(res[5]),
+        t_peak2=float(res[6]),
+        excess_integral=float(res[7]),
+        excess_max=float(res[8]),
+        joint_range_ok=range_ok,
+        feasible=bool(range_ok and res[1] <= 1.0 + tol and res[2] <= 1.0 + tol),
+    )
+
+
+def dense_figures_fast(
+    traj: Trajectory, arm: Arm, dt: float = DEFAULT_DENSE_DT, tol: float = FEASIBILITY_TOL, scale: float = 1.0
+) -> DenseFigures:
+    """:func:`r2opt.dense_figures` of ``traj`` run ``scale`` times slower, compiled.
+
+    Equal to ``dense_figures(traj.time_scaled(scale), arm, dt * scale, tol)`` to round-off (the
+    same points of the path; module docstring), and to ``dense_figures(traj, arm, dt, tol)`` for
+    ``scale = 1``.
+    """
+    res = _run(traj, arm, dt, scale, False, 0.0)
+    return _figures(res, traj.duration * scale, tol)
+
+
+def min_time_scale(
+    traj: Trajectory, arm: Arm, dt: float = DEFAULT_DENSE_DT, margin: float = 0.0, tol: float = FEASIBILITY_TOL
+) -> tuple[float, DenseFigures]:
+    """Smallest k ≥ 1 with |τ_i| ≤ τ_i,max(1 − margin) at every dense point of ``traj`` run k times slower.
+
+    Returns ``(k, figures of traj itself)`` (one scan gives both; ``tol`` as in
+    :func:`r2opt.dense_figures`). The points are the dense grid
+    of :func:`dense_figures_fast` and the left limits at the breakpoints (module docstring).
+
+    Raises
+    ------
+    ValueError
+        Where gravity alone breaks a limit: no slow-down makes the motion feasible.
+    """
+    res = _run(traj, arm, dt, 1.0, True, margin)
+    u = float(res[10])
+    if u <= 0.0:
+        raise ValueError("gravity alone breaks the torque limits: no time scaling makes this motion feasible")
+    k = 1.0 if u >= 1.0 else 1.0 / math.sqrt(u)
+    return k, _figures(res, traj.duration, tol)
