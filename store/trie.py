@@ -153,6 +153,70 @@ def build_tries(
 ) -> Tries:
     """Insert every pair's cell path into the per-cell tries and reduce them bottom-up.
 
+    The loop of :func:`_build_tries_reference` (the readable statement of the pass), compiled
+    (:mod:`store._trie_build`): the same node and leaf ids, so the same arrays (tested).
+
+    Parameters
+    ----------
+    paths : iterable of (start cell, goal cell, CellPath)
+    k : int
+        n_C = 4^k.
+    reductions : Reductions
+    """
+    from ._trie_build import build_core, count_nodes
+
+    n = 4**k
+    key_a, key_b = key_tables(k, reductions.key_order)
+    starts, goals, parts = [], [], []
+    for s, g, path in paths:
+        starts.append(int(s))
+        goals.append(int(g))
+        parts.append(path)
+    lens = np.array([len(p.cells) for p in parts], dtype=np.int64)
+    if len(parts):
+        cells = np.concatenate([p.cells for p in parts]).astype(np.int64)
+        counts = np.concatenate([p.counts for p in parts]).astype(np.int64)
+        branches = np.concatenate([p.branches for p in parts]).astype(np.int64)
+        turns = np.concatenate([p.turns for p in parts]).astype(np.int64)
+    else:
+        cells = counts = branches = turns = np.zeros(0, dtype=np.int64)
+    pair = np.repeat(np.arange(len(parts)), lens)
+    keys = (key_a[np.asarray(starts, dtype=np.int64)] | key_b[np.asarray(goals, dtype=np.int64)])[pair]
+    nxt = np.full(len(cells), NIL, dtype=np.int64)
+    last = np.cumsum(lens) - 1
+    inner = np.ones(len(cells), dtype=bool)
+    inner[last] = False
+    nxt[inner] = cells[1:][inner[:-1]]
+    val = counts * 8 + (turns + 1) * 2 + (branches < 0)
+    order = np.lexsort((keys, cells))
+    cs, ks = cells[order], keys[order]
+    dup = np.flatnonzero((cs[1:] == cs[:-1]) & (ks[1:] == ks[:-1]))
+    if len(dup):
+        j = int(pair[order[dup[0] + 1]])
+        raise ValueError(f"pair [{starts[j]}:{goals[j]}] is inserted twice into the tree of cell {int(cs[dup[0]])}")
+    roots, internal, leaves, unpruned = build_core(
+        cs, ks, val[order], nxt[order], n, 4 * k, reductions.merge, reductions.absorb, reductions.share
+    )
+    roots = roots.astype(np.int32)
+    child = internal.astype(np.int32).reshape(-1)
+    tree_nodes, dag_nodes, dag_leaves = count_nodes(roots.astype(np.int64), child.astype(np.int64))
+    stats = {
+        "pairs": len(parts),
+        "path_leaves": int(len(cells)),
+        "unpruned_nodes": int(unpruned),
+        "tree_nodes": int(tree_nodes),
+        "nodes": int(dag_nodes),
+        "leaves": int(dag_leaves),
+        "internal": int(dag_nodes - dag_leaves),
+    }
+    return Tries(k, reductions, roots, child, leaves.astype(np.int32).reshape(-1, 3), key_a, key_b, stats)
+
+
+def _build_tries_reference(
+    paths: Iterable[tuple[int, int, CellPath]], k: int, reductions: Reductions = Reductions()
+) -> Tries:
+    """The pass of :func:`build_tries` in pure Python: the statement of the algorithm (tests compare).
+
     Parameters
     ----------
     paths : iterable of (start cell, goal cell, CellPath)
@@ -249,10 +313,6 @@ def build_tries(
 
     child = np.array(internal, dtype=np.int32).reshape(-1)
     leaf_arr = np.array(leaves, dtype=np.int32).reshape(-1, 3)
-    if not reductions.share:
-        # without sharing an unused leaf may be left behind by a merge: compact is not needed for
-        # correctness, the count below is over reachable nodes
-        pass
     tree_nodes, dag_nodes, dag_leaves = _count_nodes(roots, child)
     stats = {
         "pairs": n_pairs,

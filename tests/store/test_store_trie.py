@@ -91,3 +91,23 @@ def test_reductions_halve_the_nodes(paths64):
     assert un["unpruned_nodes"] == un["nodes"]
     assert paper["nodes"] < un["nodes"]
     assert un["nodes"] / best["nodes"] >= 2.0
+
+
+@pytest.mark.parametrize("red", [Reductions(), Reductions.none("concat"), Reductions.paper("morton"),
+                                 Reductions("goal_first", True, True, False), Reductions("morton4", False, True, True)])
+def test_compiled_build_equals_the_reference_loop(paths64, red):
+    """build_tries (compiled) gives the very arrays and statistics of the pure-Python statement."""
+    from store.trie import _build_tries_reference
+
+    g, paths = paths64
+    a, b = build_tries(paths, g.k, red), _build_tries_reference(paths, g.k, red)
+    for f in ("roots", "child", "leaves", "key_a", "key_b"):
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+        assert getattr(a, f).dtype == getattr(b, f).dtype, f
+    assert a.stats == b.stats
+
+
+def test_a_pair_inserted_twice_is_refused(paths64):
+    g, paths = paths64
+    with pytest.raises(ValueError, match="inserted twice"):
+        build_tries(paths[:3] + paths[2:3], g.k)
