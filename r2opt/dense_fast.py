@@ -39,10 +39,19 @@ FIG_ROWS = ("E_a", "peak_ratio1", "peak_ratio2", "tau1_peak", "tau2_peak", "t_pe
 _RANGE_SLACK = 1e-9  # |q| ≤ π + 1e-9, as the reference
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always", error_model="numpy")
 def _eval_piece(c, i, tau, out):
     """q, q', q'' of piece i at local time tau into out (6,): Horner on the coefficient table."""
     k = c.shape[0]
+    if k == 4:  # cubic pieces (splines, collocation): the common case, unrolled
+        for j in range(2):
+            a0 = c[0, i, j]
+            a1 = c[1, i, j]
+            a2 = c[2, i, j]
+            out[j] = ((a0 * tau + a1) * tau + a2) * tau + c[3, i, j]
+            out[2 + j] = (3.0 * a0 * tau + 2.0 * a1) * tau + a2
+            out[4 + j] = 6.0 * a0 * tau + 2.0 * a1
+        return
     for j in range(2):
         p0 = 0.0
         p1 = 0.0
@@ -57,36 +66,18 @@ def _eval_piece(c, i, tau, out):
         out[4 + j] = 2.0 * p2
 
 
-@nb.njit(cache=True)
-def _scan(x, c, prm, dt, k, want_bound, margin, res):
-    """Figures of the piecewise polynomial (x, c) run k times slower (module docstring) into res.
-
-    prm = (l1, l2, m1, m2, g, τ1max, τ2max). Returns the number of points.
-    """
-    l1, l2, m1, m2, g, tm1, tm2 = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
+@nb.njit(cache=True, error_model="numpy")
+def _points(x, c, dt, k):
+    """The dense points (module docstring): times t·k (N,) and V (6, N) = q1, q2, q̇1, q̇2, q̈1, q̈2 run k times slower."""
     nk = x.shape[0]
     T = x[nk - 1]
     n = max(int(math.ceil(T / dt - 1e-9)), 1)
     step = T / n
     ik = 1.0 / k
     ik2 = ik * ik
+    t_out = np.empty(n + 1 + nk)
+    V = np.empty((6, n + 1 + nk))
     v = np.empty(6)
-    lim1 = tm1 * (1.0 - margin)
-    lim2 = tm2 * (1.0 - margin)
-    u = 1.0
-    e_int = 0.0
-    x_int = 0.0
-    x_max = 0.0
-    pk1 = -1.0
-    pk2 = -1.0
-    tp1 = 0.0
-    tp2 = 0.0
-    tq1 = 0.0
-    tq2 = 0.0
-    range_ok = 1.0
-    prev_t = 0.0
-    prev_p = 0.0
-    prev_x = 0.0
     npts = 0
     jg = 0  # next grid index
     jk = 0  # next breakpoint index
@@ -109,46 +100,118 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
         while piece < last and x[piece + 1] <= t:
             piece += 1
         _eval_piece(c, piece, t - x[piece], v)
-        q1 = v[0]
-        q2 = v[1]
-        s1, c1 = sincos(q1)
-        s2, c2 = sincos(q2)
-        c12 = c1 * c2 - s1 * s2
-        qd1 = v[2] * ik
-        qd2 = v[3] * ik
-        t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, qd1, qd2, v[4] * ik2, v[5] * ik2)
-        if abs(q1) > np.pi + _RANGE_SLACK or abs(q2) > np.pi + _RANGE_SLACK:
+        t_out[npts] = t * k
+        V[0, npts] = v[0]
+        V[1, npts] = v[1]
+        V[2, npts] = v[2] * ik
+        V[3, npts] = v[3] * ik
+        V[4, npts] = v[4] * ik2
+        V[5, npts] = v[5] * ik2
+        npts += 1
+    out = np.empty((6, npts))  # exactly sized and C-contiguous, so the torque loop vectorises
+    out[:, :] = V[:, :npts]
+    return t_out[:npts].copy(), out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _torques(prm, V, gravity_too):
+    """τ (2, N) along V, and G (2, N) = τ(q, 0, 0) if asked: one branch-free loop (it vectorises)."""
+    l1, l2, m1, m2, g = prm[0], prm[1], prm[2], prm[3], prm[4]
+    N = V.shape[1]
+    tau = np.empty((2, N))
+    G = np.empty((2, N if gravity_too else 0))
+    q1, q2, v1, v2, a1, a2 = V[0], V[1], V[2], V[3], V[4], V[5]
+    if gravity_too:
+        for i in range(N):
+            s1, c1 = sincos(q1[i])
+            s2, c2 = sincos(q2[i])
+            c12 = c1 * c2 - s1 * s2
+            t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, v1[i], v2[i], a1[i], a2[i])
+            g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
+            tau[0, i] = t1
+            tau[1, i] = t2
+            G[0, i] = g1
+            G[1, i] = g2
+    else:
+        for i in range(N):
+            s1, c1 = sincos(q1[i])
+            s2, c2 = sincos(q2[i])
+            t1, t2 = torque(l1, l2, m1, m2, g, c1, c1 * c2 - s1 * s2, s2, c2, v1[i], v2[i], a1[i], a2[i])
+            tau[0, i] = t1
+            tau[1, i] = t2
+    return tau, G
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _scan(x, c, prm, dt, k, want_bound, margin, res):
+    """Figures of the piecewise polynomial (x, c) run k times slower (module docstring) into res.
+
+    prm = (l1, l2, m1, m2, g, τ1max, τ2max). Returns the number of points.
+    """
+    tm1, tm2 = prm[5], prm[6]
+    t, V = _points(x, c, dt, k)
+    tau, G = _torques(prm, V, want_bound)
+    N = t.shape[0]
+    e_int = 0.0
+    x_int = 0.0
+    x_max = 0.0
+    pk1 = -1.0
+    pk2 = -1.0
+    tp1 = 0.0
+    tp2 = 0.0
+    tq1 = 0.0
+    tq2 = 0.0
+    range_ok = 1.0
+    prev_p = 0.0
+    prev_x = 0.0
+    for i in range(N):
+        t1 = tau[0, i]
+        t2 = tau[1, i]
+        if abs(V[0, i]) > np.pi + _RANGE_SLACK or abs(V[1, i]) > np.pi + _RANGE_SLACK:
             range_ok = 0.0
         r1 = abs(t1) / tm1
         r2 = abs(t2) / tm2
-        ts = t * k
         if r1 > pk1:
             pk1 = r1
             tq1 = t1
-            tp1 = ts
+            tp1 = t[i]
         if r2 > pk2:
             pk2 = r2
             tq2 = t2
-            tp2 = ts
-        p = abs(t1 * qd1) + abs(t2 * qd2)
+            tp2 = t[i]
+        p = abs(t1 * V[2, i]) + abs(t2 * V[3, i])
         ex = max(abs(t1) - tm1, 0.0) + max(abs(t2) - tm2, 0.0)
         x_max = max(x_max, ex)
-        if npts > 0:
-            h = ts - prev_t
+        if i > 0:
+            h = t[i] - t[i - 1]
             e_int += 0.5 * h * (p + prev_p)
             x_int += 0.5 * h * (ex + prev_x)
-        prev_t = ts
         prev_p = p
         prev_x = ex
-        npts += 1
-        if want_bound:
-            u = _bound(l1, l2, m1, m2, g, c1, c12, s2, c2, t1, t2, lim1, lim2, u)
-            if piece > 0 and t == x[piece]:  # left limit of the previous piece at its end
-                _eval_piece(c, piece - 1, t - x[piece - 1], v)
-                qd1 = v[2] * ik
-                qd2 = v[3] * ik
-                t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, qd1, qd2, v[4] * ik2, v[5] * ik2)
-                u = _bound(l1, l2, m1, m2, g, c1, c12, s2, c2, t1, t2, lim1, lim2, u)
+    u = 1.0
+    if want_bound:
+        lim1 = tm1 * (1.0 - margin)
+        lim2 = tm2 * (1.0 - margin)
+        for i in range(N):
+            u = _bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u)
+        # left limits of the previous piece at every inner breakpoint (q̈ of a C¹ curve jumps there)
+        nk = x.shape[0]
+        if nk > 2:
+            W = np.empty((6, nk - 2))
+            v = np.empty(6)
+            for j in range(1, nk - 1):
+                _eval_piece(c, j - 1, x[j] - x[j - 1], v)
+                for r in range(6):
+                    W[r, j - 1] = v[r]
+            for r in range(2, 4):
+                for j in range(nk - 2):
+                    W[r, j] /= k
+            for r in range(4, 6):
+                for j in range(nk - 2):
+                    W[r, j] /= k * k
+            tl, Gl = _torques(prm, W, True)
+            for j in range(nk - 2):
+                u = _bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u)
     res[0] = e_int
     res[1] = pk1
     res[2] = pk2
@@ -160,13 +223,12 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
     res[8] = x_max
     res[9] = range_ok
     res[10] = u
-    return npts
+    return N
 
 
-@nb.njit(cache=True, inline="always")
-def _bound(l1, l2, m1, m2, g, c1, c12, s2, c2, t1, t2, lim1, lim2, u):
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _bound(g1, g2, t1, t2, lim1, lim2, u):
     """u ← min(u, largest u' with |G_i + (τ_i − G_i) u'| ≤ lim_i); −1 when gravity alone breaks a limit."""
-    g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
     if u < 0.0 or abs(g1) > lim1 or abs(g2) > lim2:
         return -1.0
     d1 = t1 - g1

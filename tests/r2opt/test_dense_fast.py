@@ -31,7 +31,10 @@ def _trajectories(seed):
         m[0] = m[-1] = 0.0
         h = CubicHermiteSpline(t, q, m, axis=0)
         out.append(Trajectory(PPoly(h.c, h.x)))
-        out.append(Trajectory.from_constant_acceleration(t, q, rng.uniform(-1, 1, q.shape)))
+        qd = np.zeros_like(q)  # velocities that make the constant-acceleration pieces meet at the knots
+        for i in range(1, n):
+            qd[i] = 2.0 * (q[i] - q[i - 1]) / (t[i] - t[i - 1]) - qd[i - 1]
+        out.append(Trajectory.from_constant_acceleration(t, q, qd))
     x = np.concatenate([[0.3], rng.uniform(-3, 3, 14)])
     out.append(string_trajectory(x, np.array([0.1, 0.2]), np.array([1.0, -0.5])))
     out.append(out[2].time_scaled(3.7))
@@ -67,7 +70,7 @@ def _reference_scale(traj, dt, margin):
     qd = [p.derivative(1)(x[i]) for i, p in enumerate(left, 1)]
     qdd = [p.derivative(2)(x[i]) for i, p in enumerate(left, 1)]
     if left:
-        ql = traj.q(x[1:-1])
+        ql = np.array([p(x[i]) for i, p in enumerate(left, 1)])
         tau = np.vstack([tau, inverse_dynamics(ARM, ql, np.array(qd), np.array(qdd))])
         grav = np.vstack([grav, gravity(ARM, ql)])
     d = tau - grav
