@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from r2opt import Trajectory, forward
@@ -94,46 +95,66 @@ def erase_loops(cells: np.ndarray, branches: np.ndarray) -> CellPath:
     return _erase(cells, branches, None)[0]
 
 
+@numba.njit(cache=True)
+def _erase_core(cells, plus, qsum, n_cells):
+    """The loop of :func:`_erase` over runs of equal cells: (kept cells, counts, n⁺, n⁻, Σ q1)."""
+    L = cells.shape[0]
+    where = np.full(n_cells, -1, dtype=np.int64)
+    pc = np.empty(L, dtype=np.int64)
+    cnt = np.empty(L, dtype=np.int64)
+    npl = np.empty(L, dtype=np.int64)
+    nmi = np.empty(L, dtype=np.int64)
+    qs = np.empty(L)
+    m = 0
+    a = 0
+    while a < L:
+        c = cells[a]
+        b = a + 1
+        while b < L and cells[b] == c:
+            b += 1
+        n_plus = plus[b] - plus[a]
+        n_minus = (b - a) - n_plus
+        q = qsum[b] - qsum[a]
+        i = where[c]
+        if i < 0:
+            where[c] = m
+            pc[m] = c
+            cnt[m] = b - a
+            npl[m] = n_plus
+            nmi[m] = n_minus
+            qs[m] = q
+            m += 1
+        else:
+            for r in range(i + 1, m):  # the loop's cells are erased; their samples go to the kept cell
+                where[pc[r]] = -1
+                cnt[i] += cnt[r]
+                npl[i] += npl[r]
+                nmi[i] += nmi[r]
+                qs[i] += qs[r]
+            m = i + 1
+            cnt[i] += b - a
+            npl[i] += n_plus
+            nmi[i] += n_minus
+            qs[i] += q
+        a = b
+    return pc[:m].copy(), cnt[:m].copy(), npl[:m].copy(), nmi[:m].copy(), qs[:m].copy()
+
+
 def _erase(cells: np.ndarray, branches: np.ndarray, q1: np.ndarray | None) -> tuple[CellPath, np.ndarray]:
     """Loop erasure; also the mean of ``q1`` over the samples credited to each kept cell."""
     cells = np.asarray(cells, dtype=np.int64)
     branches = np.asarray(branches)
     if cells.ndim != 1 or cells.shape != branches.shape or len(cells) == 0:
         raise ValueError("erase_loops needs equally long, non-empty 1-d cell and branch sequences")
-    path: list[list] = []  # [cell, count, n_plus, n_minus, sum of q1]
-    where: dict[int, int] = {}
-    # runs first: the loop below then touches each run once
-    change = np.flatnonzero(np.diff(cells)) + 1
-    starts = np.concatenate([[0], change])
-    ends = np.concatenate([change, [len(cells)]])
-    plus = np.concatenate([[0], np.cumsum(branches > 0)])
+    if cells.min() < 0:
+        raise ValueError("cell indices must be non-negative")
+    plus = np.concatenate([[0], np.cumsum(branches > 0)]).astype(np.int64)
     qsum = np.concatenate([[0.0], np.cumsum(np.zeros(len(cells)) if q1 is None else np.asarray(q1, float))])
-    for a, b in zip(starts.tolist(), ends.tolist()):
-        c = int(cells[a])
-        n_plus = int(plus[b] - plus[a])
-        n_minus = (b - a) - n_plus
-        qs = float(qsum[b] - qsum[a])
-        i = where.get(c)
-        if i is None:
-            where[c] = len(path)
-            path.append([c, b - a, n_plus, n_minus, qs])
-            continue
-        keep = path[i]
-        for run in path[i + 1 :]:
-            del where[run[0]]
-            for j in range(1, 5):
-                keep[j] += run[j]
-        del path[i + 1 :]
-        keep[1] += b - a
-        keep[2] += n_plus
-        keep[3] += n_minus
-        keep[4] += qs
-    arr = np.array([r[:4] for r in path], dtype=np.int64)
-    br = np.where(arr[:, 2] >= arr[:, 3], 1, -1)
+    kept, counts, n_plus, n_minus, qs = _erase_core(cells, plus, qsum, int(cells.max()) + 1)
+    br = np.where(n_plus >= n_minus, 1, -1)
     br[0] = 1 if branches[0] > 0 else -1
     br[-1] = 1 if branches[-1] > 0 else -1
-    mean_q1 = np.array([r[4] for r in path]) / arr[:, 1]
-    return CellPath(arr[:, 0].copy(), arr[:, 1].copy(), br.astype(np.int64)), mean_q1
+    return CellPath(kept, counts, br.astype(np.int64)), qs / counts
 
 
 def cell_path_of_samples(q: np.ndarray, grid: Grid) -> CellPath:
