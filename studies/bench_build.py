@@ -10,7 +10,11 @@ the largest worker, the store's node count and feasibility rates. ``quick`` buil
 generations instead (seconds).
 
 The defaults (dense term + polish) are measured on a slice and projected by
-:mod:`studies.bench_store`: a full default build takes half an hour (the polish).
+:mod:`studies.bench_store`. What a default build costs per pair, and what fewer GA generations
+would cost in quality once polished, is :func:`polish_cost` (``polish_cost.csv``): on seeded
+random pairs of the 256-cell grid, the GA (dense term, no polish) at several generation counts,
+then the polish of its best string; per pair the CPU time of each and the polished f relative to
+the one at 300 generations.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["run", "measure_build"]
+__all__ = ["run", "measure_build", "polish_cost"]
 
 
 def _cpu_s() -> float:
@@ -59,6 +63,45 @@ def measure_build(n_cells: int, criterion: str, ga_settings, build_settings, wor
     }
 
 
+def polish_cost(n_pairs: int = 48, generations: tuple[int, ...] = (100, 300), n_cells: int = 256,
+                seed: int = 7) -> pd.DataFrame:
+    """Per-pair cost of the default build's two stages and the polished f per generation count (module docstring)."""
+    import numpy as np
+
+    from ga import GASettings, solve_many
+    from ga.polish import get_polisher
+    from store import Grid
+
+    g = Grid(n_cells)
+    rng = np.random.default_rng(seed)
+    pairs = [tuple(int(c) for c in rng.choice(g.cells, 2, replace=False)) for _ in range(n_pairs)]
+    qs = np.array([g.configs[a, 0] for a, _ in pairs])
+    qg = np.array([g.configs[b, 0] for _, b in pairs])
+    rows = []
+    for criterion in ("time", "energy"):
+        for G in generations:
+            gs = GASettings.default(polish=False, generations=G)
+            seeds = [np.random.SeedSequence(0, spawn_key=p) for p in pairs]
+            solve_many(qs[:1], qg[:1], criterion, gs, seeds[:1])  # compiled before the clock starts
+            t0 = time.process_time()
+            batch = solve_many(qs, qg, criterion, gs, seeds)
+            ga_s = (time.process_time() - t0) / n_pairs
+            pol = get_polisher(spec=gs.spec(criterion), dt_bounds=gs.dt_bounds)
+            X = np.asarray(batch.x)
+            pol.polish(X[0], qs[0], qg[0])
+            for i, (a, b) in enumerate(pairs):
+                t0 = time.process_time()
+                r = pol.polish(X[i], qs[i], qg[i])
+                rows.append({"criterion": criterion, "generations": G, "start": a, "goal": b,
+                             "ga_cpu_ms": 1e3 * ga_s, "polish_cpu_ms": 1e3 * (time.process_time() - t0),
+                             "polish_iterations": r.iterations, "polish_status": r.status,
+                             "f_ga": r.f_before, "f_polished": r.f_after})  # fmt: skip
+    df = pd.DataFrame(rows)
+    ref = df[df.generations == max(generations)].set_index(["criterion", "start", "goal"]).f_polished
+    df["f_polished_rel"] = df.f_polished / ref.loc[list(zip(df.criterion, df.start, df.goal))].to_numpy()
+    return df
+
+
 def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     """Build the full plain store (module docstring); ``quick``: 16 cells, 20 generations."""
     from ga import GASettings
@@ -72,9 +115,26 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     row = measure_build(n_cells, "time", ga, BuildSettings(scale_answers=False), workers)
     if progress is not None:
-        progress(1, 1)
+        progress(1, 2)
     pd.DataFrame([row]).to_csv(out_dir / "build_full.csv", index=False)
     metrics = ("pairs", "wall_s", "cpu_s", "pairs_per_s", "peak_rss_mb_main", "peak_rss_mb_worker",
                "smooth_feasible_rate")  # fmt: skip
-    return pd.DataFrame([{"table": "full build", "n_cells": n_cells, "variant": "plain GA (paper), full grid",
-                          "metric": m, "value": float(row[m])} for m in metrics])  # fmt: skip
+    out = [{"table": "full build", "n_cells": n_cells, "variant": "plain GA (paper), full grid",
+            "metric": m, "value": float(row[m])} for m in metrics]  # fmt: skip
+    cost = polish_cost(n_pairs=4, generations=(5, 10), n_cells=16) if quick else polish_cost()
+    cost.to_csv(out_dir / "polish_cost.csv", index=False)
+    if progress is not None:
+        progress(2, 2)
+    summary = cost.groupby(["criterion", "generations"]).agg(
+        ga_cpu_ms=("ga_cpu_ms", "median"), polish_cpu_ms=("polish_cpu_ms", "median"),
+        polish_iterations=("polish_iterations", "median"), f_polished_rel=("f_polished_rel", "median"),
+        f_polished_rel_p90=("f_polished_rel", lambda v: float(v.quantile(0.9))),
+        worse_than_ref=("f_polished_rel", lambda v: float((v > 1 + 1e-6).mean())),
+    ).reset_index()
+    summary.to_csv(out_dir / "polish_cost_summary.csv", index=False)
+    for _, r in summary.iterrows():
+        for m in ("ga_cpu_ms", "polish_cpu_ms", "polish_iterations", "f_polished_rel", "worse_than_ref"):
+            out.append({"table": "default build cost per pair", "n_cells": 16 if quick else 256,
+                        "variant": f"{r['criterion']}, {int(r['generations'])} generations", "metric": m,
+                        "value": float(r[m])})  # fmt: skip
+    return pd.DataFrame(out)
