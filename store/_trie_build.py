@@ -27,6 +27,39 @@ def _grow(a, n):
 
 
 @nb.njit(cache=True)
+def _add_leaf(leaf_index, leaves, n_leaves, a, nxt, chk, share):
+    """Id of the leaf (a, next, check): the stored one with the same contents if shared, else a new one."""
+    t = (a, nxt, chk)
+    if share:
+        j = leaf_index.get(t, -1)
+        if j >= 0:
+            return j, leaves, n_leaves
+    leaves = _grow(leaves, n_leaves)
+    leaves[n_leaves, 0] = a
+    leaves[n_leaves, 1] = nxt
+    leaves[n_leaves, 2] = chk
+    if share:
+        leaf_index[t] = n_leaves
+    return n_leaves, leaves, n_leaves + 1
+
+
+@nb.njit(cache=True)
+def _add_node(node_index, internal, n_int, r0, r1, share):
+    """Id of the internal node (r0, r1): the stored one if shared, else a new one."""
+    t = (r0, r1)
+    if share:
+        k = node_index.get(t, -1)
+        if k >= 0:
+            return k, internal, n_int
+    internal = _grow(internal, n_int)
+    internal[n_int, 0] = r0
+    internal[n_int, 1] = r1
+    if share:
+        node_index[t] = n_int
+    return n_int, internal, n_int + 1
+
+
+@nb.njit(cache=True)
 def build_core(cell, key, val_a, val_next, n_cells, nb_bits, merge, absorb, share):
     """Tries of entries sorted by (cell, key). Returns (roots, child (2I,), leaves (L, 3), unpruned)."""
     leaf_index = Dict.empty(key_type=_I3, value_type=types.int64)
@@ -55,19 +88,7 @@ def build_core(cell, key, val_a, val_next, n_cells, nb_bits, merge, absorb, shar
                     cnt += 1
             unpruned += cnt
         for i in range(m):
-            t = (val_a[a0 + i], val_next[a0 + i], np.int64(0))
-            j = -1
-            if share:
-                j = leaf_index.get(t, -1)
-            if j < 0:
-                leaves = _grow(leaves, n_leaves)
-                leaves[n_leaves, 0] = t[0]
-                leaves[n_leaves, 1] = t[1]
-                leaves[n_leaves, 2] = 0
-                j = n_leaves
-                n_leaves += 1
-                if share:
-                    leaf_index[t] = j
+            j, leaves, n_leaves = _add_leaf(leaf_index, leaves, n_leaves, val_a[a0 + i], val_next[a0 + i], 0, share)
             pos[i] = key[a0 + i]
             ref[i] = -2 - j
         for _ in range(nb_bits):
@@ -89,28 +110,16 @@ def build_core(cell, key, val_a, val_next, n_cells, nb_bits, merge, absorb, shar
                                 and leaves[l0, 2] == leaves[l1, 2]):
                             if share:
                                 nr = r0
-                            else:
-                                leaves = _grow(leaves, n_leaves)
-                                leaves[n_leaves] = leaves[l0]
-                                nr = -2 - n_leaves
-                                n_leaves += 1
+                            else:  # a copy of the leaf, as the reference's leaf(*l0)
+                                j, leaves, n_leaves = _add_leaf(leaf_index, leaves, n_leaves, leaves[l0, 0],
+                                                                leaves[l0, 1], leaves[l0, 2], share)
+                                nr = -2 - j
                             pos[w] = parent
                             ref[w] = nr
                             w += 1
                             done = True
                     if not done:
-                        t2 = (r0, r1)
-                        k = -1
-                        if share:
-                            k = node_index.get(t2, -1)
-                        if k < 0:
-                            internal = _grow(internal, n_int)
-                            internal[n_int, 0] = r0
-                            internal[n_int, 1] = r1
-                            k = n_int
-                            n_int += 1
-                            if share:
-                                node_index[t2] = k
+                        k, internal, n_int = _add_node(node_index, internal, n_int, r0, r1, share)
                         pos[w] = parent
                         ref[w] = k
                         w += 1
@@ -122,35 +131,14 @@ def build_core(cell, key, val_a, val_next, n_cells, nb_bits, merge, absorb, shar
                     chk = leaves[lj, 2]
                     clen = chk & 31
                     cbits = chk >> 5
-                    t = (leaves[lj, 0], leaves[lj, 1], (((bit << clen) | cbits) << 5) | (clen + 1))
-                    j = -1
-                    if share:
-                        j = leaf_index.get(t, -1)
-                    if j < 0:
-                        leaves = _grow(leaves, n_leaves)
-                        leaves[n_leaves, 0] = t[0]
-                        leaves[n_leaves, 1] = t[1]
-                        leaves[n_leaves, 2] = t[2]
-                        j = n_leaves
-                        n_leaves += 1
-                        if share:
-                            leaf_index[t] = j
+                    j, leaves, n_leaves = _add_leaf(leaf_index, leaves, n_leaves, leaves[lj, 0], leaves[lj, 1],
+                                                    (((bit << clen) | cbits) << 5) | (clen + 1), share)
                     pos[w] = parent
                     ref[w] = -2 - j
                     w += 1
                 else:
-                    t2 = (r, np.int64(-1)) if bit == 0 else (np.int64(-1), r)
-                    k = -1
-                    if share:
-                        k = node_index.get(t2, -1)
-                    if k < 0:
-                        internal = _grow(internal, n_int)
-                        internal[n_int, 0] = t2[0]
-                        internal[n_int, 1] = t2[1]
-                        k = n_int
-                        n_int += 1
-                        if share:
-                            node_index[t2] = k
+                    r0, r1 = (r, np.int64(-1)) if bit == 0 else (np.int64(-1), r)
+                    k, internal, n_int = _add_node(node_index, internal, n_int, r0, r1, share)
                     pos[w] = parent
                     ref[w] = k
                     w += 1
