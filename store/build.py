@@ -149,6 +149,19 @@ def _jsonable(obj):
     return repr(obj)
 
 
+def build_identity(n_cells: int, criterion: str, ga_settings, seed: int, arm: Arm, settings: BuildSettings) -> dict:
+    """Everything that decides a pair's record: the journal's identity (and, with the goals, the cache key)."""
+    return {
+        "arm": arm.to_dict(),
+        "n_cells": int(n_cells),
+        "criterion": criterion,
+        "ga_settings": _jsonable(ga_settings),
+        "seed": int(seed),
+        "build": settings.to_dict(),
+        "record": {"format_version": FORMAT_VERSION, "tail": _REC_TAIL},  # a journal of another layout is refused
+    }
+
+
 @lru_cache(maxsize=8)
 def _grid(n_cells: int, arm: Arm) -> Grid:
     return Grid(n_cells, arm)
@@ -282,15 +295,7 @@ def build_store(
         if bad or not goal_list:
             raise ValueError(f"goals must be reachable cells of the {grid.n_cells}-cell grid, got {bad or 'none'}")
     string_length = int(ga_settings.string_length) if hasattr(ga_settings, "string_length") else 15
-    identity = {
-        "arm": arm.to_dict(),
-        "n_cells": grid.n_cells,
-        "criterion": criterion,
-        "ga_settings": _jsonable(ga_settings),
-        "seed": seed,
-        "build": settings.to_dict(),
-        "record": {"format_version": FORMAT_VERSION, "tail": _REC_TAIL},  # a journal of another layout is refused
-    }
+    identity = build_identity(grid.n_cells, criterion, ga_settings, seed, arm, settings)
     goal_set = set(grid.cells.tolist()) if goal_list is None else set(goal_list)
     wanted = {(s, g) for s in grid.cells.tolist() for g in goal_set if s != g}
     results: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}

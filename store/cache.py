@@ -19,7 +19,7 @@ from pathlib import Path
 
 from r2opt import Arm
 
-from .build import BuildSettings, _jsonable, build_store
+from .build import BuildSettings, build_identity, build_store
 from .store import Store
 
 __all__ = ["cache_dir", "cached_store", "store_key"]
@@ -35,15 +35,8 @@ def cache_dir() -> Path:
 
 def store_key(n_cells: int, criterion: str, ga_settings, seed: int, arm: Arm, goals, settings: BuildSettings) -> str:
     """A short hash of everything that decides a store's contents."""
-    ident = {
-        "arm": arm.to_dict(),
-        "n_cells": int(n_cells),
-        "criterion": criterion,
-        "ga_settings": _jsonable(ga_settings),
-        "seed": int(seed),
-        "goals": None if goals is None else sorted(int(g) for g in goals),
-        "build": settings.to_dict(),
-    }
+    ident = build_identity(n_cells, criterion, ga_settings, seed, arm, settings)
+    ident["goals"] = None if goals is None else sorted(int(g) for g in goals)
     return hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:16]
 
 
