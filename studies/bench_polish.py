@@ -204,27 +204,13 @@ class _ReferenceSolver:
 def toppra_min_time(arm: Arm, x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray, gridpoints: int = 400) -> float:
     """TOPP-RA's minimum time along the path of string ``x`` (rest to rest), NaN if it fails.
 
-    The path is the string's spline geometry, re-parameterised by joint-space arc length.
+    :func:`baselines.retime` of the string's own spline (its exact geometric path) on
+    ``gridpoints`` grid intervals.
     """
-    import toppra
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    from baselines import RetimeSettings, retime
 
-    from r2opt import InverseDynamics
-
-    traj = string_trajectory(x, q_start, q_goal)
-    q = traj.q(np.linspace(0.0, traj.duration, 801))
-    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))]
-    keep = np.r_[True, np.diff(s) > 1e-9]
-    s, q = s[keep], q[keep]
-    if s[-1] <= 0:
-        return float("nan")
-    path = toppra.SplineInterpolator(s / s[-1], q)
-    tau_lim = np.array([[-arm.tau1_max, arm.tau1_max], [-arm.tau2_max, arm.tau2_max]])
-    pc = constraint.JointTorqueConstraint(InverseDynamics(arm), tau_lim, np.zeros(2))
-    inst = algo.TOPPRA([pc], path, gridpoints=np.linspace(0, 1, gridpoints), parametrizer="ParametrizeConstAccel")
-    out = inst.compute_trajectory(0.0, 0.0)
-    return float(out.duration) if out is not None else float("nan")
+    r = retime(string_trajectory(x, q_start, q_goal), arm, RetimeSettings(grid_intervals=gridpoints))
+    return float(r.trajectory.duration) if r.success else float("nan")
 
 
 # --------------------------------------------------------------------------- weights study
