@@ -68,7 +68,8 @@ def _eval_piece(c, i, tau, out):
 
 @nb.njit(cache=True, error_model="numpy")
 def _points(x, c, dt, k):
-    """The dense points (module docstring): times t·k (N,) and V (6, N) = q1, q2, q̇1, q̇2, q̈1, q̈2 run k times slower."""
+    """The dense points (module docstring): times t·k (N,), V (6, N) = q1, q2, q̇1, q̇2, q̈1, q̈2 run k
+    times slower, and the piece of each point (N,)."""
     nk = x.shape[0]
     T = x[nk - 1]
     n = max(int(math.ceil(T / dt - 1e-9)), 1)
@@ -76,6 +77,7 @@ def _points(x, c, dt, k):
     ik = 1.0 / k
     ik2 = ik * ik
     t_out = np.empty(n + 1 + nk)
+    pieces = np.empty(n + 1 + nk, dtype=np.int64)
     V = np.empty((6, n + 1 + nk))
     v = np.empty(6)
     npts = 0
@@ -101,6 +103,7 @@ def _points(x, c, dt, k):
             piece += 1
         _eval_piece(c, piece, t - x[piece], v)
         t_out[npts] = t * k
+        pieces[npts] = piece
         V[0, npts] = v[0]
         V[1, npts] = v[1]
         V[2, npts] = v[2] * ik
@@ -110,7 +113,7 @@ def _points(x, c, dt, k):
         npts += 1
     out = np.empty((6, npts))  # exactly sized and C-contiguous, so the torque loop vectorises
     out[:, :] = V[:, :npts]
-    return t_out[:npts].copy(), out
+    return t_out[:npts].copy(), out, pieces[:npts].copy()
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -143,13 +146,51 @@ def _torques(prm, V, gravity_too):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _left_limits(x, c, prm, k):
+    """τ and G at the end of every piece but the last, on that piece (its left limit at the next
+    breakpoint, where q̈ of a C¹ curve jumps), run k times slower: (2, nk − 2) each."""
+    nk = x.shape[0]
+    W = np.empty((6, max(nk - 2, 0)))
+    v = np.empty(6)
+    for j in range(1, nk - 1):
+        _eval_piece(c, j - 1, x[j] - x[j - 1], v)
+        W[0, j - 1] = v[0]
+        W[1, j - 1] = v[1]
+        W[2, j - 1] = v[2] / k
+        W[3, j - 1] = v[3] / k
+        W[4, j - 1] = v[4] / (k * k)
+        W[5, j - 1] = v[5] / (k * k)
+    return _torques(prm, W, True)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def piece_bounds(x, c, prm, dt, margin):
+    """Per piece j the largest u with |G_i + (τ_i − G_i) u| ≤ τ_i,max (1 − margin) at its dense points
+    and its left limit (module docstring; +inf where nothing binds, −1 where gravity alone breaks a
+    limit). Running piece j alone u^(−1/2) times slower (faster where u > 1) meets the limits there."""
+    tm1, tm2 = prm[5], prm[6]
+    lim1 = tm1 * (1.0 - margin)
+    lim2 = tm2 * (1.0 - margin)
+    t, V, piece = _points(x, c, dt, 1.0)
+    tau, G = _torques(prm, V, True)
+    u = np.full(x.shape[0] - 1, np.inf)
+    for i in range(t.shape[0]):
+        j = piece[i]
+        u[j] = _bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u[j])
+    tl, Gl = _left_limits(x, c, prm, 1.0)
+    for j in range(tl.shape[1]):
+        u[j] = _bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u[j])
+    return u
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _scan(x, c, prm, dt, k, want_bound, margin, res):
     """Figures of the piecewise polynomial (x, c) run k times slower (module docstring) into res.
 
     prm = (l1, l2, m1, m2, g, τ1max, τ2max). Returns the number of points.
     """
     tm1, tm2 = prm[5], prm[6]
-    t, V = _points(x, c, dt, k)
+    t, V, _ = _points(x, c, dt, k)
     tau, G = _torques(prm, V, want_bound)
     N = t.shape[0]
     e_int = 0.0
@@ -194,24 +235,9 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
         lim2 = tm2 * (1.0 - margin)
         for i in range(N):
             u = _bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u)
-        # left limits of the previous piece at every inner breakpoint (q̈ of a C¹ curve jumps there)
-        nk = x.shape[0]
-        if nk > 2:
-            W = np.empty((6, nk - 2))
-            v = np.empty(6)
-            for j in range(1, nk - 1):
-                _eval_piece(c, j - 1, x[j] - x[j - 1], v)
-                for r in range(6):
-                    W[r, j - 1] = v[r]
-            for r in range(2, 4):
-                for j in range(nk - 2):
-                    W[r, j] /= k
-            for r in range(4, 6):
-                for j in range(nk - 2):
-                    W[r, j] /= k * k
-            tl, Gl = _torques(prm, W, True)
-            for j in range(nk - 2):
-                u = _bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u)
+        tl, Gl = _left_limits(x, c, prm, k)
+        for j in range(tl.shape[1]):
+            u = _bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u)
     res[0] = e_int
     res[1] = pk1
     res[2] = pk2

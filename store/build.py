@@ -14,8 +14,9 @@ or the caller's own. In each batch the worker
    slowed answer;
 3. discretises that trajectory at the store's sample period and loop-erases its cell path
    (:mod:`store.paths`);
-4. checks the pair's smoothed reconstruction densely and finds its time-scaling factor
-   (:func:`store.reconstruct.feasibility_scale`).
+4. checks the pair's smoothed reconstruction densely and finds its time-scaling factors: the
+   uniform one (:func:`store.reconstruct.feasibility_scale`) and, with
+   ``BuildSettings.retime_iterations`` > 0, one per knot interval (:func:`store.reconstruct.retime_knots`).
 
 Every pair's result depends on the pair alone, so the store is the same bit for bit whatever the
 executor, the worker count, the batch size or the order in which batches finish. Finished batches
@@ -43,7 +44,7 @@ from r2opt.dense_fast import dense_figures_fast
 from .grid import Grid
 from .journal import Journal
 from .paths import CellPath, cell_path
-from .reconstruct import feasibility_scale, scale_to_feasible
+from .reconstruct import retime_knots, scale_to_feasible
 from .store import FORMAT_VERSION, Store
 from .trie import Reductions
 
@@ -51,7 +52,7 @@ __all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "Batch
 
 log = logging.getLogger(__name__)
 
-#: number of floats after the string in a journal record
+#: number of floats after the string in a journal record (then the K − 1 interval factors)
 _REC_TAIL = 9
 
 
@@ -80,6 +81,11 @@ class BuildSettings:
         the scaled answer's f, T, E_a, peak ratios and feasibility. On by default; off for the
         paper's plain method (``r2opt build --plain``, the studies' plain stores). Δt·k may exceed
         the GA's upper bound.
+    retime_iterations : int
+        Iterations of the per-interval time scaling of the smoothed reconstruction
+        (:mod:`store._retime`): each knot interval gets its own slow-down, so a motion is slowed
+        where its limits bind rather than all along; 0 keeps the one uniform factor (the issue's
+        rule). The uniform factor is stored either way (``scale``).
     """
 
     sample_period: float = 0.02
@@ -88,8 +94,11 @@ class BuildSettings:
     reductions: Reductions = field(default_factory=Reductions)
     knots: int = 9
     scale_answers: bool = True
+    retime_iterations: int = 12
 
     def __post_init__(self) -> None:
+        if isinstance(self.retime_iterations, bool) or not (isinstance(self.retime_iterations, int) and self.retime_iterations >= 0):
+            raise ValueError(f"BuildSettings.retime_iterations must be an integer >= 0, got {self.retime_iterations!r}")
         if not isinstance(self.scale_answers, bool):
             raise ValueError(f"BuildSettings.scale_answers must be a bool, got {self.scale_answers!r}")
         for name in ("sample_period", "dense_dt"):
@@ -103,6 +112,15 @@ class BuildSettings:
         if not isinstance(self.reductions, Reductions):
             raise ValueError("BuildSettings.reductions must be a store.trie.Reductions")
 
+    @classmethod
+    def plain(cls, **kw) -> "BuildSettings":
+        """The paper's method with the issue's floor: answers with the GA's own timing
+        (``scale_answers=False``) and one uniform time-scaling factor per smoothed answer
+        (``retime_iterations=0``); ``r2opt build --plain`` and the studies' plain stores."""
+        kw.setdefault("scale_answers", False)
+        kw.setdefault("retime_iterations", 0)
+        return cls(**kw)
+
     def to_dict(self) -> dict:
         """What the store file records (batch size is left out: it does not change the store)."""
         return {
@@ -111,6 +129,7 @@ class BuildSettings:
             "reductions": dataclasses.asdict(self.reductions),
             "knots": int(self.knots),
             "scale_answers": bool(self.scale_answers),
+            "retime_iterations": int(self.retime_iterations),
         }
 
 
@@ -129,6 +148,7 @@ class BatchTask:
     dense_dt: float
     knots: int = 9
     scale_answers: bool = False
+    retime_iterations: int = 0
 
 
 def _jsonable(obj):
@@ -199,20 +219,22 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
             raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
-        k, ok = feasibility_scale(path, grid.configs, task.sample_period, arm, task.dense_dt, knots=task.knots)
+        factors, k, ok = retime_knots(path, grid.configs, task.sample_period, arm, task.dense_dt, knots=task.knots,
+                                      iterations=task.retime_iterations)  # fmt: skip
         rec = np.concatenate([X[i], [f_ans, figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2,
-                                     float(figs.feasible), k, float(ok), k_ans]])  # fmt: skip
+                                     float(figs.feasible), k, float(ok), k_ans], factors])  # fmt: skip
         rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches, path.turns])))
     return rows
 
 
-def _trivial_row(grid: Grid, c: int, string_length: int) -> tuple[np.ndarray, np.ndarray]:
+def _trivial_row(grid: Grid, c: int, string_length: int, knots: int) -> tuple[np.ndarray, np.ndarray]:
     """The pair of a cell with itself: held at the cell's configuration for zero time."""
     q = grid.configs[c, 0]
     m = (string_length - 1) // 2
     x = np.concatenate([[0.0], np.tile(q, m)])
     ratio = np.abs(gravity(grid.arm, q)) / np.array(grid.arm.tau_max)
-    rec = np.concatenate([x, [0.0, 0.0, 0.0, ratio[0], ratio[1], float(np.all(ratio <= 1.0)), 1.0, 1.0, 1.0]])
+    rec = np.concatenate([x, [0.0, 0.0, 0.0, ratio[0], ratio[1], float(np.all(ratio <= 1.0)), 1.0, 1.0, 1.0],
+                          np.ones(knots - 1)])  # fmt: skip
     return rec, np.array([[c], [1], [1], [0]], dtype=np.int64)
 
 
@@ -311,7 +333,7 @@ def build_store(
                  len(batches))
         tasks = [
             BatchTask(grid.n_cells, arm, criterion, ga_settings, seed, s, gs, settings.sample_period,
-                      settings.dense_dt, settings.knots, settings.scale_answers)
+                      settings.dense_dt, settings.knots, settings.scale_answers, settings.retime_iterations)
             for s, gs in batches
         ]  # fmt: skip
         t0 = time.perf_counter()
@@ -353,7 +375,7 @@ def build_store(
             jr.close()
     for c in grid.cells.tolist():
         if goal_list is None or c in goal_set:
-            results[(c, c)] = _trivial_row(grid, c, string_length)
+            results[(c, c)] = _trivial_row(grid, c, string_length, settings.knots)
     return assemble_store(grid, results, criterion, ga_settings, seed, settings, goal_list)
 
 
@@ -369,9 +391,10 @@ def assemble_store(
     """The canonical store of per-pair records (sorted by pair; no timings)."""
     keys = sorted(results)
     P = len(keys)
-    recs = np.stack([np.asarray(results[k][0], dtype=float) for k in keys]) if P else np.zeros((0, 15 + _REC_TAIL))
-    S = recs.shape[1] - _REC_TAIL
-    tail = recs[:, S:]
+    nf = settings.knots - 1
+    recs = np.stack([np.asarray(results[k][0], dtype=float) for k in keys]) if P else np.zeros((0, 15 + _REC_TAIL + nf))
+    S = recs.shape[1] - _REC_TAIL - nf
+    tail = recs[:, S : S + _REC_TAIL]
     table = {
         "start": np.array([k[0] for k in keys], dtype=np.int32),
         "goal": np.array([k[1] for k in keys], dtype=np.int32),
@@ -385,6 +408,7 @@ def assemble_store(
         "scale": tail[:, 6].copy(),
         "smooth_feasible": tail[:, 7] > 0.5,
         "answer_scale": tail[:, 8].copy(),
+        "knot_scale": np.ascontiguousarray(recs[:, S + _REC_TAIL :]),
     }
     paths = []
     for k in keys:

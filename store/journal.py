@@ -6,7 +6,7 @@ is in WAL mode; each finished batch of pairs is one transaction, so a build kill
 leaves whole batches only. Records:
 
 * ``rec``  float64 bytes: x (1 + 2m), f, T, E_a, peak_ratio_1, peak_ratio_2, feasible, scale,
-  smooth_feasible, answer_scale
+  smooth_feasible, answer_scale, then the K − 1 interval factors knot_scale
 * ``path`` int64 bytes: the cells, counts, branches and turns of the loop-erased path (4 × L)
 """
 

@@ -43,10 +43,11 @@ import numpy as np
 from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory
 from r2opt.dense_fast import dense_figures_fast, min_time_scale
 
+from ._retime import _RANGE_MARGIN, _RANGE_POINTS
 from .paths import CellPath
 
 __all__ = ["hold_samples", "smooth_knots", "smooth_curve", "hold_trajectory", "smooth_trajectory",
-           "feasibility_scale"]
+           "feasibility_scale", "retime_knots", "scale_to_feasible"]
 
 #: the time-scaling factor aims this far (relative) inside the torque limits
 SCALE_MARGIN = 5e-4
@@ -65,19 +66,30 @@ def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> t
 
 
 def smooth_knots(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9
+    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9,
+    factors: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(t (K,), q (K, 2)) of the smoothed reconstruction's knots (module docstring)."""
+    """(t (K,), q (K, 2)) of the smoothed reconstruction's knots (module docstring).
+
+    ``scale``: one uniform factor k; ``factors`` (K − 1,): one per knot interval instead (the
+    store's answer, :func:`retime_knots`), t_{j+1} = t_j + f_j s on the unscaled knot step s.
+    """
+    from ._retime import knot_times
     from .walk import resample_knots
 
     counts = path.counts.astype(np.int64)
     start = np.concatenate([[0], np.cumsum(counts)[:-1]])
-    step = scale * sample_period
+    step = (1.0 if factors is not None else scale) * sample_period
     t = (start + 0.5 * (counts - 1)) * step
     t[0] = 0.0
     t[-1] = (counts.sum() - 1) * step
     ck = np.concatenate([t[:, None], _path_configs(path, configs)], axis=1)
     out = resample_knots(ck, knots)
+    if factors is not None and len(out) >= 2:
+        f = np.ascontiguousarray(factors, dtype=float)
+        if f.shape != (knots - 1,):
+            raise ValueError(f"factors must have shape ({knots - 1},), got {f.shape}")
+        out[:, 0] = knot_times(out[-1, 0] / (knots - 1), f)
     return out[:, 0].copy(), out[:, 1:].copy()
 
 
@@ -111,11 +123,13 @@ def _pchip_curve(t: np.ndarray, q: np.ndarray, label: str) -> Trajectory:
     return Trajectory(PPoly(spl.c, spl.x), label)
 
 
-#: points per interval of the joint-range test of :func:`smooth_curve` (fixed fractions of each
-#: interval, so the test does not depend on a uniform time scaling of the knots)
-_RANGE_POINTS = 64
-#: the clamped spline is kept when it stays this far inside ±π
-_RANGE_MARGIN = 1e-6
+def _leaves_range(spline: Trajectory) -> bool:
+    """|q| > π − 10⁻⁶ somewhere among 64 fixed fractions of every interval (fixed fractions, so the
+    test does not depend on a uniform time scaling of the knots)."""
+    x = np.asarray(spline.knots)
+    frac = np.linspace(0.0, 1.0, _RANGE_POINTS + 1)
+    pts = (x[:-1, None] + np.diff(x)[:, None] * frac[None, :]).ravel()
+    return bool(np.abs(spline.poly(pts)).max() > np.pi - _RANGE_MARGIN)
 
 
 def smooth_curve(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> Trajectory:
@@ -128,12 +142,7 @@ def smooth_curve(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> Traject
     uniform time scaling.
     """
     spline = Trajectory.from_samples(t, q, label=label)
-    if len(t) < 3:
-        return spline
-    x = np.asarray(spline.knots)
-    frac = np.linspace(0.0, 1.0, _RANGE_POINTS + 1)
-    pts = (x[:-1, None] + np.diff(x)[:, None] * frac[None, :]).ravel()
-    if np.abs(spline.poly(pts)).max() <= np.pi - _RANGE_MARGIN:
+    if len(t) < 3 or not _leaves_range(spline):
         return spline
     return _pchip_curve(t, q, label)
 
@@ -170,6 +179,50 @@ def feasibility_scale(
     if len(path.cells) < 2:
         return 1.0, dense_figures_fast(base, arm, dense_dt, tol).feasible
     return scale_to_feasible(base, arm, dense_dt, tol, max_raises)
+
+
+def retime_knots(
+    path: CellPath,
+    configs: np.ndarray,
+    sample_period: float,
+    arm: Arm,
+    dense_dt: float = DEFAULT_DENSE_DT,
+    tol: float = FEASIBILITY_TOL,
+    knots: int = 9,
+    iterations: int = 12,
+    points: int = 512,
+) -> tuple[np.ndarray, float, bool]:
+    """Per-interval time-scaling factors f (K − 1,) of the smoothed reconstruction, the uniform k, and feasibility.
+
+    The uniform answer first (:func:`feasibility_scale`: all f_j = k); then, for a curve that is
+    the clamped spline, the per-interval retiming of :mod:`store._retime` (``iterations`` > 0, its
+    bounds on ``points`` instants of each candidate). Its
+    candidate is checked densely on the very curve a query builds (:func:`smooth_curve` through
+    :func:`smooth_knots` with those factors), slowed down uniformly where that check asks for it,
+    and kept only if it is feasible and shorter than the uniform answer. Returns
+    ``(factors, k, feasible)``; ``feasible`` is that of the factors returned.
+    """
+    k, ok = feasibility_scale(path, configs, sample_period, arm, dense_dt, tol, knots=knots)
+    uniform = np.full(knots - 1, k)
+    if len(path.cells) < 2 or iterations <= 0 or not ok:
+        return uniform, k, ok
+    t0, q0 = smooth_knots(path, configs, sample_period, knots=knots, factors=np.ones(knots - 1))
+    if _leaves_range(Trajectory.from_samples(t0, q0)):
+        return uniform, k, ok  # the shape-preserving curve: keep its uniform factor
+    from r2opt.dense_fast import _arm_params
+
+    from ._retime import retime_loop
+
+    step = t0[-1] / (knots - 1)
+    f = retime_loop(np.ascontiguousarray(q0), step, k, _arm_params(arm), float(points), SCALE_MARGIN, iterations)
+    if not np.all(np.isfinite(f)) or f.sum() >= uniform.sum() * (1.0 - 1e-9):
+        return uniform, k, ok
+    curve = smooth_curve(*smooth_knots(path, configs, sample_period, knots=knots, factors=f))
+    kf, okf = scale_to_feasible(curve, arm, dense_dt, tol)
+    f = f * kf
+    if not okf or f.sum() >= uniform.sum():
+        return uniform, k, ok
+    return f, k, True
 
 
 def scale_to_feasible(

@@ -2,9 +2,11 @@
 
 **Per-pair table** (sorted by start cell, then goal cell): the GA's best string ``x`` (1 + 2m),
 its fitness ``f``, its dense figures ``T``, ``E_a``, ``peak_ratio_1``, ``peak_ratio_2`` and
-``feasible`` (r2opt's dense check of the GA trajectory), the time-scaling factor ``scale`` of the
-pair's smoothed reconstruction and ``smooth_feasible`` (that reconstruction, scaled, passes the
-dense check). The paths themselves live only in the tries.
+``feasible`` (r2opt's dense check of the GA trajectory), the uniform time-scaling factor ``scale`` of
+the pair's smoothed reconstruction, the per-interval factors ``knot_scale`` (K − 1 per pair) a query
+applies (:mod:`store._retime`; all equal to ``scale`` when the build did not retime) and
+``smooth_feasible`` (that reconstruction, so timed, passes the dense check). The paths themselves
+live only in the tries.
 
 **File format** (version :data:`FORMAT_VERSION`): an ``.npz`` archive (a zip of ``.npy`` members,
 read with ``allow_pickle=False``) written with fixed timestamps so that equal stores give equal
@@ -48,7 +50,7 @@ from .trie import Reductions, Tries, build_tries, key_tables
 __all__ = ["Store", "FORMAT_NAME", "FORMAT_VERSION", "PAIR_COLUMNS"]
 
 FORMAT_NAME = "r2opt-store"
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 #: per-pair columns and their dtypes
 PAIR_COLUMNS: dict[str, str] = {
     "start": "<i4",
@@ -63,6 +65,7 @@ PAIR_COLUMNS: dict[str, str] = {
     "scale": "<f8",
     "smooth_feasible": "|b1",
     "answer_scale": "<f8",
+    "knot_scale": "<f8",
 }
 _TRIE_MEMBERS = ("roots", "child", "leaves")
 
@@ -176,6 +179,7 @@ class Store:
             "scale": float(t["scale"][row]),
             "smooth_feasible": bool(t["smooth_feasible"][row]),
             "answer_scale": float(t["answer_scale"][row]),
+            "knot_scale": t["knot_scale"][row].tolist(),
         }
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
@@ -185,7 +189,7 @@ class Store:
 
             g = self.grid
             self._cache["packed"] = pack(
-                self.tries, self.pair_row(), g.configs, self.table["scale"], self.sample_period,
+                self.tries, self.pair_row(), g.configs, self.table["knot_scale"], self.sample_period,
                 g.arm.reach, g.arm.inner_reach, g.width, g.side, self.knots,
             )  # fmt: skip
         return self._cache["packed"]
@@ -239,6 +243,9 @@ class Store:
             "smooth_feasible_rate": float(t["smooth_feasible"][moving].sum() / nm),
             "scaled_pairs": int((t["scale"] > 1.0).sum()),
             "median_scale_of_scaled": float(np.median(t["scale"][t["scale"] > 1.0])) if (t["scale"] > 1.0).any() else 1.0,
+            # the smoothed answer's duration with its interval factors over that with the uniform one
+            "median_retimed_duration_ratio": float(np.median(t["knot_scale"][moving].mean(axis=1) / t["scale"][moving]))
+            if moving.any() else 1.0,
             "mean_T": float(t["T"][moving].mean()) if moving.any() else 0.0,
             "pairs_total": n,
         }
@@ -330,7 +337,7 @@ class Store:
                 if version < FORMAT_VERSION:
                     raise _RefusedError(
                         f"{name}: store file version {version} is older than this r2opt reads (version "
-                        f"{FORMAT_VERSION}: per-pair answer_scale added); rebuild it with r2opt build"
+                        f"{FORMAT_VERSION}: per-interval time scaling knot_scale added); rebuild it with r2opt build"
                     )
                 if version > FORMAT_VERSION:
                     raise _RefusedError(
@@ -362,7 +369,11 @@ class Store:
             if arrays[col].dtype != np.dtype(dt):
                 raise ValueError(f"{name}: member {col} has dtype {arrays[col].dtype}, expected {dt}")
         table = {c: arrays[c] for c in PAIR_COLUMNS}
-        _validate(grid, table, arrays, name)
+        try:
+            knots = int(build["knots"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"{name}: incomplete store header ({exc})") from None
+        _validate(grid, table, arrays, name, knots)
         key_a, key_b = key_tables(grid.k, red.key_order)
         tries = Tries(grid.k, red, arrays["roots"], arrays["child"], arrays["leaves"], key_a, key_b,
                       dict(header.get("stats") or {}))
@@ -400,7 +411,7 @@ def _digest(header: bytes, arrays: dict[str, np.ndarray]) -> str:
     return h.hexdigest()
 
 
-def _validate(grid: Grid, table: dict, arrays: dict, name: str) -> None:
+def _validate(grid: Grid, table: dict, arrays: dict, name: str, knots: int) -> None:
     """Structural checks that keep the compiled walk inside its arrays."""
     n = grid.n_cells
     roots, child, leaves = arrays["roots"], arrays["child"], arrays["leaves"]
@@ -436,5 +447,8 @@ def _validate(grid: Grid, table: dict, arrays: dict, name: str) -> None:
             bad.append("pair order")
         if np.any(~np.isfinite(table["scale"])) or np.any(table["scale"] < 1.0):
             bad.append("time-scaling factors")
+        ks = table["knot_scale"]
+        if ks.shape != (P, knots - 1) or np.any(~np.isfinite(ks)) or np.any(ks <= 0.0):
+            bad.append("interval time-scaling factors")
     if bad:
         raise ValueError(f"{name}: inconsistent store contents ({', '.join(bad)})")

@@ -16,7 +16,7 @@ Float array ``F``::
     F[0] sample period δ   F[1] R = l1 + l2   F[2] cell width w   F[3] inner radius
     F[4] outer radius with slack   F[5] inner radius with slack   F[6] offset of the
     configuration table (n_C·2·2: cell, branch index, joint)   F[7] offset of the per-row
-    time-scaling factors   F[8] knots K of the smoothed reconstruction
+    interval time-scaling factors (K − 1 per row)   F[8] knots K of the smoothed reconstruction
 
 Steps 1–6 of section 7: (1) the key [s:g] from the tables A, B; (2) the current tree is the start
 cell's; (3) follow the key bits to a leaf and compare its check bits; (4) the leaf gives the sample
@@ -29,9 +29,10 @@ S_i = n_1 + … + n_{i−1} the index of the first sample of c_i, N = Σ n_i):
 
 * hold (the paper's): N samples q_j = q(c_i) for S_i ≤ j < S_i + n_i at t_j = j δ;
 * smooth: the cell curve — q(c_i) at t_i = (S_i + (n_i − 1)/2) δ, with t_1 = 0 and
-  t_L = (N − 1) δ, all times multiplied by the pair's stored time-scaling factor k ≥ 1, joined by
-  straight segments — resampled at K equally spaced instants (K = m + 2 = 9 by default: a GA
-  string's worth of configurations), the ends kept exactly.
+  t_L = (N − 1) δ, joined by straight segments — resampled at K equally spaced instants s·j
+  (K = m + 2 = 9 by default: a GA string's worth of configurations), the ends kept exactly; the
+  knot times are then t_0 = 0, t_{j+1} = t_j + f_j s with the pair's stored interval factors f
+  (:func:`store._retime.knot_times`; all f_j = k for a uniform time scaling).
 
 A leaf's branch field holds (turn + 1)·2 + branch bit: q1 of the cell's configuration is moved by
 2π·turn and kept inside the joint range [−π, π] (:mod:`store.paths`).
@@ -41,6 +42,8 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+
+from ._retime import knot_times
 
 __all__ = ["with_flat_answers", "OK", "ERR_MISSING", "ERR_CYCLE", "ERR_STEPS", "ERR_PAIR", "ERR_START", "ERR_GOAL", "query_cells",
            "query_points", "walk_cells", "pack"]
@@ -58,7 +61,7 @@ _FH = 9  # float header length
 _TWO_PI = 2.0 * np.pi
 
 
-def pack(tries, pair_row: np.ndarray, configs: np.ndarray, scales: np.ndarray, sample_period: float,
+def pack(tries, pair_row: np.ndarray, configs: np.ndarray, factors: np.ndarray, sample_period: float,
          reach: float, inner_reach: float, width: float, side: int,
          knots: int = 9) -> tuple[np.ndarray, np.ndarray]:
     """The two flat arrays of the walk (module docstring)."""
@@ -76,12 +79,13 @@ def pack(tries, pair_row: np.ndarray, configs: np.ndarray, scales: np.ndarray, s
             raise ValueError("store layout does not fit int32")
         I[o : o + len(p)] = p
     cfg = np.nan_to_num(np.asarray(configs, dtype=float).reshape(-1), nan=0.0)
-    F = np.empty(_FH + len(cfg) + len(scales))
+    factors = np.ascontiguousarray(factors, dtype=float).reshape(-1)
+    F = np.empty(_FH + len(cfg) + len(factors))
     tol = 1e-12
     F[:_FH] = [sample_period, reach, width, inner_reach, reach * (1 + tol), inner_reach * (1 - tol) - tol,
                _FH, _FH + len(cfg), knots]
     F[_FH : _FH + len(cfg)] = cfg
-    F[_FH + len(cfg) :] = scales
+    F[_FH + len(cfg) :] = factors
     return I, F
 
 
@@ -156,7 +160,7 @@ def _answer(I, F, s, g, smooth):
     delta = F[0]
     o_cfg = int(F[6])
     if smooth:
-        scale = F[int(F[7]) + row] * delta
+        scale = delta
         out = np.empty((L, 3))
         start = 0
         for i in range(L):
@@ -168,7 +172,12 @@ def _answer(I, F, s, g, smooth):
             start += counts[i]
         out[0, 0] = 0.0
         out[L - 1, 0] = (start - 1) * scale
-        return OK, row, _resample(out, int(F[8]))
+        K = int(F[8])
+        res = _resample(out, K)
+        if L >= 2:
+            o = int(F[7]) + row * (K - 1)
+            res[:, 0] = knot_times(res[K - 1, 0] / (K - 1), F[o : o + K - 1])
+        return OK, row, res
     N = 0
     for i in range(L):
         N += counts[i]

@@ -3,7 +3,7 @@
 The issue's target is the full 256-cell build (every ordered pair of the 224 reachable cells,
 49,952 pairs) in at most 2 minutes with the paper's plain GA on this 2-core machine. This builds
 it with the paper's GA (``GASettings.paper()``, the default 300 generations) and
-``BuildSettings(scale_answers=False)`` — what ``r2opt build --cells 256 --criterion time --plain``
+``BuildSettings.plain()`` — what ``r2opt build --cells 256 --criterion time --plain``
 builds — on local processes (one per usable core), and writes ``build_full.csv``: wall time, CPU
 time (this process and its workers), pairs per second, peak resident memory of this process and of
 the largest worker, the store's node count and feasibility rates. ``quick`` builds 16 cells at 20
@@ -113,7 +113,7 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     n_cells = 16 if quick else 256
     ga = GASettings.paper(generations=20) if quick else GASettings.paper()
     workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    row = measure_build(n_cells, "time", ga, BuildSettings(scale_answers=False), workers)
+    row = measure_build(n_cells, "time", ga, BuildSettings.plain(), workers)
     if progress is not None:
         progress(1, 2)
     pd.DataFrame([row]).to_csv(out_dir / "build_full.csv", index=False)

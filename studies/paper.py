@@ -53,11 +53,12 @@ def ga_settings_for(preset: str, generations: int | None = None):
 
 
 def build_settings_for(preset: str):
-    """The store build of a preset: the plain method keeps the GA's own timing, the defaults store
-    every answer slowed to meet the limits where it breaks them (``BuildSettings.scale_answers``)."""
+    """The store build of a preset: the plain method keeps the GA's own timing and one uniform
+    time-scaling factor per tree answer (``BuildSettings.plain()``); the defaults store every answer
+    slowed to meet the limits where it breaks them and time the tree answers per knot interval."""
     from store import BuildSettings
 
-    return BuildSettings(scale_answers=(preset == "default"))
+    return BuildSettings() if preset == "default" else BuildSettings.plain()
 
 
 def table1(cells, start, goal, arm: r2opt.Arm) -> pd.DataFrame:

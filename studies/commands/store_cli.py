@@ -24,7 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--journal", default=None, help="SQLite journal for resume (default: OUT.journal.sqlite)")
     p.add_argument("--no-journal", action="store_true", help="keep no journal (no resume)")
-    p.add_argument("--plain", action="store_true", help="the paper's plain method: its GA (paper torque term, no polish), answers stored with the GA's own timing")
+    p.add_argument("--plain", action="store_true", help="the paper's plain method: its GA (paper torque term, no polish), answers stored with the GA's own timing, one uniform time-scaling factor per tree answer")
     p.add_argument("--generations", type=int, default=None, help="override the GA's generation count")
     p.add_argument("--population", type=int, default=None, help="override the GA's population")
     p.add_argument("--goals", default=None, help="comma-separated goal cells: build only the pairs to them")
@@ -68,7 +68,7 @@ def run_build(args: argparse.Namespace) -> int:
         kw["sample_period"] = args.sample_period
     if args.batch_size is not None:
         kw["batch_size"] = args.batch_size
-    settings = BuildSettings(scale_answers=not args.plain, **kw)  # --plain: the paper's method as published
+    settings = BuildSettings.plain(**kw) if args.plain else BuildSettings(**kw)  # --plain: the paper's method
     goals = None
     if args.goals:
         try:

@@ -33,7 +33,7 @@ def test_every_pair_follows_its_loop_erased_ga_path(store16, planner16):
         assert ans.branches.tolist() == path.branches.tolist()
         # the answers are the documented reconstructions, to the bit
         assert ans.turns.tolist() == path.turns.tolist()
-        ts, qs = smooth_knots(path, g.configs, st.sample_period, t["scale"][row], st.knots)
+        ts, qs = smooth_knots(path, g.configs, st.sample_period, knots=st.knots, factors=t["knot_scale"][row])
         assert np.array_equal(ans.t, ts) and np.array_equal(ans.q, qs)
         hold = pl.query_cells(s, e, smooth=False)
         th, qh = hold_samples(path, g.configs, st.sample_period)
@@ -64,11 +64,10 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
         figs = dense_figures(ans.trajectory, store16.grid.arm, TEST_DENSE_DT)
         assert figs.feasible == bool(t["smooth_feasible"][row])
         if t["scale"][row] > 1.0 and figs.feasible:
-            # the factor is (nearly) the smallest one: a limit is binding, and running faster breaks it
+            # the factors are (nearly) the smallest ones: a limit is binding, and running faster breaks it
             assert figs.peak_ratio >= 0.98  # within one 0.5 % raise of binding
-            k = t["scale"][row] / 1.05
-            ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period, k,
-                                  store16.knots)
+            ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period,
+                                  knots=store16.knots, factors=t["knot_scale"][row] / 1.05)
             faster = dense_figures(smooth_curve(ts, qs), store16.grid.arm, TEST_DENSE_DT)
             assert faster.peak_ratio > figs.peak_ratio
 

@@ -142,3 +142,14 @@ def test_other_reductions_survive_a_save_load_round_trip(store16, tmp_path):
     for s, g in zip(store16.table["start"].tolist(), store16.table["goal"].tolist()):
         a, b = p0.query_cells(s, g), p1.query_cells(s, g)
         assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q)
+
+
+@pytest.mark.parametrize("edit", [lambda k: -k, lambda k: k[:, :-1].copy(), lambda k: k * np.nan])
+def test_bad_interval_factors_are_refused(store16, edit):
+    """A consistent checksum does not make bad knot_scale rows acceptable: the walk would read past them."""
+
+    def change(a):
+        a["knot_scale"] = np.ascontiguousarray(edit(a["knot_scale"]))
+
+    with pytest.raises(ValueError, match="interval time-scaling factors"):
+        Store.from_bytes(_rewrite(store16.to_bytes(), edit_arrays=change))
