@@ -60,3 +60,19 @@ def test_retime_knots_checks_its_arguments(store16):
     assert np.array_equal(f, np.full(store16.knots - 1, k))
     with pytest.raises(ValueError, match="factors must have shape"):
         smooth_knots(p, g.configs, store16.sample_period, knots=9, factors=np.ones(3))
+
+
+@pytest.mark.parametrize("K", [2, 5, 9])
+def test_resampled_knots_are_the_linear_cell_curve(K):
+    """The compiled resampling (shared by the walk and smooth_knots) equals np.interp of the cell curve."""
+    from store.walk import resample_knots
+
+    rng = np.random.default_rng(K)
+    t = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.3, 11))])
+    ck = np.column_stack([t, rng.uniform(-3, 3, 12), rng.uniform(-3, 3, 12)])
+    out = resample_knots(ck, K)
+    tk = np.linspace(0.0, t[-1], K)
+    np.testing.assert_allclose(out[:, 0], tk, rtol=0, atol=1e-12)
+    for j in (1, 2):
+        np.testing.assert_allclose(out[:, j], np.interp(tk, t, ck[:, j]), rtol=0, atol=1e-12)
+    assert np.array_equal(out[[0, -1], 1:], ck[[0, -1], 1:])  # the ends exactly
