@@ -23,7 +23,7 @@ import numba as nb
 import numpy as np
 
 import r2opt
-from r2opt.kernel import fitness_f, kernel_data
+from r2opt.kernel import Scratch, fitness_f, kernel_data
 
 from . import streams as S
 from .settings import GASettings
@@ -137,18 +137,16 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
 
 
 @nb.njit(cache=True, nogil=True)
-def _evolve_batch(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, X, F, HB, HM):
+def _evolve_batch(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, M, E, parts, work,
+                  X, F, HB, HM):
+    """Evolve the problems of ``states`` one after the other; M, E, parts, work: the kernel's scratch
+    (:class:`r2opt.kernel.Scratch`, sized by the kernel module)."""
     n = m + 1
     R = 3 + 2 * n
-    S_ = int(prm[15])
     Z = np.empty((R, N))
     Z2 = np.empty((R, N))
     f = np.empty(N)
     f2 = np.empty(N)
-    M = np.empty((2 * (n + 1), N))
-    E = np.empty((n * (S_ + 1) + 1, N))
-    parts = np.empty((9, N))
-    work = np.empty((20 + 6 * (n + 1), N))
     for p in range(states.shape[0]):
         F[p] = _evolve_one(states[p], qs[p, 0], qs[p, 1], qg[p, 0], qg[p, 1], N, G, k, m, pc, pm, il, sigma,
                            lo, hi, prm, amom, coef, Z, Z2, f, f2, M, E, parts, work, HB[p], HM[p], X[p])  # fmt: skip
@@ -186,8 +184,9 @@ def evolve_fast(
 
     def batch(sl: slice) -> None:
         st = np.ascontiguousarray(states[sl])
+        sc = Scratch(spec.n, N, spec.points_per_interval)  # per call: threads do not share scratch
         _evolve_batch(st, qs[sl], qg[sl], N, G, k, m, settings.p_crossover, pm, il, settings.sigma, lo, hi,
-                      kd.prm, kd.amom, kd.coef, X[sl], F[sl], HB[sl], HM[sl])  # fmt: skip
+                      kd.prm, kd.amom, kd.coef, sc.M, sc.E, sc.parts, sc.work, X[sl], F[sl], HB[sl], HM[sl])  # fmt: skip
         states[sl] = st
 
     chunk = P if progress is None else CHUNK
