@@ -85,7 +85,9 @@ class BuildSettings:
         Iterations of the per-interval time scaling of the smoothed reconstruction
         (:mod:`store._retime`): each knot interval gets its own slow-down, so a motion is slowed
         where its limits bind rather than all along; 0 keeps the one uniform factor (the issue's
-        rule). The uniform factor is stored either way (``scale``).
+        rule). Minimum-time stores only: it shortens the motion, which under the energy criterion
+        costs energy (measured: the energy gap of the tree answers rose from +33 % to +64 %), so
+        energy stores keep the uniform factor. The uniform factor is stored either way (``scale``).
     """
 
     sample_period: float = 0.02
@@ -219,8 +221,10 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
             raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
+        # per-interval timing shortens the motion: for minimum-time stores only (a faster motion costs energy)
+        iterations = task.retime_iterations if task.criterion == "time" else 0
         factors, k, ok = retime_knots(path, grid.configs, task.sample_period, arm, task.dense_dt, knots=task.knots,
-                                      iterations=task.retime_iterations)  # fmt: skip
+                                      iterations=iterations)  # fmt: skip
         rec = np.concatenate([X[i], [f_ans, figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2,
                                      float(figs.feasible), k, float(ok), k_ans], factors])  # fmt: skip
         rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches, path.turns])))

@@ -76,3 +76,12 @@ def test_resampled_knots_are_the_linear_cell_curve(K):
     for j in (1, 2):
         np.testing.assert_allclose(out[:, j], np.interp(tk, t, ck[:, j]), rtol=0, atol=1e-12)
     assert np.array_equal(out[[0, -1], 1:], ck[[0, -1], 1:])  # the ends exactly
+
+
+def test_energy_stores_keep_the_uniform_factor(ga_settings):
+    from store import build_store
+
+    st = build_store(16, "energy", ga_settings, seed=3, workers=0, goals=[5], settings=build_settings())
+    t = st.table
+    assert st.meta["build"]["retime_iterations"] > 0
+    assert np.array_equal(t["knot_scale"], np.repeat(t["scale"][:, None], st.knots - 1, axis=1))
