@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 
-from .collocation import Collocation, CollocationResult, CollocationSettings, cold_guess, collocate
+from .collocation import Collocation, CollocationResult, CollocationSettings, SolveStage, cold_guess, collocate
 from .paths import straight_line
 from .retiming import RetimeResult, RetimeSettings, retime
 
@@ -26,6 +26,7 @@ __all__ = [
     "CollocationSettings",
     "RetimeResult",
     "RetimeSettings",
+    "SolveStage",
     "cold_guess",
     "collocate",
     "retime",

@@ -42,9 +42,10 @@ import numpy as np
 from r2opt import Arm, DenseFigures, Trajectory, dense_figures, inverse, potential_energy, torque_from_trig
 from r2opt.kinematics import check_point
 
+from . import solvers as sv
 from . import transcription as tr
 
-__all__ = ["CollocationSettings", "Collocation", "CollocationResult", "collocate", "cold_guess"]
+__all__ = ["CollocationSettings", "Collocation", "CollocationResult", "SolveStage", "collocate", "cold_guess"]
 
 logger = logging.getLogger(__name__)
 
@@ -64,20 +65,23 @@ _DEFAULT_IPOPT: dict[str, Any] = {
 #: smaller μ_init / bound_push (monotone or adaptive) or another μ oracle made a primal-only warm
 #: start take as many or more iterations than the defaults (docs/baselines.md).
 _DEFAULT_WARM_IPOPT: dict[str, Any] = {}
+#: options added for a solve given multipliers (``Collocation.solve(..., duals=...)``): IPOPT
+#: starts from them (``warm_start_init_point``) with a small barrier parameter and pushes, so the
+#: start is not pushed back into the interior it already left.
+_DEFAULT_DUAL_IPOPT: dict[str, Any] = {
+    "warm_start_init_point": "yes",
+    "mu_init": 1e-6,
+    "warm_start_bound_push": 1e-9,
+    "warm_start_bound_frac": 1e-9,
+    "warm_start_slack_bound_push": 1e-9,
+    "warm_start_slack_bound_frac": 1e-9,
+    "warm_start_mult_bound_push": 1e-9,
+}
+WARM_SOLVERS = tuple(sv.SOLVERS)
 
 
 def _freeze(options: Mapping[str, Any] | tuple | None) -> tuple[tuple[str, Any], ...]:
-    if options is None:
-        return ()
-    items = options.items() if isinstance(options, Mapping) else options
-    out = []
-    for k, v in items:
-        if not isinstance(k, str):
-            raise ValueError(f"IPOPT option names must be strings, got {k!r}")
-        if not isinstance(v, (str, int, float)) or isinstance(v, bool):
-            raise ValueError(f"IPOPT option {k!r} must be a string or a number, got {v!r}")
-        out.append((k, v))
-    return tuple(sorted(out))
+    return sv.freeze(options, "IPOPT option")
 
 
 @dataclass(frozen=True)
@@ -104,6 +108,19 @@ class CollocationSettings:
         IPOPT options on top of the defaults (tol 1e-8, max_iter 3000, adaptive μ, silent).
     warm_ipopt : dict
         Options added when a warm start is given (none by default: see ``_DEFAULT_WARM_IPOPT``).
+    warm_solver : "ipopt" | "sqp"
+        The solver of a warm-started solve (cold solves are always IPOPT's): ``"sqp"`` is CasADi's
+        ``sqpmethod`` with the exact Hessian and qpOASES (:mod:`baselines.solvers`).
+    sqp : dict
+        sqpmethod options on top of :data:`baselines.solvers.DEFAULT_SQP` (nested dicts allowed,
+        e.g. ``{"qpsol_options": {...}}`` replaces the QP solver's options).
+    sqp_fallback : bool
+        A failed SQP solve continues with IPOPT (warm options) from the SQP's last iterate (from
+        the warm start itself if that iterate violates the constraints more than the warm start
+        does: a diverged SQP iterate cost IPOPT 3000 iterations on the energy NLP); the result
+        records both stages.
+    dual_ipopt : dict
+        Options added when multipliers are given (``duals=``); ``_DEFAULT_DUAL_IPOPT`` if None.
     """
 
     intervals: int = 40
@@ -116,6 +133,10 @@ class CollocationSettings:
     joint_limit: float = math.pi
     ipopt: Any = field(default_factory=tuple)
     warm_ipopt: Any = None
+    warm_solver: str = "ipopt"
+    sqp: Any = field(default_factory=tuple)
+    sqp_fallback: bool = True
+    dual_ipopt: Any = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.intervals, int) and self.intervals >= 2):
@@ -133,13 +154,30 @@ class CollocationSettings:
         object.__setattr__(self, "ipopt", _freeze(dict(_DEFAULT_IPOPT) | dict(_freeze(self.ipopt))))
         warm = _DEFAULT_WARM_IPOPT if self.warm_ipopt is None else self.warm_ipopt
         object.__setattr__(self, "warm_ipopt", _freeze(warm))
+        if self.warm_solver not in WARM_SOLVERS:
+            raise ValueError(f"warm_solver must be one of {WARM_SOLVERS}, got {self.warm_solver!r}")
+        if not isinstance(self.sqp_fallback, bool):
+            raise ValueError(f"sqp_fallback must be True or False, got {self.sqp_fallback!r}")
+        sqp = sv.freeze(sv.DEFAULT_SQP, "SQP option", nested=True)
+        object.__setattr__(self, "sqp", sv.freeze(dict(sqp) | dict(sv.freeze(self.sqp, "SQP option", nested=True)),
+                                                  "SQP option", nested=True))
+        dual = _DEFAULT_DUAL_IPOPT if self.dual_ipopt is None else self.dual_ipopt
+        object.__setattr__(self, "dual_ipopt", _freeze(dual))
 
-    def ipopt_options(self, warm: bool = False) -> dict[str, Any]:
-        """The IPOPT options of a cold (or warm-started) solve."""
+    def ipopt_options(self, warm: bool = False, duals: bool = False) -> dict[str, Any]:
+        """The IPOPT options of a cold (or warm-started, or multiplier-started) solve."""
         opts = dict(self.ipopt)
         if warm:
             opts.update(dict(self.warm_ipopt))
+        if duals:
+            opts.update(dict(self.dual_ipopt))
         return opts
+
+    def solver_options(self, kind: str, warm: bool = False, duals: bool = False) -> dict[str, Any]:
+        """The options of solver ``kind`` ("ipopt" | "sqp") for a cold or warm solve."""
+        if kind == "sqp":
+            return sv.thaw(self.sqp)
+        return self.ipopt_options(warm, duals)
 
 
 @dataclass(frozen=True)
@@ -173,6 +211,15 @@ class CollocationResult:
         Solves behind this result (1, or the number of starts of :meth:`Collocation.solve_best`).
     total_solve_time : float
         Wall time of all of them [s] (the ``solve_time`` for a single solve).
+    solver : str
+        Who solved it: ``"ipopt"``, ``"sqp"``, or ``"sqp+ipopt"`` (a failed SQP continued by IPOPT).
+    stages : tuple of SolveStage
+        Every solver run of this solve, in order, with its own status and iterations;
+        ``status``/``success`` are the last stage's, ``iterations`` and ``solver_time`` their sums.
+    qp_solves : int
+        QPs solved by the SQP stages (one per SQP iteration, plus any the line search needs).
+    lam_x, lam_g : arrays or None
+        The multipliers of the bounds and constraints at the result (to start a nearby solve).
     """
 
     trajectory: Trajectory | None
@@ -191,6 +238,25 @@ class CollocationResult:
     q_goal: np.ndarray
     starts: int = 1
     total_solve_time: float = float("nan")
+    solver: str = "ipopt"
+    stages: tuple = ()
+    qp_solves: int = 0
+    lam_x: np.ndarray | None = None
+    lam_g: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class SolveStage:
+    """One solver run inside a solve: ``solver`` ("ipopt" | "sqp"), its own return status,
+    success flag, iterations (IPOPT's or SQP iterations), CasADi's ``t_wall_total`` [s] and the QPs
+    it solved (SQP only)."""
+
+    solver: str
+    status: str
+    success: bool
+    iterations: int
+    solver_time: float
+    qp_solves: int = 0
 
 
 def _check_configuration(q: Any, what: str, limit: float) -> np.ndarray:
@@ -330,16 +396,51 @@ class Collocation:
         # numeric helpers, built once
         x_state = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A))
         self._figures_fn = ca.Function("nodes", [x_state], [power, node_energy, ca.mmax(ca.fabs(g_torque))])
-        self._solver(False)
+        self._g_fn = ca.Function("g", [x, p], [g])
+        self._solver("ipopt")
 
-    def _solver(self, warm: bool) -> Any:
-        key = _freeze(self.settings.ipopt_options(warm))  # warm and cold share one solver if options agree
+    def _solver_key(self, kind: str, warm: bool = False, duals: bool = False) -> tuple:
+        # warm and cold share one solver if their options agree
+        return (kind, sv.freeze(self.settings.solver_options(kind, warm, duals), "option", nested=True))
+
+    def _solver(self, kind: str, warm: bool = False, duals: bool = False) -> Any:
+        """The CasADi solver ``kind`` for these options, built on first use and kept."""
+        key = self._solver_key(kind, warm, duals)
         if key not in self._solvers:
-            import casadi as ca
-
-            opts = {"ipopt": dict(key), "print_time": False, "record_time": True}
-            self._solvers[key] = ca.nlpsol(f"colloc_{self.criterion}_{len(self._solvers)}", "ipopt", self._nlp, opts)
+            name = f"colloc_{self.criterion}_{kind}_{len(self._solvers)}"
+            self._solvers[key] = sv.build_solver(kind, name, self._nlp, sv.thaw(key[1]))
         return self._solvers[key]
+
+    def _drop_solver(self, kind: str, warm: bool = False) -> None:
+        """Forget a solver (rebuilt on next use). After a failed QP, qpOASES keeps the failed QP's
+        working set in the solver's memory and hot-starts the next solve's first QP from it, which
+        then fails too ("previous QP is not solved"): a failed SQP solve drops its solver."""
+        self._solvers.pop(self._solver_key(kind, warm), None)
+
+    def _violation(self, x: np.ndarray, p: np.ndarray) -> float:
+        """max violation of the bounds and constraints at x (inf if x is not finite)."""
+        if not np.isfinite(x).all():
+            return math.inf
+        g = np.asarray(self._g_fn(x, p)).ravel()
+        v = np.concatenate([self._lbg - g, g - self._ubg, self._lbx - x, x - self._ubx, [0.0]])
+        return float(np.max(v[np.isfinite(v)]))
+
+    def _run(self, kind: str, warm: bool, x0: np.ndarray, p: np.ndarray, duals: tuple | None = None):
+        """One solver run: (x, f, lam_x, lam_g, SolveStage). A CasADi error is a failed stage."""
+        solver = self._solver(kind, warm, duals is not None)
+        args = dict(x0=x0, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+        if duals is not None:
+            args.update(lam_x0=duals[0], lam_g0=duals[1])
+        try:
+            sol = solver(**args)
+        except RuntimeError as exc:  # the QP solver raised despite error_on_fail=False
+            msg = str(exc).strip().splitlines()[-1] if str(exc).strip() else "unknown"
+            stage = SolveStage(kind, f"Solver_Error ({msg})", False, 0, float("nan"))
+            return x0, float("nan"), None, None, stage
+        st = sv.run_stats(solver)
+        stage = SolveStage(kind, st["status"], st["success"], st["iterations"], st["solver_time"], st["qp_solves"])
+        x = np.asarray(sol["x"]).ravel()
+        return x, float(sol["f"]), np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel(), stage
 
     # ------------------------------------------------------------------ initial points
     def _initial_point(
@@ -368,26 +469,59 @@ class Collocation:
 
     # ------------------------------------------------------------------ solve
     def solve(
-        self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None = None, T_guess: float | None = None
+        self,
+        q_start: np.ndarray,
+        q_goal: np.ndarray,
+        warm_start: Trajectory | None = None,
+        T_guess: float | None = None,
+        duals: "CollocationResult | tuple[np.ndarray, np.ndarray] | None" = None,
     ) -> CollocationResult:
         """Solve from ``q_start`` to ``q_goal`` (joint configurations), cold or from ``warm_start``.
 
-        ``T_guess`` overrides the cold guess's duration (ignored with a warm start). A failed solve
-        is reported in ``status``/``success`` (the last iterate is kept), never raised.
+        ``T_guess`` overrides the cold guess's duration (ignored with a warm start). With a warm
+        start the solver is ``settings.warm_solver``; a failed SQP continues with IPOPT from its
+        last iterate if ``settings.sqp_fallback`` (both stages in ``stages``). ``duals`` (a result
+        of this NLP, e.g. a nearby query's, or ``(lam_x, lam_g)``) starts IPOPT from those
+        multipliers with the ``dual_ipopt`` options; its primal start is ``warm_start``, or the
+        result's own trajectory if none is given. A failed solve is reported in
+        ``status``/``success`` (the last iterate is kept), never raised.
         """
         if T_guess is not None and not (isinstance(T_guess, (int, float)) and math.isfinite(T_guess) and T_guess > 0):
             raise ValueError(f"T_guess must be a positive finite number, got {T_guess!r}")
         lim = self.settings.joint_limit
         q_start = _check_configuration(q_start, "q_start", lim)
         q_goal = _check_configuration(q_goal, "q_goal", lim)
+        lam = None
+        if duals is not None:
+            if isinstance(duals, CollocationResult):
+                if warm_start is None:
+                    warm_start = duals.trajectory
+                duals = (duals.lam_x, duals.lam_g)
+            lam = tuple(np.asarray(d, dtype=float).ravel() if d is not None else None for d in duals)
+            if lam[0] is None or lam[1] is None or lam[0].shape != (self._n_x,) or lam[1].shape != self._lbg.shape:
+                raise ValueError(
+                    f"duals must hold lam_x of size {self._n_x} and lam_g of size {self._lbg.size} (a result of this NLP)"
+                )
+            if warm_start is None:
+                raise ValueError("duals need a primal start: give warm_start (or a result with a trajectory)")
         warm = warm_start is not None
         t0 = time.perf_counter()
         x0 = self._initial_point(q_start, q_goal, warm_start, T_guess)
-        solver = self._solver(warm)
-        sol = solver(x0=x0, p=np.concatenate([q_start, q_goal]), lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
-        stats = solver.stats()
-        x = np.asarray(sol["x"]).ravel()
-        objective = float(sol["f"])
+        p = np.concatenate([q_start, q_goal])
+        stages = []
+        if warm and lam is None and self.settings.warm_solver == "sqp":
+            x, objective, lam_x, lam_g, stage = self._run("sqp", True, x0, p)
+            stages.append(stage)
+            if not stage.success:
+                self._drop_solver("sqp", True)
+                logger.info("SQP warm solve (%s) %s -> %s: %s", self.criterion, q_start, q_goal, stage.status)
+                if self.settings.sqp_fallback:
+                    start = x if self._violation(x, p) <= self._violation(x0, p) else x0
+                    x, objective, lam_x, lam_g, stage = self._run("ipopt", True, start, p)
+                    stages.append(stage)
+        else:
+            x, objective, lam_x, lam_g, stage = self._run("ipopt", warm, x0, p, lam)
+            stages.append(stage)
         n = self.settings.intervals
         T = float(x[0])
         nodes = x[1: 1 + 6 * (n + 1)]
@@ -398,20 +532,19 @@ class Collocation:
             label = f"collocation-{self.criterion}"
             traj = Trajectory.from_ppoly(tr.to_ppoly(T, q, qd, qdd), label)
         solve_time = time.perf_counter() - t0
-        status = str(stats.get("return_status", "unknown"))
-        success = bool(stats.get("success", False))
-        if not success:
-            logger.warning("collocation (%s) %s -> %s: %s", self.criterion, q_start, q_goal, status)
+        last = stages[-1]
+        if not last.success:
+            logger.warning("collocation (%s) %s -> %s: %s", self.criterion, q_start, q_goal, last.status)
         figures = dense_figures(traj, self.arm) if traj is not None else None
         return CollocationResult(
             trajectory=traj,
             objective=objective,
             figures=figures,
-            status=status,
-            success=success,
-            iterations=int(stats.get("iter_count", -1)),
+            status=last.status,
+            success=last.success,
+            iterations=int(sum(max(s.iterations, 0) for s in stages)),
             solve_time=solve_time,
-            solver_time=float(stats.get("t_wall_total", float("nan"))),
+            solver_time=float(sum(s.solver_time for s in stages)),
             node_energy=float(e_nodes),
             node_peak_ratio=float(peak),
             criterion=self.criterion,
@@ -419,6 +552,11 @@ class Collocation:
             q_start=q_start,
             q_goal=q_goal,
             total_solve_time=solve_time,
+            solver="+".join(s.solver for s in stages),
+            stages=tuple(stages),
+            qp_solves=int(sum(s.qp_solves for s in stages)),
+            lam_x=lam_x,
+            lam_g=lam_g,
         )
 
     def solve_best(
