@@ -31,18 +31,26 @@ from __future__ import annotations
 import pathlib
 import time
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 
 from baselines import Collocation, CollocationSettings, RetimeSettings, retime, straight_line
-from r2opt import Arm, Trajectory, inverse, reachable
+from r2opt import Arm, Trajectory, forward, inverse, reachable
 
-__all__ = ["run", "cell_pairs", "warm_starts", "PAPER_QUERY"]
+__all__ = ["run", "cell_pairs", "warm_starts", "tree_answers", "nearby_goal", "PAPER_QUERY"]
 
 PAPER_QUERY = (np.array([-1.00, -0.20]), np.array([1.40, 1.40]))
 #: cold-guess durations of the multi-start rows [s]
 MULTISTART = (1.0, 2.0, 4.0, 8.0)
+#: the store behind the tree answers: GA preset ("default": r2opt's GA and build) and seed
+TREE_GA = "default"
+TREE_SEED = 0
+#: criteria with SQP warm rows (on the energy NLP the SQP's QPs fail: docs/baselines.md)
+SQP_CRITERIA = ("time",)
+#: joint offset [rad] of the nearby query whose multipliers start the "nearby-duals" rows
+NEARBY_SHIFT = 0.05
 
 
 def cell_pairs(arm: Arm, n_pairs: int, seed: int = 2026, k: int = 2) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -77,12 +85,49 @@ def _fmt(p: np.ndarray) -> str:
     return f"({p[0]:+.2f},{p[1]:+.2f})"
 
 
+def tree_answers(arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, Trajectory]:
+    """The smoothed tree answers of a 16-cell store of ``criterion`` for the queries (by name).
+
+    The store is :func:`store.cache.cached_store` of ``TREE_GA`` (r2opt's default GA), seed
+    ``TREE_SEED``, r2opt's default build (answers slowed to meet the limits where the GA's break
+    them), restricted to the goal cells of the queries: built on first use (seconds), loaded after.
+    A tree answer goes between the representative points of the query's cells, not the query's
+    own points.
+    """
+    from store import Grid, cached_store
+
+    from .paper import build_settings_for, ga_settings_for
+
+    grid = Grid(16, arm)
+    goals = sorted({grid.cell_of(b) for _, _, b in queries})
+    st = cached_store(16, criterion, ga_settings_for(TREE_GA), TREE_SEED, arm, goals=goals, workers=0,
+                      settings=build_settings_for(TREE_GA))
+    planner = st.planner()
+    return {name: planner.query(a, b, smooth=True).trajectory for name, a, b in queries}
+
+
+def nearby_goal(arm: Arm, q_goal: np.ndarray, shift: float = NEARBY_SHIFT) -> np.ndarray:
+    """A goal configuration ``shift`` rad away on both joints (towards the middle of the range)."""
+    return np.asarray(q_goal, float) - shift * np.sign(q_goal)
+
+
+def _stages(r) -> str:
+    return ";".join(f"{s.solver}:{s.status}:{s.iterations}" for s in r.stages)
+
+
+def _figure_cols(r) -> dict:
+    f = r.figures
+    return {"T": f.T if f else np.nan, "E_a": f.E_a if f else np.nan, "node_energy": r.node_energy,
+            "peak_ratio": f.peak_ratio if f else np.nan}
+
+
 def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
     """Run the benchmark (module docstring), write its CSVs into ``out_dir`` and return all rows."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     arm = Arm()
     settings = CollocationSettings()
+    sqp_settings = replace(settings, warm_solver="sqp")
     repeats = 2 if quick else 3
     queries = [("paper", *PAPER_QUERY)] + [
         (f"cells-{i}", a, b) for i, (a, b) in enumerate(cell_pairs(arm, 1 if quick else 4))
@@ -95,59 +140,101 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     def base(name: str, a: np.ndarray, b: np.ndarray) -> dict:
         return {"query": name, "start": _fmt(a), "goal": _fmt(b)}
 
+    def timed_cold(colloc: Collocation, criterion: str, name: str, a, b, qa, qb, n_again: int = repeats) -> tuple[dict, object]:
+        first = colloc.solve(qa, qb)
+        again = [colloc.solve(qa, qb) for _ in range(n_again)]
+        row = {
+            "method": "collocation", "criterion": criterion, "row": "cold", **base(name, a, b),
+            "warm_from": "", "solver": first.solver, "status": first.status, "success": first.success,
+            "iterations": first.iterations, "iterations_cold": first.iterations, "iteration_ratio": 1.0,
+            "objective": first.objective, "objective_gap": 0.0, **_figure_cols(first),
+            "first_solve_time": first.solve_time,
+            "solve_time_median": float(np.median([r.solve_time for r in again])),
+            "solver_time_median": float(np.median([r.solver_time for r in again])),
+            "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in again])),
+            "repeats": n_again, "stages": _stages(first),
+        }  # fmt: skip
+        return row, first
+
+    def warm_row(colloc: Collocation, criterion: str, name: str, a, b, qa, qb, source: str, traj, cold, duals=None,
+                 n_again: int = 0) -> dict:
+        w = colloc.solve(qa, qb, warm_start=traj, duals=duals)  # the NLP is built: this is a repeated solve
+        again = [colloc.solve(qa, qb, warm_start=traj, duals=duals) for _ in range(n_again)] if w.success else []
+        timed = again or [w]
+        return {
+            "method": "collocation", "criterion": criterion, "row": "warm", **base(name, a, b),
+            "warm_from": source, "solver": w.solver, "status": w.status, "success": w.success,
+            "iterations": w.iterations, "iterations_cold": cold.iterations,
+            "iteration_ratio": cold.iterations / max(w.iterations, 1),
+            "objective": w.objective, "objective_gap": w.objective / cold.objective - 1.0, **_figure_cols(w),
+            "first_solve_time": w.solve_time,
+            "solve_time_median": float(np.median([r.solve_time for r in timed])),
+            "solver_time_median": float(np.median([r.solver_time for r in timed])),
+            "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in timed])),
+            "repeats": len(again), "stages": _stages(w), "qp_solves": w.qp_solves,
+            "warm_duration": traj.duration if traj is not None else np.nan,
+        }  # fmt: skip
+
     min_time_paths: dict[str, Trajectory] = {}
     for criterion in ("time", "energy"):
         t0 = time.perf_counter()
         colloc = Collocation(arm, criterion, settings)
         rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
-                     "intervals": settings.intervals, "torque_points": settings.torque_points})
+                     "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt"})
+        sqp = None
+        if criterion in SQP_CRITERIA:
+            t0 = time.perf_counter()
+            sqp = Collocation(arm, criterion, sqp_settings)
+            sqp._solver("sqp", True)
+            rows.append({"method": "collocation", "criterion": criterion, "row": "build", "solver": "sqp",
+                         "build_time": time.perf_counter() - t0, "intervals": settings.intervals,
+                         "torque_points": settings.torque_points})
+        t0 = time.perf_counter()
+        trees = tree_answers(arm, criterion, queries)
+        rows.append({"method": "store", "criterion": criterion, "row": "build", "solver": f"cached_store {TREE_GA}",
+                     "build_time": time.perf_counter() - t0})
         for name, a, b in queries:
             qa, qb = inverse(arm, a), inverse(arm, b)
-            first = colloc.solve(qa, qb)
-            again = [colloc.solve(qa, qb) for _ in range(repeats)]
-            f = first.figures
-            cold = {
-                "method": "collocation", "criterion": criterion, "row": "cold", **base(name, a, b),
-                "warm_from": "", "status": first.status, "success": first.success,
-                "iterations": first.iterations, "iterations_cold": first.iterations, "iteration_ratio": 1.0,
-                "objective": first.objective, "objective_gap": 0.0,
-                "T": f.T if f else np.nan, "E_a": f.E_a if f else np.nan, "node_energy": first.node_energy,
-                "peak_ratio": f.peak_ratio if f else np.nan,
-                "first_solve_time": first.solve_time,
-                "solve_time_median": float(np.median([r.solve_time for r in again])),
-                "solver_time_median": float(np.median([r.solver_time for r in again])),
-                "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in again])),
-                "repeats": repeats,
-            }  # fmt: skip
-            rows.append(cold)
+            cold_row, first = timed_cold(colloc, criterion, name, a, b, qa, qb)
+            rows.append(cold_row)
             if criterion == "time" and first.trajectory is not None:
                 min_time_paths[name] = first.trajectory
             if first.trajectory is not None:
                 for source, traj in warm_starts(first.trajectory, qa, qb, arm).items():
-                    w = colloc.solve(qa, qb, warm_start=traj)  # the NLP is built: this is a repeated solve
-                    timed = [w]
-                    rows.append({
-                        "method": "collocation", "criterion": criterion, "row": "warm", **base(name, a, b),
-                        "warm_from": source, "status": w.status, "success": w.success,
-                        "iterations": w.iterations, "iterations_cold": first.iterations,
-                        "iteration_ratio": first.iterations / max(w.iterations, 1),
-                        "objective": w.objective, "objective_gap": w.objective / first.objective - 1.0,
-                        "T": w.figures.T if w.figures else np.nan, "E_a": w.figures.E_a if w.figures else np.nan,
-                        "node_energy": w.node_energy, "peak_ratio": w.figures.peak_ratio if w.figures else np.nan,
-                        "solve_time_median": float(np.median([r.solve_time for r in timed])),
-                        "solver_time_median": float(np.median([r.solver_time for r in timed])),
-                        "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in timed])),
-                        "repeats": len(timed),
-                    })  # fmt: skip
+                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, source, traj, first))
+                    if sqp is not None and (not quick or name == "paper"):
+                        rows.append(warm_row(sqp, criterion, name, a, b, qa, qb, source, traj, first,
+                                             n_again=0 if quick else 1))
+                # multipliers of a nearby query's optimum (goal NEARBY_SHIFT rad away), primal start its trajectory
+                near = colloc.solve(qa, nearby_goal(arm, qb))
+                if near.success and near.trajectory is not None:
+                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, "nearby-duals", near.trajectory, first,
+                                         duals=(near.lam_x, near.lam_g)))
+                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, "nearby-primal", near.trajectory, first))
+            # the store's answer: the problem between its own end configurations (the cells' representatives)
+            tree = trees[name]
+            ta, tb = forward(arm, tree.start), forward(arm, tree.end)
+            tname = f"{name}/cells"
+            tcold_row, tcold = timed_cold(colloc, criterion, tname, ta, tb, tree.start, tree.end, n_again=1)
+            tcold_row["tree_T"] = tree.duration
+            rows.append(tcold_row)
+            sources = {"tree-smoothed": tree}
+            if criterion == "time":
+                rt = retime(tree, arm)
+                if rt.trajectory is not None:
+                    sources["tree-retimed"] = rt.trajectory
+            for source, traj in sources.items():
+                rows.append(warm_row(colloc, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
+                if sqp is not None and not quick:
+                    rows.append(warm_row(sqp, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
             best = colloc.solve_best(qa, qb, T_guesses=MULTISTART)
             rows.append({
                 "method": "collocation", "criterion": criterion, "row": "multistart", **base(name, a, b),
-                "warm_from": "T_guess " + "/".join(f"{t:g}" for t in MULTISTART), "status": best.status,
-                "success": best.success, "iterations": best.iterations, "iterations_cold": first.iterations,
+                "warm_from": "T_guess " + "/".join(f"{t:g}" for t in MULTISTART), "solver": best.solver,
+                "status": best.status, "success": best.success, "iterations": best.iterations,
+                "iterations_cold": first.iterations,
                 "objective": best.objective, "objective_gap": best.objective / first.objective - 1.0,
-                "T": best.figures.T if best.figures else np.nan, "E_a": best.figures.E_a if best.figures else np.nan,
-                "node_energy": best.node_energy, "peak_ratio": best.figures.peak_ratio if best.figures else np.nan,
-                "solve_time_median": best.total_solve_time, "repeats": 1,
+                **_figure_cols(best), "solve_time_median": best.total_solve_time, "repeats": 1,
             })  # fmt: skip
             done += 1
             if progress:
@@ -189,12 +276,17 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
     """Medians per (method, criterion, row, warm source / path kind, grid)."""
     solved = df[df["row"] != "build"].copy()
     solved["grid_points"] = solved.get("grid_points", pd.Series(np.nan, index=solved.index)).fillna(0).astype(int)
-    groups = solved.groupby(["method", "criterion", "row", "warm_from", "grid_points"], dropna=False)
+    if "solver" not in solved:
+        solved["solver"] = ""
+    solved["solver"] = solved["solver"].fillna("")
+    solved["solver_used"] = solved["solver"].where(solved["row"] != "warm", solved["solver"].str.split("+").str[0])
+    groups = solved.groupby(["method", "criterion", "row", "warm_from", "solver_used", "grid_points"], dropna=False)
     out = groups.agg(
         queries=("query", "count"),
         success=("success", "mean"),
         iterations_median=("iterations", "median"),
         iteration_ratio_median=("iteration_ratio", "median"),
+        iteration_ratio_min=("iteration_ratio", "min"),
         objective_gap_median=("objective_gap", "median"),
         peak_ratio_max=("peak_ratio", "max"),
         solve_time_median=("solve_time_median", "median"),
