@@ -159,7 +159,8 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     def warm_row(colloc: Collocation, criterion: str, name: str, a, b, qa, qb, source: str, traj, cold, duals=None,
                  n_again: int = 0) -> dict:
         w = colloc.solve(qa, qb, warm_start=traj, duals=duals)  # the NLP is built: this is a repeated solve
-        again = [colloc.solve(qa, qb, warm_start=traj, duals=duals) for _ in range(n_again)] if w.success else []
+        # repeated only if the first solver alone succeeded (a fallback's time is the first solve's)
+        again = [colloc.solve(qa, qb, warm_start=traj, duals=duals) for _ in range(n_again)] if w.success and "+" not in w.solver else []
         timed = again or [w]
         return {
             "method": "collocation", "criterion": criterion, "row": "warm", **base(name, a, b),
@@ -181,6 +182,10 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
         colloc = Collocation(arm, criterion, settings)
         rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
                      "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt"})
+        t0 = time.perf_counter()
+        colloc._solver("ipopt", warm=True, duals=True)  # the IPOPT of multiplier starts (other options)
+        rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
+                     "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt-duals"})
         sqp = None
         if criterion in SQP_CRITERIA:
             t0 = time.perf_counter()

@@ -37,12 +37,20 @@ def test_warm_starts_are_rest_to_rest_between_the_ends():
     assert starts["ga-like"].duration == pytest.approx(1.1 * opt.duration)
 
 
+def test_nearby_goal_moves_both_joints_towards_the_middle():
+    from studies.bench_baselines import nearby_goal
+
+    q = np.array([2.0, -1.0])
+    np.testing.assert_allclose(nearby_goal(Arm(), q, 0.05), [1.95, -0.95])
+
+
 @pytest.mark.slow
-def test_quick_bench_writes_its_csvs(tmp_path):
+def test_quick_bench_writes_its_csvs(tmp_path, monkeypatch):
     import pandas as pd
 
     from studies.bench_baselines import run
 
+    monkeypatch.setenv("R2OPT_CACHE", str(tmp_path / "stores"))  # the tree answers' store is built here
     seen = []
     df = run(tmp_path, quick=True, progress=lambda d, t: seen.append((d, t)))
     assert (tmp_path / "baselines.csv").exists() and (tmp_path / "baselines_summary.csv").exists()
@@ -50,7 +58,18 @@ def test_quick_bench_writes_its_csvs(tmp_path):
     cold = df[(df["row"] == "cold")]
     assert cold["success"].all()
     assert (cold["overhead_ratio"] >= 1.0).all()
-    assert set(df.loc[df["row"] == "warm", "warm_from"]) == {"toppra-line", "ga-like", "perturbed"}
+    warm = df[df["row"] == "warm"]
+    assert set(warm["warm_from"]) == {"toppra-line", "ga-like", "perturbed", "nearby-duals", "nearby-primal",
+                                      "tree-smoothed", "tree-retimed"}
+    # real tree answers: solved between the tree answer's own ends, against a cold solve of that problem
+    tree = warm[warm["warm_from"].str.startswith("tree")]
+    assert tree["query"].str.endswith("/cells").all() and (tree["iterations_cold"] > 0).all()
+    assert set(tree.loc[tree["criterion"] == "energy", "warm_from"]) == {"tree-smoothed"}
+    # SQP rows: solver recorded, stages with their own statuses, QPs counted
+    sqp = warm[warm["solver"].str.startswith("sqp")]
+    assert len(sqp) == 3 and (sqp["criterion"] == "time").all()
+    assert sqp["stages"].str.startswith("sqp:").all() and (sqp["qp_solves"] >= 1).all()
+    assert (warm["iteration_ratio"] == warm["iterations_cold"] / warm["iterations"]).all()
     tp = df[df["method"] == "toppra"]
     line = tp["warm_from"] == "straight-line"
     assert tp.loc[line, "feasible"].all() and (tp["grid_points"] > 100).all()
