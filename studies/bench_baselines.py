@@ -8,13 +8,24 @@ a row of its own) and every query is solved
 * cold: a first solve (not timed into the medians), then ``repeats`` (3; 2 with ``quick``) more; the rows give the median
   wall time of :meth:`Collocation.solve` (dense scoring excluded), the median of IPOPT's own
   ``t_wall_total`` and the median per-solve ratio of the two (the framework overhead);
-* warm, from three trajectories the store is not needed for (it is not available here):
-  ``toppra-line`` — the TOPP-RA retiming of the straight joint line (a feasible, non-optimal motion
-  of another method, the nearest stand-in for a tree answer), ``ga-like`` — the clamped spline
-  through the optimum's 9 string configurations run 10 % slower (what a GA answer to the same query
-  looks like), ``perturbed`` — that string with a 0.1 rad bump on both joints;
-  iterations against the cold solve's and the objective gap to the cold optimum (one warm solve
-  each: the NLP is already built, so it is a repeated solve; its time is the row's median).
+* warm, from three trajectories built from the cold optimum: ``toppra-line`` — the TOPP-RA
+  retiming of the straight joint line (a feasible, non-optimal motion of another method),
+  ``ga-like`` — the clamped spline through the optimum's 9 string configurations run 10 % slower,
+  ``perturbed`` — that string with a 0.1 rad bump on both joints; and ``nearby-duals`` /
+  ``nearby-primal`` — the optimum of a nearby query (goal ``NEARBY_SHIFT`` rad away on both joints)
+  with / without its multipliers (IPOPT ``warm_start_init_point``, ``dual_ipopt`` options);
+  iterations against the cold solve's and the objective gap to the cold optimum (the NLP is
+  already built, so a warm solve is a repeated solve; SQP rows are repeated once more in the full
+  bench when the SQP alone succeeded, and the median is of that repeat);
+* tree answers: the smoothed answer of a 16-cell store (:func:`tree_answers`: r2opt's default GA
+  and build via :func:`store.cache.cached_store`, built on first use) for the query's cells; the
+  problem is then between that answer's own end configurations (row ``<query>/cells``), solved cold
+  and warm from ``tree-smoothed`` (the answer as it is) and, for minimum time, ``tree-retimed``
+  (its path retimed by TOPP-RA first: the stored answers are slowed for feasibility);
+* every warm start once with IPOPT and, for minimum time (``SQP_CRITERIA``), once with the SQP warm
+  solver (``CollocationSettings(warm_solver="sqp")``; the quick bench only on the paper query's
+  three built warm starts); ``solver`` says who solved it (``sqp+ipopt`` = a failed SQP continued
+  by IPOPT), ``stages`` every stage's status and iterations, ``qp_solves`` the SQP's QPs;
 
 * multistart: :meth:`Collocation.solve_best` over cold guesses of durations 1, 2, 4, 8 s; the gap of
   its objective to the single cold solve's shows how much the local optima differ (its time is the
