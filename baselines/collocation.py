@@ -500,7 +500,8 @@ class Collocation:
             lam = tuple(np.asarray(d, dtype=float).ravel() if d is not None else None for d in duals)
             if lam[0] is None or lam[1] is None or lam[0].shape != (self._n_x,) or lam[1].shape != self._lbg.shape:
                 raise ValueError(
-                    f"duals must hold lam_x of size {self._n_x} and lam_g of size {self._lbg.size} (a result of this NLP)"
+                    f"duals must hold lam_x of size {self._n_x} and lam_g of size {self._lbg.size} "
+                    "(a result of this NLP)"
                 )
             if warm_start is None:
                 raise ValueError("duals need a primal start: give warm_start (or a result with a trajectory)")

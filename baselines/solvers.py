@@ -6,9 +6,10 @@ r"""The collocation's NLP solvers: one small mapping from a solver name to its b
     CasADi ``nlpsol(..., "sqpmethod", ...)``: an SQP with the exact Hessian of the Lagrangian and an
     active-set QP solver (qpOASES, sparse matrices by default). Each SQP iteration solves one QP
 
-        min_d  ½ dᵀ ∇²L(x_k, λ_k) d + ∇f(x_k)ᵀ d   s.t.  g_lo ≤ g(x_k) + ∇g(x_k)ᵀ d ≤ g_up,  x_lo ≤ x_k + d ≤ x_up
+        min_d  ½ dᵀ ∇²L(x_k, λ_k) d + ∇f(x_k)ᵀ d
+        s.t.   g_lo ≤ g(x_k) + ∇g(x_k)ᵀ d ≤ g_up,   x_lo ≤ x_k + d ≤ x_up
 
-    and takes a line-search step on the ℓ1 merit function; near a solution with the right active
+    and takes a line-search step on a merit function (CasADi's ℓ1 merit); near a solution with the right active
     set it converges in a few iterations (Newton on the KKT system), which is what a warm start
     needs. ``iter_count`` counts SQP iterations (QPs solved is ``n_call_QP``); CasADi does not
     expose the QP solver's own working-set iterations from inside ``sqpmethod``.

@@ -151,7 +151,8 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     def base(name: str, a: np.ndarray, b: np.ndarray) -> dict:
         return {"query": name, "start": _fmt(a), "goal": _fmt(b)}
 
-    def timed_cold(colloc: Collocation, criterion: str, name: str, a, b, qa, qb, n_again: int = repeats) -> tuple[dict, object]:
+    def timed_cold(colloc: Collocation, criterion: str, name: str, a, b, qa, qb,
+                   n_again: int = repeats) -> tuple[dict, object]:
         first = colloc.solve(qa, qb)
         again = [colloc.solve(qa, qb) for _ in range(n_again)]
         row = {
@@ -171,7 +172,8 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                  n_again: int = 0) -> dict:
         w = colloc.solve(qa, qb, warm_start=traj, duals=duals)  # the NLP is built: this is a repeated solve
         # repeated only if the first solver alone succeeded (a fallback's time is the first solve's)
-        again = [colloc.solve(qa, qb, warm_start=traj, duals=duals) for _ in range(n_again)] if w.success and "+" not in w.solver else []
+        alone = w.success and "+" not in w.solver
+        again = [colloc.solve(qa, qb, warm_start=traj, duals=duals) for _ in range(n_again)] if alone else []
         timed = again or [w]
         return {
             "method": "collocation", "criterion": criterion, "row": "warm", **base(name, a, b),
@@ -226,7 +228,8 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                 if near.success and near.trajectory is not None:
                     rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, "nearby-duals", near.trajectory, first,
                                          duals=(near.lam_x, near.lam_g)))
-                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, "nearby-primal", near.trajectory, first))
+                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, "nearby-primal", near.trajectory,
+                                         first))
             # the store's answer: the problem between its own end configurations (the cells' representatives)
             tree = trees[name]
             ta, tb = forward(arm, tree.start), forward(arm, tree.end)
