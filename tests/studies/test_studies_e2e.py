@@ -97,9 +97,11 @@ def test_paper_trend_on_default_setting(tmp_path):
     assert "Trend" in (tmp_path / "summary.md").read_text()
 
 
-def test_bench_quick(tmp_path):
+def test_bench_quick(tmp_path, monkeypatch):
     from studies.bench import run_bench
     from studies.settings import BenchSettings
+
+    monkeypatch.setenv("R2OPT_CACHE", str(tmp_path / "stores"))  # the baselines bench builds its stores here
 
     s = BenchSettings.quick()
     tables = run_bench(s, tmp_path)
