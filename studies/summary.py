@@ -55,8 +55,10 @@ def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[
     out.append("## Fitness per n_C\n")
     out.append("Reconstructions: *paper* holds each visited cell's configuration for its sample count (made "
                "continuous by the clamped spline, every cell change is a step within one 0.02 s sample, so its "
-               "torques are impulsive); *smoothed* is r2opt's curve through the visited cells, slowed by the "
-               "stored uniform factor where it would break a limit. f is each preset's own fitness of the "
+               "torques are impulsive); *smoothed* is r2opt's curve through the visited cells, timed by the "
+               "store's factors so that it meets the limits (one uniform factor for the plain preset and under "
+               "energy, one per knot interval for the default minimum-time stores). f is each preset's own "
+               "fitness of the "
                "answer's string (m + 2 = 9 instants); the feasibility columns are the 1 ms dense check.\n\n")
     show = fit[["criterion", "preset", "case", "reconstruction", "n_cells", "f", "paper_f", "T", "dt", "E_a",
                 "peak_ratio1", "peak_ratio2", "tau1_peak", "t_peak1", "feasible"]]
