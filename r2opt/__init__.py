@@ -10,6 +10,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from .arm import Arm
 from .dense import FEASIBILITY_TOL, DenseFigures, cumulative_energy, dense_figures, energy_error_criteria
+from .dense_fast import dense_figures_fast, min_time_scale
 from .dynamics import (
     InverseDynamics,
     coriolis,
@@ -58,6 +59,7 @@ __all__ = [
     "coriolis",
     "cumulative_energy",
     "dense_figures",
+    "dense_figures_fast",
     "elbow",
     "energy_error_criteria",
     "evaluate_strings",
@@ -66,6 +68,7 @@ __all__ = [
     "gravity",
     "inverse",
     "inverse_dynamics",
+    "min_time_scale",
     "jacobian",
     "kinetic_energy",
     "mass_matrix",
