@@ -86,7 +86,7 @@ class BuildSettings:
         (:mod:`store._retime`): each knot interval gets its own slow-down, so a motion is slowed
         where its limits bind rather than all along; 0 keeps the one uniform factor (the issue's
         rule). Minimum-time stores only: it shortens the motion, which under the energy criterion
-        costs energy (measured: the energy gap of the tree answers rose from +33 % to +64 %), so
+        costs energy (measured: the energy gap of the tree answers rose from +33 % to +65 %), so
         energy stores keep the uniform factor. The uniform factor is stored either way (``scale``).
     """
 
