@@ -197,8 +197,8 @@ def build_tries(
     roots, internal, leaves, unpruned = build_core(
         cs, ks, val[order], nxt[order], n, 4 * k, reductions.merge, reductions.absorb, reductions.share
     )
-    roots = roots.astype(np.int32)
-    child = internal.astype(np.int32).reshape(-1)
+    roots, child, leaves = _compact(roots.astype(np.int32), internal.astype(np.int32).reshape(-1),
+                                    leaves.astype(np.int32).reshape(-1, 3))
     tree_nodes, dag_nodes, dag_leaves = count_nodes(roots.astype(np.int64), child.astype(np.int64))
     stats = {
         "pairs": len(parts),
@@ -209,7 +209,7 @@ def build_tries(
         "leaves": int(dag_leaves),
         "internal": int(dag_nodes - dag_leaves),
     }
-    return Tries(k, reductions, roots, child, leaves.astype(np.int32).reshape(-1, 3), key_a, key_b, stats)
+    return Tries(k, reductions, roots, child, leaves, key_a, key_b, stats)
 
 
 def _build_tries_reference(
@@ -311,8 +311,8 @@ def _build_tries_reference(
             level = up
         roots[c] = level[0][1]
 
-    child = np.array(internal, dtype=np.int32).reshape(-1)
-    leaf_arr = np.array(leaves, dtype=np.int32).reshape(-1, 3)
+    roots, child, leaf_arr = _compact(roots, np.array(internal, dtype=np.int32).reshape(-1),
+                                      np.array(leaves, dtype=np.int32).reshape(-1, 3))
     tree_nodes, dag_nodes, dag_leaves = _count_nodes(roots, child)
     stats = {
         "pairs": n_pairs,
@@ -324,6 +324,25 @@ def _build_tries_reference(
         "internal": int(dag_nodes - dag_leaves),
     }
     return Tries(k, reductions, roots, child, leaf_arr, key_a, key_b, stats)
+
+
+def _compact(roots: np.ndarray, child: np.ndarray, leaves: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Drop the leaves no reference uses (a merge or an absorb leaves its children's leaves behind),
+    keeping the order of the others, and renumber the references to them."""
+    refs = np.concatenate([roots, child])
+    used = np.zeros(len(leaves), dtype=bool)
+    used[-2 - refs[refs <= -2]] = True
+    if used.all():
+        return roots, child, leaves
+    new = (np.cumsum(used) - 1).astype(np.int32)
+
+    def remap(a: np.ndarray) -> np.ndarray:
+        a = a.copy()
+        m = a <= -2
+        a[m] = -2 - new[-2 - a[m]]
+        return a
+
+    return remap(roots), remap(child), leaves[used].copy()
 
 
 def _count_nodes(roots: np.ndarray, child: np.ndarray) -> tuple[int, int, int]:

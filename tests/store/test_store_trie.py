@@ -111,3 +111,14 @@ def test_a_pair_inserted_twice_is_refused(paths64):
     g, paths = paths64
     with pytest.raises(ValueError, match="inserted twice"):
         build_tries(paths[:3] + paths[2:3], g.k)
+
+
+@pytest.mark.parametrize("red", [Reductions(), Reductions.paper("concat"), Reductions("morton4", True, True, False)])
+def test_every_stored_leaf_is_referenced(paths64, red):
+    """Merges and absorbs leave their children's leaves behind; the layout keeps only referenced ones."""
+    g, paths = paths64
+    t = build_tries(paths, g.k, red)
+    refs = np.concatenate([t.roots, t.child])
+    used = np.unique(-2 - refs[refs <= -2])
+    assert np.array_equal(used, np.arange(t.n_leaves))
+    assert t.stats["leaves"] == t.n_leaves
