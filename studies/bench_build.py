@@ -64,12 +64,18 @@ def measure_build(n_cells: int, criterion: str, ga_settings, build_settings, wor
 
 
 def polish_cost(n_pairs: int = 48, generations: tuple[int, ...] = (100, 300), n_cells: int = 256,
-                seed: int = 7) -> pd.DataFrame:
-    """Per-pair cost of the default build's two stages and the polished f per generation count (module docstring)."""
+                seed: int = 7, iteration_caps: tuple[int, ...] = (5, 10, 20)) -> pd.DataFrame:
+    """Per-pair cost of the default build's two stages and the polished f per generation count (module docstring).
+
+    ``iteration_caps``: the polish also run with IPOPT's ``max_iter`` at these values (rows with
+    ``max_iter`` set; the uncapped rows have the default 200), so that what a build held to a time
+    budget would cost in f is measured too. Every f is relative to the uncapped polish after the
+    largest generation count.
+    """
     import numpy as np
 
     from ga import GASettings, solve_many
-    from ga.polish import get_polisher
+    from ga.polish import PolishSettings, get_polisher
     from store import Grid
 
     g = Grid(n_cells)
@@ -86,19 +92,26 @@ def polish_cost(n_pairs: int = 48, generations: tuple[int, ...] = (100, 300), n_
             t0 = time.process_time()
             batch = solve_many(qs, qg, criterion, gs, seeds)
             ga_s = (time.process_time() - t0) / n_pairs
-            pol = get_polisher(spec=gs.spec(criterion), dt_bounds=gs.dt_bounds)
             X = np.asarray(batch.x)
-            pol.polish(X[0], qs[0], qg[0])
-            for i, (a, b) in enumerate(pairs):
-                t0 = time.process_time()
-                r = pol.polish(X[i], qs[i], qg[i])
-                rows.append({"criterion": criterion, "generations": G, "start": a, "goal": b,
-                             "ga_cpu_ms": 1e3 * ga_s, "polish_cpu_ms": 1e3 * (time.process_time() - t0),
-                             "polish_iterations": r.iterations, "polish_status": r.status,
-                             "f_ga": r.f_before, "f_polished": r.f_after})  # fmt: skip
+            caps = (None,) + (tuple(iteration_caps) if G == min(generations) else ())
+            for cap in caps:
+                settings = PolishSettings() if cap is None else PolishSettings(max_iter=cap)
+                pol = get_polisher(spec=gs.spec(criterion), dt_bounds=gs.dt_bounds, settings=settings)
+                pol.polish(X[0], qs[0], qg[0])
+                for i, (a, b) in enumerate(pairs):
+                    t0 = time.process_time()
+                    r = pol.polish(X[i], qs[i], qg[i])
+                    rows.append({"criterion": criterion, "generations": G, "max_iter": settings.max_iter,
+                                 "start": a, "goal": b, "ga_cpu_ms": 1e3 * ga_s,
+                                 "polish_cpu_ms": 1e3 * (time.process_time() - t0),
+                                 "polish_iterations": r.iterations, "polish_status": r.status,
+                                 "f_ga": r.f_before, "f_polished": r.f_after})  # fmt: skip
     df = pd.DataFrame(rows)
-    ref = df[df.generations == max(generations)].set_index(["criterion", "start", "goal"]).f_polished
-    df["f_polished_rel"] = df.f_polished / ref.loc[list(zip(df.criterion, df.start, df.goal))].to_numpy()
+    top = (df.generations == max(generations)) & (df.max_iter == PolishSettings().max_iter)
+    ref = df[top].set_index(["criterion", "start", "goal"]).f_polished
+    ref_f = ref.loc[list(zip(df.criterion, df.start, df.goal))].to_numpy()
+    df["f_polished_rel"] = df.f_polished / ref_f
+    df["f_ga_rel"] = df.f_ga / ref_f
     return df
 
 
@@ -121,12 +134,13 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
                "smooth_feasible_rate")  # fmt: skip
     out = [{"table": "full build", "n_cells": n_cells, "variant": "plain GA (paper), full grid",
             "metric": m, "value": float(row[m])} for m in metrics]  # fmt: skip
-    cost = polish_cost(n_pairs=4, generations=(5, 10), n_cells=16) if quick else polish_cost()
+    cost = polish_cost(n_pairs=4, generations=(5, 10), n_cells=16, iteration_caps=(5,)) if quick else polish_cost()
     cost.to_csv(out_dir / "polish_cost.csv", index=False)
     if progress is not None:
         progress(2, 2)
-    summary = cost.groupby(["criterion", "generations"]).agg(
+    summary = cost.groupby(["criterion", "generations", "max_iter"]).agg(
         ga_cpu_ms=("ga_cpu_ms", "median"), polish_cpu_ms=("polish_cpu_ms", "median"),
+        f_ga_rel=("f_ga_rel", "median"),
         polish_iterations=("polish_iterations", "median"), f_polished_rel=("f_polished_rel", "median"),
         f_polished_rel_p90=("f_polished_rel", lambda v: float(v.quantile(0.9))),
         worse_than_ref=("f_polished_rel", lambda v: float((v > 1 + 1e-6).mean())),
@@ -135,6 +149,7 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     for _, r in summary.iterrows():
         for m in ("ga_cpu_ms", "polish_cpu_ms", "polish_iterations", "f_polished_rel", "worse_than_ref"):
             out.append({"table": "default build cost per pair", "n_cells": 16 if quick else 256,
-                        "variant": f"{r['criterion']}, {int(r['generations'])} generations", "metric": m,
+                        "variant": f"{r['criterion']}, {int(r['generations'])} generations, max_iter {int(r['max_iter'])}",
+                        "metric": m,
                         "value": float(r[m])})  # fmt: skip
     return pd.DataFrame(out)
