@@ -1,4 +1,4 @@
-r"""Reconstructions of a cell path (section 7, step 6) and the feasibility time-scaling factor.
+r"""Reconstructions of a cell path (section 7, step 6) and the feasibility time-scaling factors.
 
 Given the visited cells c_1 … c_L with counts n_i and branches b_i, their configurations
 q(c_i) = IK(representative(c_i), b_i), the sample period δ, S_i = n_1 + … + n_{i−1} and
@@ -10,7 +10,8 @@ N = Σ n_i:
 * :func:`smooth_knots` — the *cell curve*: q(c_i) at t_i = (S_i + (n_i − 1)/2) δ (the middle of
   the cell's samples) with t_1 = 0 and t_L = (N − 1) δ, times multiplied by k, joined by straight
   segments, resampled at K equally spaced instants (``BuildSettings.knots``, 9 = m + 2 by
-  default: as many configurations as a GA string), the end configurations kept exactly; made
+  default: as many configurations as a GA string), the end configurations kept exactly — or, with
+  per-interval factors f, the resampled knots at t_{j+1} = t_j + f_j s (s the unscaled step); made
   continuous by the same clamped cubic spline, or — where that spline would leave the joint
   range — by a shape-preserving Hermite curve (:func:`smooth_curve`). A knot per visited cell
   makes the motion follow the zig-zag between neighbouring cells' representative points, which
@@ -34,6 +35,10 @@ arm, so such a k always exists (:func:`r2opt.dense_fast.min_time_scale`). The fa
 checked on the scaled motion by the compiled dense check (:func:`r2opt.dense_fast.dense_figures_fast`,
 equal to :func:`r2opt.dense_figures` to round-off), and raised by 0.5 % steps if that still fails.
 One dense check per pair when no scaling is needed, one more torque evaluation when it is.
+
+**Per-interval time scaling** (:func:`retime_knots`, :mod:`store._retime`): each knot interval its
+own factor, found from the uniform answer by a damped compiled iteration and kept only when the
+curve a query builds from it passes the dense check and is shorter.
 """
 
 from __future__ import annotations
