@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly
 
 from r2opt import Arm, Trajectory, dense_figures, gravity, inverse_dynamics, string_trajectory
@@ -118,3 +120,18 @@ def test_clamped_spline_equals_scipy(n):
     np.testing.assert_allclose(traj.q(t), q, atol=1e-12)
     with pytest.raises(ValueError):
         clamped_spline(t[:1], q[:1])
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(2, 10),
+    seed=st.integers(0, 2**31 - 1),
+    dt=st.sampled_from([1e-3, 2.5e-3, 1e-2]),
+    k=st.floats(0.3, 20.0),
+)
+def test_compiled_check_equals_the_reference_on_random_splines(n, seed, dt, k):
+    rng = np.random.default_rng(seed)
+    t, q = _random_knots(rng, n)
+    traj = Trajectory.from_samples(t, q)
+    _assert_same(dense_figures(traj, ARM, dt), dense_figures_fast(traj, ARM, dt))
+    _assert_same(dense_figures(traj.time_scaled(k), ARM, dt * k), dense_figures_fast(traj, ARM, dt, scale=k))
