@@ -37,6 +37,8 @@ __all__ = [
 
 #: relative slack on the torque limits for "feasible" (0.1 %): solvers meet limits to round-off
 FEASIBILITY_TOL = 1e-3
+#: absolute slack of the joint-range test |q| ≤ π + RANGE_SLACK (round-off of angles at ±π)
+RANGE_SLACK = 1e-9
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,7 @@ def dense_figures(
     ratio = np.abs(tau) / tau_max
     k = ratio.argmax(axis=0)
     excess = np.maximum(np.abs(tau) - tau_max, 0.0).sum(axis=-1)
-    range_ok = bool(np.all(np.abs(s.q) <= np.pi + 1e-9))
+    range_ok = bool(np.all(np.abs(s.q) <= np.pi + RANGE_SLACK))
     peak = ratio.max(axis=0)
     return DenseFigures(
         T=traj.duration,

@@ -27,7 +27,7 @@ import numpy as np
 
 from ._kernel_ops import sincos, torque
 from .arm import Arm
-from .dense import FEASIBILITY_TOL, DenseFigures
+from .dense import FEASIBILITY_TOL, RANGE_SLACK, DenseFigures
 from .trajectory import DEFAULT_DENSE_DT, Trajectory
 
 __all__ = ["dense_figures_fast", "min_time_scale", "FIG_ROWS"]
@@ -36,7 +36,6 @@ __all__ = ["dense_figures_fast", "min_time_scale", "FIG_ROWS"]
 FIG_ROWS = ("E_a", "peak_ratio1", "peak_ratio2", "tau1_peak", "tau2_peak", "t_peak1", "t_peak2",
             "excess_integral", "excess_max", "joint_range_ok", "u_bound")
 
-_RANGE_SLACK = 1e-9  # |q| ≤ π + 1e-9, as the reference
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -208,7 +207,7 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
     for i in range(N):
         t1 = tau[0, i]
         t2 = tau[1, i]
-        if abs(V[0, i]) > np.pi + _RANGE_SLACK or abs(V[1, i]) > np.pi + _RANGE_SLACK:
+        if abs(V[0, i]) > np.pi + RANGE_SLACK or abs(V[1, i]) > np.pi + RANGE_SLACK:
             range_ok = 0.0
         r1 = abs(t1) / tm1
         r2 = abs(t2) / tm2

@@ -17,7 +17,6 @@ import numpy as np
 from scipy.interpolate import PPoly
 
 from ._spline import clamped_spline
-
 from .arm import Arm
 from .dynamics import inverse_dynamics
 from .kinematics import forward

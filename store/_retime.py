@@ -32,19 +32,26 @@ import numpy as np
 from r2opt._spline import _clamped
 from r2opt.dense_fast import _eval_piece, piece_bounds
 
-__all__ = ["retime_loop", "knot_times"]
+__all__ = ["retime_loop", "knot_times", "fill_knot_times"]
 
 _RANGE_POINTS = 64
 _RANGE_MARGIN = 1e-6
 
 
 @nb.njit(cache=True, error_model="numpy")
-def knot_times(step, factors):
-    """t_0 = 0, t_{j+1} = t_j + factors_j · step: the knot times of per-interval factors (one rule for build and query)."""
-    t = np.empty(factors.shape[0] + 1)
-    t[0] = 0.0
+def fill_knot_times(step, factors, out):
+    """out[0] = 0, out[j+1] = out[j] + factors_j · step: the knot times of per-interval factors (the one
+    rule of build and query; in place, so a query allocates nothing for it)."""
+    out[0] = 0.0
     for j in range(factors.shape[0]):
-        t[j + 1] = t[j] + factors[j] * step
+        out[j + 1] = out[j] + factors[j] * step
+
+
+@nb.njit(cache=True, error_model="numpy")
+def knot_times(step, factors):
+    """:func:`fill_knot_times` into a new array (K,)."""
+    t = np.empty(factors.shape[0] + 1)
+    fill_knot_times(step, factors, t)
     return t
 
 
@@ -73,11 +80,9 @@ def retime_loop(q, step, k0, prm, points, margin, iterations):
     best = h.copy()
     best_T = h.sum()
     c = np.empty((4, K - 1, 2))
+    t = np.empty(K)
     for _ in range(iterations):
-        t = np.empty(K)
-        t[0] = 0.0
-        for j in range(K - 1):
-            t[j + 1] = t[j] + h[j]
+        fill_knot_times(1.0, h, t)
         _clamped(t, q, c)
         u = piece_bounds(t, c, prm, t[K - 1] / points, margin)
         umin = np.inf

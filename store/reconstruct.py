@@ -146,10 +146,15 @@ def smooth_curve(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> Traject
     its knots. The test only looks at the path, so it gives the same choice for the knots at any
     uniform time scaling.
     """
+    return _smooth_curve_and_kind(t, q, label)[0]
+
+
+def _smooth_curve_and_kind(t: np.ndarray, q: np.ndarray, label: str = "smooth") -> tuple[Trajectory, bool]:
+    """:func:`smooth_curve` and whether it is the clamped spline (False: the Hermite fallback)."""
     spline = Trajectory.from_samples(t, q, label=label)
     if len(t) < 3 or not _leaves_range(spline):
-        return spline
-    return _pchip_curve(t, q, label)
+        return spline, True
+    return _pchip_curve(t, q, label), False
 
 
 def smooth_trajectory(
@@ -180,10 +185,18 @@ def feasibility_scale(
     False only where no time scaling can help (the joint range is broken, or the check still fails
     after ``max_raises`` raises).
     """
-    base = smooth_trajectory(path, configs, sample_period, knots=knots)
+    _, _, base, _ = _unscaled_curve(path, configs, sample_period, knots)
     if len(path.cells) < 2:
         return 1.0, dense_figures_fast(base, arm, dense_dt, tol).feasible
     return scale_to_feasible(base, arm, dense_dt, tol, max_raises)
+
+
+def _unscaled_curve(path: CellPath, configs: np.ndarray, sample_period: float, knots: int):
+    """(t, q, curve, is_spline) of the smoothed reconstruction with all interval factors 1 (the
+    knot times a query builds, :func:`smooth_knots` with ``factors``)."""
+    t, q = smooth_knots(path, configs, sample_period, knots=knots, factors=np.ones(knots - 1))
+    curve, is_spline = _smooth_curve_and_kind(t, q)
+    return t, q, curve, is_spline
 
 
 def retime_knots(
@@ -207,13 +220,13 @@ def retime_knots(
     and kept only if it is feasible and shorter than the uniform answer. Returns
     ``(factors, k, feasible)``; ``feasible`` is that of the factors returned.
     """
-    k, ok = feasibility_scale(path, configs, sample_period, arm, dense_dt, tol, knots=knots)
+    t0, q0, base, is_spline = _unscaled_curve(path, configs, sample_period, knots)
+    if len(path.cells) < 2:
+        return np.ones(knots - 1), 1.0, dense_figures_fast(base, arm, dense_dt, tol).feasible
+    k, ok = scale_to_feasible(base, arm, dense_dt, tol)  # the uniform answer (feasibility_scale)
     uniform = np.full(knots - 1, k)
-    if len(path.cells) < 2 or iterations <= 0 or not ok:
+    if iterations <= 0 or not ok or not is_spline:  # the shape-preserving curve keeps its uniform factor
         return uniform, k, ok
-    t0, q0 = smooth_knots(path, configs, sample_period, knots=knots, factors=np.ones(knots - 1))
-    if _leaves_range(Trajectory.from_samples(t0, q0)):
-        return uniform, k, ok  # the shape-preserving curve: keep its uniform factor
     from r2opt.dense_fast import _arm_params
 
     from ._retime import retime_loop

@@ -32,7 +32,7 @@ S_i = n_1 + … + n_{i−1} the index of the first sample of c_i, N = Σ n_i):
   t_L = (N − 1) δ, joined by straight segments — resampled at K equally spaced instants s·j
   (K = m + 2 = 9 by default: a GA string's worth of configurations), the ends kept exactly; the
   knot times are then t_0 = 0, t_{j+1} = t_j + f_j s with the pair's stored interval factors f
-  (:func:`store._retime.knot_times`; all f_j = k for a uniform time scaling).
+  (:func:`store._retime.fill_knot_times`; all f_j = k for a uniform time scaling).
 
 A leaf's branch field holds (turn + 1)·2 + branch bit: q1 of the cell's configuration is moved by
 2π·turn and kept inside the joint range [−π, π] (:mod:`store.paths`).
@@ -43,7 +43,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._retime import knot_times
+from ._retime import fill_knot_times
 
 __all__ = ["with_flat_answers", "OK", "ERR_MISSING", "ERR_CYCLE", "ERR_STEPS", "ERR_PAIR", "ERR_START", "ERR_GOAL", "query_cells",
            "query_points", "walk_cells", "pack"]
@@ -176,7 +176,7 @@ def _answer(I, F, s, g, smooth):
         res = _resample(out, K)
         if L >= 2:
             o = int(F[7]) + row * (K - 1)
-            res[:, 0] = knot_times(res[K - 1, 0] / (K - 1), F[o : o + K - 1])
+            fill_knot_times(res[K - 1, 0] / (K - 1), F[o : o + K - 1], res[:, 0])
         return OK, row, res
     N = 0
     for i in range(L):

@@ -174,11 +174,13 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
             "ga_settings": repr(dataclasses.asdict(settings)), "projected_full_s": total / (moving / wall),
             "ga_feasible_rate": float(sl.table["feasible"][sl.table["start"] != sl.table["goal"]].mean()),
             "smooth_feasible_rate": float(sl.table["smooth_feasible"][sl.table["start"] != sl.table["goal"]].mean()),
+            # tree answers' duration with the per-interval factors over that with the uniform one
+            "retimed_duration_ratio": float(sl.info()["median_retimed_duration_ratio"]),
         })  # fmt: skip
     tick()
     for r in build_rows:
         for metric in ("pairs", "wall_s", "pairs_per_s", "peak_rss_mb", "projected_full_s", "ga_feasible_rate",
-                       "smooth_feasible_rate"):
+                       "smooth_feasible_rate", "retimed_duration_ratio"):
             if metric in r:
                 rows.append({"table": "build", "n_cells": r["n_cells"], "variant": r["variant"], "metric": metric,
                              "value": float(r[metric])})  # fmt: skip

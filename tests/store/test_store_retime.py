@@ -85,3 +85,11 @@ def test_energy_stores_keep_the_uniform_factor(ga_settings):
     t = st.table
     assert st.meta["build"]["retime_iterations"] > 0
     assert np.array_equal(t["knot_scale"], np.repeat(t["scale"][:, None], st.knots - 1, axis=1))
+
+
+def test_info_reports_the_retimed_duration_ratio(store16):
+    t = store16.table
+    moving = t["start"] != t["goal"]
+    ratio = store16.info()["median_retimed_duration_ratio"]
+    expect = np.median(t["knot_scale"][moving].mean(axis=1) / t["scale"][moving])
+    assert ratio == pytest.approx(expect) and ratio < 1.0
