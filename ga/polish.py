@@ -49,6 +49,8 @@ __all__ = [
     "PolishResult",
     "Polisher",
     "get_polisher",
+    "polisher_settings",
+    "PolisherBase",
     "polish",
     "multistart_strings",
     "multistart",
@@ -234,7 +236,106 @@ def fitness_function(arm: Arm, spec: FitnessSpec):
     return ca.Function("fitness", [x, qs, qg], [f], ["x", "q_start", "q_goal"], ["f"])
 
 
-class Polisher:
+class PolisherBase:
+    """What every polisher shares: input checks, the score by :func:`r2opt.evaluate_strings`, the
+    "never worse than the start" rule and the batch form. A subclass sets ``arm``, ``spec``,
+    ``dt_bounds``, ``settings``, ``_x_lo``, ``_x_hi`` and implements :meth:`_solve`.
+    """
+
+    arm: Arm
+    spec: FitnessSpec
+    dt_bounds: tuple[float, float]
+    _x_lo: np.ndarray
+    _x_hi: np.ndarray
+
+    def _solve(self, x: np.ndarray, p: np.ndarray) -> tuple[str, int, np.ndarray | None, float]:
+        """Run the solver from string ``x`` with ends ``p`` = [q_start, q_goal]:
+        ``(status, iterations, answer or None, solver's objective or NaN)``; never raises for a solver failure."""
+        raise NotImplementedError
+
+    def _box(self) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = self.dt_bounds
+        n_angles = self.spec.string_length - 1
+        return np.array([lo] + [-np.pi] * n_angles), np.array([hi] + [np.pi] * n_angles)
+
+    # ------------------------------------------------------------------ helpers
+    def _check(self, x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.spec.string_length,):
+            raise ValueError(f"a string must have shape ({self.spec.string_length},) for m = {self.spec.m}, got {x.shape}")
+        if not np.isfinite(x).all():
+            raise ValueError("the string to polish has NaN or inf entries")
+        p = np.concatenate([np.asarray(q_start, dtype=float).reshape(-1), np.asarray(q_goal, dtype=float).reshape(-1)])
+        if p.shape != (4,):
+            raise ValueError("q_start and q_goal must be configurations of shape (2,)")
+        if not np.isfinite(p).all():
+            raise ValueError("q_start or q_goal has NaN or inf entries")
+        tol = 1e-9
+        bad = (x < self._x_lo - tol) | (x > self._x_hi + tol)
+        if bad.any():
+            i = int(bad.argmax())
+            what = "Δt" if i == 0 else f"angle x[{i}]"
+            raise ValueError(
+                f"the string's {what} = {x[i]:.6g} lies outside its bounds [{self._x_lo[i]:.6g}, {self._x_hi[i]:.6g}]"
+            )
+        return np.clip(x, self._x_lo, self._x_hi), p
+
+    def _f(self, x: np.ndarray, p: np.ndarray) -> float:
+        return float(evaluate_strings(x, p[:2], p[2:], self.arm, self.spec).f)
+
+    # ------------------------------------------------------------------ API
+    def polish(self, x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> PolishResult:
+        """Polish one string ``x`` (1 + 2m,) of the problem q_start → q_goal (configurations).
+
+        Returns a :class:`PolishResult`; the solver's failures are its status, never an exception.
+        Bad input (wrong size, NaN, a string outside its bounds) is a ``ValueError``.
+        """
+        t0 = time.perf_counter()
+        x, p = self._check(x, q_start, q_goal)
+        f_before = self._f(x, p)
+        iterations, status, f_solver, f_nlp, x_new = 0, "Invalid_Start", float("nan"), float("nan"), None
+        if np.isfinite(f_before):
+            status, iterations, x_new, f_nlp = self._solve(x, p)
+            if x_new is not None:
+                x_new = np.clip(x_new, self._x_lo, self._x_hi)
+                if np.isfinite(x_new).all():
+                    f_solver = self._f(x_new, p)
+        improved = bool(np.isfinite(f_solver) and f_solver < f_before)
+        x_out = x_new if improved else x.copy()
+        f_after = f_solver if improved else f_before
+        if status != SUCCESS_STATUS:
+            log.debug("polish ended with status %s after %d iterations", status, iterations)
+        return PolishResult(
+            x=x_out,
+            f_before=f_before,
+            f_after=f_after,
+            iterations=iterations,
+            time=time.perf_counter() - t0,
+            status=status,
+            success=status == SUCCESS_STATUS,
+            f_solver=f_solver,
+            improved=improved,
+            f_nlp=f_nlp,
+        )
+
+    def polish_many(self, X: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> list[PolishResult]:
+        """Polish P strings ``X`` (P, 1 + 2m) of P problems ``q_start``, ``q_goal`` (P, 2) or (2,).
+
+        One solver for all: each call swaps the NLP parameters, nothing is rebuilt.
+        """
+        X = np.asarray(X, dtype=float)
+        if X.ndim != 2:
+            raise ValueError(f"X must have shape (P, {self.spec.string_length}), got {X.shape}")
+        P = X.shape[0]
+        try:
+            qs = np.broadcast_to(np.asarray(q_start, dtype=float), (P, 2))
+            qg = np.broadcast_to(np.asarray(q_goal, dtype=float), (P, 2))
+        except ValueError as exc:
+            raise ValueError(f"q_start and q_goal must have shape ({P}, 2) or (2,): {exc}") from None
+        return [self.polish(X[i], qs[i], qg[i]) for i in range(P)]
+
+
+class Polisher(PolisherBase):
     """IPOPT on the string problem of one (arm, spec, Δt bounds, settings), built once.
 
     Parameters
@@ -327,28 +428,6 @@ class Polisher:
         self._use = (use_e, use_s, use_d)
         log.debug("built polisher: %d variables, %d constraints (%s)", lay.size, len(self._lbg), spec)
 
-    # ------------------------------------------------------------------ helpers
-    def _check(self, x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        x = np.asarray(x, dtype=float)
-        if x.shape != (self.spec.string_length,):
-            raise ValueError(f"a string must have shape ({self.spec.string_length},) for m = {self.spec.m}, got {x.shape}")
-        if not np.isfinite(x).all():
-            raise ValueError("the string to polish has NaN or inf entries")
-        p = np.concatenate([np.asarray(q_start, dtype=float).reshape(-1), np.asarray(q_goal, dtype=float).reshape(-1)])
-        if p.shape != (4,):
-            raise ValueError("q_start and q_goal must be configurations of shape (2,)")
-        if not np.isfinite(p).all():
-            raise ValueError("q_start or q_goal has NaN or inf entries")
-        tol = 1e-9
-        bad = (x < self._x_lo - tol) | (x > self._x_hi + tol)
-        if bad.any():
-            i = int(bad.argmax())
-            what = "Δt" if i == 0 else f"angle x[{i}]"
-            raise ValueError(
-                f"the string's {what} = {x[i]:.6g} lies outside its bounds [{self._x_lo[i]:.6g}, {self._x_hi[i]:.6g}]"
-            )
-        return np.clip(x, self._x_lo, self._x_hi), p
-
     def _start_point(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
         g_abs, tau, dp2 = (np.asarray(v, dtype=float).ravel() for v in self._aux(x, p))
         z0 = np.zeros(self._layout.size)
@@ -362,86 +441,59 @@ class Polisher:
             z0[self._layout.d] = np.sqrt(dp2)
         return z0
 
-    def _f(self, x: np.ndarray, p: np.ndarray) -> float:
-        return float(evaluate_strings(x, p[:2], p[2:], self.arm, self.spec).f)
-
-    # ------------------------------------------------------------------ API
-    def polish(self, x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> PolishResult:
-        """Polish one string ``x`` (1 + 2m,) of the problem q_start → q_goal (configurations).
-
-        Returns a :class:`PolishResult`; IPOPT's failures are its status, never an exception.
-        Bad input (wrong size, NaN, a string outside its bounds) is a ``ValueError``.
-        """
-        t0 = time.perf_counter()
-        x, p = self._check(x, q_start, q_goal)
-        f_before = self._f(x, p)
-        iterations, status, f_solver, f_nlp, x_new = 0, "Invalid_Start", float("nan"), float("nan"), None
-        if np.isfinite(f_before):
-            try:
-                sol = self._solver(
-                    x0=self._start_point(x, p), p=p, lbx=self._lbz, ubx=self._ubz, lbg=self._lbg, ubg=self._ubg
-                )
-                stats = self._solver.stats()
-                status = str(stats.get("return_status", "unknown"))
-                iterations = int(stats.get("iter_count", 0))
-                z = np.asarray(sol["x"], dtype=float).ravel()
-                f_nlp = float(sol["f"])
-                x_new = np.clip(z[self._layout.x], self._x_lo, self._x_hi)
-                if np.isfinite(x_new).all():
-                    f_solver = self._f(x_new, p)
-            except RuntimeError as exc:  # CasADi raises on errors it cannot turn into a status
-                status = f"Exception: {exc}"
-                log.warning("IPOPT polish failed: %s", exc)
-        improved = bool(np.isfinite(f_solver) and f_solver < f_before)
-        x_out = x_new if improved else x.copy()
-        f_after = f_solver if improved else f_before
-        if status != SUCCESS_STATUS:
-            log.debug("polish ended with status %s after %d iterations", status, iterations)
-        return PolishResult(
-            x=x_out,
-            f_before=f_before,
-            f_after=f_after,
-            iterations=iterations,
-            time=time.perf_counter() - t0,
-            status=status,
-            success=status == SUCCESS_STATUS,
-            f_solver=f_solver,
-            improved=improved,
-            f_nlp=f_nlp,
-        )
-
-    def polish_many(self, X: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> list[PolishResult]:
-        """Polish P strings ``X`` (P, 1 + 2m) of P problems ``q_start``, ``q_goal`` (P, 2) or (2,).
-
-        One solver for all: each call swaps the NLP parameters, nothing is rebuilt.
-        """
-        X = np.asarray(X, dtype=float)
-        if X.ndim != 2:
-            raise ValueError(f"X must have shape (P, {self.spec.string_length}), got {X.shape}")
-        P = X.shape[0]
+    def _solve(self, x: np.ndarray, p: np.ndarray) -> tuple[str, int, np.ndarray | None, float]:
         try:
-            qs = np.broadcast_to(np.asarray(q_start, dtype=float), (P, 2))
-            qg = np.broadcast_to(np.asarray(q_goal, dtype=float), (P, 2))
-        except ValueError as exc:
-            raise ValueError(f"q_start and q_goal must have shape ({P}, 2) or (2,): {exc}") from None
-        return [self.polish(X[i], qs[i], qg[i]) for i in range(P)]
+            sol = self._solver(x0=self._start_point(x, p), p=p, lbx=self._lbz, ubx=self._ubz, lbg=self._lbg, ubg=self._ubg)
+        except RuntimeError as exc:  # CasADi raises on errors it cannot turn into a status
+            log.warning("IPOPT polish failed: %s", exc)
+            return f"Exception: {exc}", 0, None, float("nan")
+        stats = self._solver.stats()
+        z = np.asarray(sol["x"], dtype=float).ravel()
+        return str(stats.get("return_status", "unknown")), int(stats.get("iter_count", 0)), z[self._layout.x], float(sol["f"])
 
     def __repr__(self) -> str:
         return f"Polisher({self.arm!r}, {self.spec!r}, dt_bounds={self.dt_bounds}, settings={self.settings!r})"
 
 
+def polisher_settings(name: str):
+    """The default settings of the polisher called ``name`` (:data:`ga.settings.POLISHERS`):
+    "barrier" → :class:`ga.barrier.BarrierSettings`, "ipopt" → :class:`PolishSettings`."""
+    from .barrier import BarrierSettings
+
+    table = {"barrier": BarrierSettings, "ipopt": PolishSettings}
+    if name not in table:
+        raise ValueError(f"unknown polisher {name!r}; choose one of {sorted(table)}")
+    return table[name]()
+
+
 @lru_cache(maxsize=32)
-def _cached_polisher(arm: Arm, spec: FitnessSpec, dt_bounds: tuple[float, float], settings: PolishSettings) -> Polisher:
-    return Polisher(arm, spec, dt_bounds, settings)
+def _cached_polisher(arm: Arm, spec: FitnessSpec, dt_bounds: tuple[float, float], settings) -> PolisherBase:
+    from .barrier import BarrierPolisher, BarrierSettings
+
+    classes = {PolishSettings: Polisher, BarrierSettings: BarrierPolisher}
+    cls = classes.get(type(settings))
+    if cls is None:
+        raise ValueError(f"settings must be a PolishSettings or a BarrierSettings, got {type(settings).__name__}")
+    return cls(arm, spec, dt_bounds, settings)
 
 
 def get_polisher(
     arm: Arm = Arm(),
     spec: FitnessSpec = FitnessSpec(),
     dt_bounds: tuple[float, float] = (0.05, 1.6),
-    settings: PolishSettings = PolishSettings(),
-) -> Polisher:
-    """The process's one :class:`Polisher` for these arguments (built on first use, then cached)."""
+    settings=None,
+) -> PolisherBase:
+    """The process's one polisher for these arguments (built on first use, then cached).
+
+    ``settings`` picks the solver: a :class:`ga.barrier.BarrierSettings` (the default, None) the
+    compiled barrier method, a :class:`PolishSettings` IPOPT.
+    """
+    from .barrier import BarrierSettings
+
+    if settings is None:
+        settings = polisher_settings("barrier")
+    if not isinstance(settings, (PolishSettings, BarrierSettings)):
+        raise ValueError(f"settings must be a PolishSettings or a BarrierSettings, got {type(settings).__name__}")
     return _cached_polisher(arm, spec, tuple(float(b) for b in dt_bounds), settings)
 
 
@@ -488,7 +540,7 @@ def multistart_strings(
 
 
 def multistart(
-    polisher: Polisher,
+    polisher: PolisherBase,
     q_start: np.ndarray,
     q_goal: np.ndarray,
     rng: np.random.Generator,

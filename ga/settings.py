@@ -7,10 +7,13 @@ from dataclasses import dataclass, replace
 
 import r2opt
 
-__all__ = ["GASettings", "BACKENDS"]
+__all__ = ["GASettings", "BACKENDS", "POLISHERS"]
 
 #: the two implementations of the same algorithm and random streams
 BACKENDS: tuple[str, ...] = ("fast", "reference")
+
+#: the local solvers of the polish: the compiled barrier method (:mod:`ga.barrier`) and IPOPT (:mod:`ga.polish`)
+POLISHERS: tuple[str, ...] = ("barrier", "ipopt")
 
 
 def _is_int(v: object) -> bool:
@@ -49,7 +52,10 @@ class GASettings:
     weights : r2opt.Weights or None
         β of eq. (2); None takes :meth:`r2opt.Weights.default` of the criterion.
     polish : bool
-        Polish each final best string locally (IPOPT on the same string problem, :mod:`ga.polish`).
+        Polish each final best string locally (a local NLP solver on the same string problem).
+    polisher : "barrier" | "ipopt"
+        The polish's solver: the compiled barrier method (:mod:`ga.barrier`, the default, a few ms)
+        or IPOPT through CasADi (:mod:`ga.polish`, ~40 ms); both reach the same f in the median.
     backend : "fast" | "reference"
         The compiled path (numba) or the numpy reference; both implement the same algorithm on the
         same random streams.
@@ -67,6 +73,7 @@ class GASettings:
     weights: r2opt.Weights | None = None
     polish: bool = True
     backend: str = "fast"
+    polisher: str = "barrier"
 
     def __post_init__(self) -> None:
         if not (_is_int(self.population) and self.population >= 2):
@@ -100,6 +107,8 @@ class GASettings:
             raise ValueError(f"weights must be an r2opt.Weights or None, got {self.weights!r}")
         if not isinstance(self.polish, bool):
             raise ValueError(f"polish must be True or False, got {self.polish!r}")
+        if self.polisher not in POLISHERS:
+            raise ValueError(f"polisher must be one of {POLISHERS}, got {self.polisher!r}")
         if self.backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
 

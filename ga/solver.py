@@ -131,12 +131,12 @@ def solve_many(
     x, after, pol = x_ga, before, None
     if settings.polish and P:
         try:
-            from .polish import get_polisher
+            from .polish import get_polisher, polisher_settings
         except ImportError as exc:  # ga/polish.py (CasADi/IPOPT) is a separate module
             msg = f"settings.polish=True needs ga.polish ({exc}); use polish=False for the plain GA"
             raise ImportError(msg) from exc
 
-        polisher = get_polisher(arm, spec, dt_bounds=settings.dt_bounds)
+        polisher = get_polisher(arm, spec, dt_bounds=settings.dt_bounds, settings=polisher_settings(settings.polisher))
         pol = list(polisher.polish_many(x_ga, qs, qg))
         x = np.stack([np.asarray(r.x, dtype=float) for r in pol])
         after = r2opt.evaluate_strings(x, qs, qg, arm, spec)

@@ -1,10 +1,12 @@
-"""The IPOPT polish: its transcription equals the scorer, it never ends worse, it reports, it is deterministic."""
+"""The polishers (IPOPT and the compiled barrier method): the transcription equals the scorer, a polish never
+ends worse, it reports its status, it is deterministic."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from ga.barrier import BarrierPolisher, BarrierSettings
 from ga.polish import (
     SUCCESS_STATUS,
     PolishResult,
@@ -21,6 +23,7 @@ QS = inverse(ARM, np.array([-1.0, -0.2]))  # the paper's query A -> B
 QG = inverse(ARM, np.array([1.4, 1.4]))
 SPECS = [FitnessSpec(criterion=c, torque_term=t) for c in ("time", "energy") for t in ("paper", "dense")]
 IDS = [f"{s.criterion}-{s.torque_term}" for s in SPECS]
+KINDS = {"ipopt": (Polisher, PolishSettings), "barrier": (BarrierPolisher, BarrierSettings)}
 
 
 def random_strings(rng: np.random.Generator, k: int, m: int = 7, dt=(0.05, 1.6)) -> np.ndarray:
@@ -63,13 +66,14 @@ def test_slacks_left_out_when_their_weight_is_zero():
     assert bare._layout.size == n_x + 2 * 8
 
 
+@pytest.mark.parametrize("kind", sorted(KINDS))
 @pytest.mark.parametrize("spec", SPECS, ids=IDS)
-def test_polish_improves_random_strings_to_a_kkt_point(spec):
+def test_polish_improves_random_strings_to_a_kkt_point(spec, kind):
     rng = np.random.default_rng(13)
-    P = get_polisher(ARM, spec)
+    P = get_polisher(ARM, spec, settings=KINDS[kind][1]())
     X = random_strings(rng, 6)
     results = P.polish_many(X, QS, QG)
-    assert sum(r.success for r in results) >= 5  # IPOPT reaches its KKT tolerance from random starts
+    assert sum(r.success for r in results) >= 5  # the solver reaches its KKT tolerance from random starts
     for x, r in zip(X, results):
         assert isinstance(r, PolishResult)
         assert r.success == (r.status == SUCCESS_STATUS)
@@ -77,7 +81,7 @@ def test_polish_improves_random_strings_to_a_kkt_point(spec):
         assert r.improved and r.f_after < 0.5 * r.f_before  # random strings are far from any optimum
         assert r.f_before == float(evaluate_strings(x, QS, QG, ARM, spec).f)
         assert r.f_after == float(evaluate_strings(r.x, QS, QG, ARM, spec).f)
-        # the slacks are tight at a solution up to the barrier gap: IPOPT's objective is the fitness
+        # the slacks are tight at a solution up to the barrier gap: the solver's objective is the fitness
         if r.success:
             assert r.f_nlp == pytest.approx(r.f_after, rel=1e-6, abs=1e-9)
         assert P.dt_bounds[0] <= r.x[0] <= P.dt_bounds[1]
@@ -96,9 +100,11 @@ def test_polishing_a_polished_string_never_loses():
         assert again.f_after <= first.f_after
 
 
-def test_a_failed_solve_is_a_status_and_never_ends_worse():
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_a_failed_solve_is_a_status_and_never_ends_worse(kind):
     spec = FitnessSpec(criterion="time")
-    P = Polisher(ARM, spec, settings=PolishSettings(max_iter=2))
+    cls, settings = KINDS[kind]
+    P = cls(ARM, spec, settings=settings(max_iter=2))
     rng = np.random.default_rng(15)
     X = random_strings(rng, 5)
     for x, r in zip(X, P.polish_many(X, QS, QG)):
@@ -110,16 +116,18 @@ def test_a_failed_solve_is_a_status_and_never_ends_worse():
             assert r.f_after == r.f_before
 
 
-def test_polish_is_deterministic_and_batched_equals_one_by_one():
+@pytest.mark.parametrize("kind", sorted(KINDS))
+def test_polish_is_deterministic_and_batched_equals_one_by_one(kind):
     spec = FitnessSpec(criterion="energy")
-    P = Polisher(ARM, spec)
+    cls = KINDS[kind][0]
+    P = cls(ARM, spec)
     rng = np.random.default_rng(16)
     X = random_strings(rng, 4)
     QA, QB = random_configurations(rng, 4), random_configurations(rng, 4)
     batch = P.polish_many(X, QA, QB)
     by_index = {i: P.polish(X[i], QA[i], QB[i]) for i in (3, 1, 0, 2)}  # another order, same solver
     single = [by_index[i] for i in range(4)]
-    fresh = Polisher(ARM, spec).polish_many(X, QA, QB)
+    fresh = cls(ARM, spec).polish_many(X, QA, QB)
     for a, b, c in zip(batch, single, fresh):
         np.testing.assert_array_equal(a.x, b.x)
         np.testing.assert_array_equal(a.x, c.x)

@@ -1,0 +1,93 @@
+"""The compiled barrier polish: its split of f equals the scorer, it reaches IPOPT's f, its pieces do what they say."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ga import GASettings, solve
+from ga._barrier import _slack_floor
+from ga._barrier_kernel import penalised_f, residual_data
+from ga.barrier import BarrierPolisher, BarrierSettings
+from ga.polish import PolishSettings, Polisher, get_polisher, polisher_settings
+from r2opt import Arm, FitnessSpec, evaluate_strings, inverse
+
+ARM = Arm()
+A, B = (-1.0, -0.2), (1.4, 1.4)  # the paper's query
+QS, QG = inverse(ARM, np.array(A)), inverse(ARM, np.array(B))
+SPECS = [FitnessSpec(criterion=c, torque_term=t) for c in ("time", "energy") for t in ("paper", "dense")]
+IDS = [f"{s.criterion}-{s.torque_term}" for s in SPECS]
+
+angle = st.floats(-np.pi, np.pi, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    dt=st.floats(0.05, 1.6),
+    q=st.lists(angle, min_size=14, max_size=14),
+    ends=st.lists(angle, min_size=4, max_size=4),
+    k=st.integers(0, 3),
+)
+def test_smooth_part_plus_penalties_is_the_fitness(dt, q, ends, k):
+    spec = SPECS[k]
+    x = np.array([dt, *q])
+    ref = float(evaluate_strings(x, ends[:2], ends[2:], ARM, spec).f)
+    assert penalised_f(x, np.array(ends[:2]), np.array(ends[2:]), residual_data(ARM, spec)) == pytest.approx(
+        ref, rel=1e-12, abs=1e-12
+    )
+
+
+@settings(max_examples=200, deadline=None)
+@given(c=st.floats(-50, 50), lim=st.sampled_from([0.0, 5.0, 16.0]), w=st.floats(0.1, 10), mu=st.floats(1e-9, 1.0))
+def test_slack_floor_is_the_barrier_minimiser(c, lim, w, mu):
+    u = _slack_floor(c, lim, w, mu)
+    assert u > max(c - lim, -c - lim, 0.0)  # strictly feasible
+    grad = w - mu * (1.0 / (u - c + lim) + 1.0 / (u + c + lim) + 1.0 / u)
+    curv = mu * (1.0 / (u - c + lim) ** 2 + 1.0 / (u + c + lim) ** 2 + 1.0 / u**2)
+    assert abs(grad) <= 1e-9 * max(w, curv * u)
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=IDS)
+def test_barrier_reaches_ipopts_fitness_from_a_ga_string(spec):
+    ga = GASettings(torque_term=spec.torque_term, polish=False, generations=40)
+    r = solve(A, B, spec.criterion, ga, seed=3)
+    np.testing.assert_allclose(r.q_start, QS)
+    x0 = r.x
+    b = BarrierPolisher(ARM, spec).polish(x0, QS, QG)
+    i = Polisher(ARM, spec).polish(x0, QS, QG)
+    assert b.success and i.success
+    assert b.improved and b.f_after < b.f_before
+    # the same local optimum from the same start (both converge to ~1e-7 in the KKT conditions)
+    assert b.f_after == pytest.approx(i.f_after, rel=1e-5)
+    np.testing.assert_allclose(b.x, i.x, atol=2e-3)
+    assert b.f_nlp == pytest.approx(b.f_after, rel=1e-6)
+
+
+def test_settings_are_checked_and_pick_the_solver():
+    for bad in ({"max_iter": 0}, {"tol": 0.0}, {"mu_init": float("nan")}, {"bound_push": 0.7}, {"fd_step": -1.0}):
+        with pytest.raises(ValueError, match="BarrierSettings"):
+            BarrierSettings(**bad)
+    with pytest.raises(ValueError, match="polisher"):
+        GASettings(polisher="newton")
+    with pytest.raises(ValueError, match="unknown polisher"):
+        polisher_settings("newton")
+    spec = FitnessSpec()
+    assert isinstance(get_polisher(ARM, spec), BarrierPolisher)  # the default
+    assert isinstance(get_polisher(ARM, spec, settings=PolishSettings()), Polisher)
+    assert get_polisher(ARM, spec, settings=BarrierSettings()) is get_polisher(ARM, spec)
+    with pytest.raises(ValueError, match="BarrierSettings"):
+        get_polisher(ARM, spec, settings={"tol": 1e-3})
+    with pytest.raises(ValueError, match="dt_bounds"):
+        BarrierPolisher(ARM, spec, dt_bounds=(0.5, 0.5))
+
+
+def test_ga_polishes_with_the_polisher_its_settings_name():
+    base = GASettings(generations=10, population=20)
+    a = solve(A, B, "time", base, seed=1)
+    b = solve(A, B, "time", base.with_(polisher="ipopt"), seed=1)
+    assert a.polish.status and b.polish.status
+    np.testing.assert_array_equal(a.breakdown_before_polish.f, b.breakdown_before_polish.f)  # the same GA
+    assert a.breakdown.f <= a.breakdown_before_polish.f and b.breakdown.f <= b.breakdown_before_polish.f
+    assert a.breakdown.f == pytest.approx(b.breakdown.f, rel=1e-3)
