@@ -195,6 +195,12 @@ def _step_to_boundary(s, ds, tau):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _dual_step(z, dz, tau):
+    """The step of one multiplier: full, or to the fraction τ of its distance to zero."""
+    return min(1.0, -tau * z / dz) if dz < 0.0 else 1.0
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _clamp_duals(z, s, mu):
     kap = 1e10
     for i in range(z.size):
@@ -326,8 +332,6 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
         xr = hi - x
         amax = min(_step_to_boundary(sa, dsa, tau), _step_to_boundary(sb, dsb, tau), _step_to_boundary(u, du, tau),
                    _step_to_boundary(xl, dl, tau), _step_to_boundary(xr, dr, tau))  # fmt: skip
-        az = min(_step_to_boundary(za, dza, tau), _step_to_boundary(zb, dzb, tau), _step_to_boundary(zc, dzc, tau),
-                 _step_to_boundary(zl, dzl, tau), _step_to_boundary(zr, dzr, tau))  # fmt: skip
 
         # Armijo backtracking on ψ_μ at the true slacks
         psi0 = _psi(ph, u, w, sa, sb, x, lo, hi, mu)
@@ -361,13 +365,13 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
 
         for k in range(L):
             x[k] = xt[k]
-            zl[k] += az * dzl[k]
-            zr[k] += az * dzr[k]
+            zl[k] += _dual_step(zl[k], dzl[k], tau) * dzl[k]
+            zr[k] += _dual_step(zr[k], dzr[k], tau) * dzr[k]
         for i in range(R):
             u[i] = ut[i]
-            za[i] += az * dza[i]
-            zb[i] += az * dzb[i]
-            zc[i] += az * dzc[i]
+            za[i] += _dual_step(za[i], dza[i], tau) * dza[i]
+            zb[i] += _dual_step(zb[i], dzb[i], tau) * dzb[i]
+            zc[i] += _dual_step(zc[i], dzc[i], tau) * dzc[i]
         gphi_old[:] = gphi
         J_old[:, :] = J
         _fd_steps(x, fd, h)

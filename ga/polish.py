@@ -280,9 +280,6 @@ class PolisherBase:
             )
         return np.clip(x, self._x_lo, self._x_hi), p
 
-    def _f(self, x: np.ndarray, p: np.ndarray) -> float:
-        return float(evaluate_strings(x, p[:2], p[2:], self.arm, self.spec).f)
-
     # ------------------------------------------------------------------ API
     def polish(self, x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> PolishResult:
         """Polish one string ``x`` (1 + 2m,) of the problem q_start → q_goal (configurations).
@@ -290,38 +287,17 @@ class PolisherBase:
         Returns a :class:`PolishResult`; the solver's failures are its status, never an exception.
         Bad input (wrong size, NaN, a string outside its bounds) is a ``ValueError``.
         """
-        t0 = time.perf_counter()
-        x, p = self._check(x, q_start, q_goal)
-        f_before = self._f(x, p)
-        iterations, status, f_solver, f_nlp, x_new = 0, "Invalid_Start", float("nan"), float("nan"), None
-        if np.isfinite(f_before):
-            status, iterations, x_new, f_nlp = self._solve(x, p)
-            if x_new is not None:
-                x_new = np.clip(x_new, self._x_lo, self._x_hi)
-                if np.isfinite(x_new).all():
-                    f_solver = self._f(x_new, p)
-        improved = bool(np.isfinite(f_solver) and f_solver < f_before)
-        x_out = x_new if improved else x.copy()
-        f_after = f_solver if improved else f_before
-        if status != SUCCESS_STATUS:
-            log.debug("polish ended with status %s after %d iterations", status, iterations)
-        return PolishResult(
-            x=x_out,
-            f_before=f_before,
-            f_after=f_after,
-            iterations=iterations,
-            time=time.perf_counter() - t0,
-            status=status,
-            success=status == SUCCESS_STATUS,
-            f_solver=f_solver,
-            improved=improved,
-            f_nlp=f_nlp,
-        )
+        x = np.asarray(x, dtype=float)
+        if x.shape != (self.spec.string_length,):
+            raise ValueError(f"a string must have shape ({self.spec.string_length},) for m = {self.spec.m}, got {x.shape}")
+        return self.polish_many(x[None], q_start, q_goal)[0]
 
     def polish_many(self, X: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> list[PolishResult]:
         """Polish P strings ``X`` (P, 1 + 2m) of P problems ``q_start``, ``q_goal`` (P, 2) or (2,).
 
-        One solver for all: each call swaps the NLP parameters, nothing is rebuilt.
+        One solver for all: each call swaps the problem's ends, nothing is rebuilt. The starts and
+        the answers are scored by one vectorised :func:`r2opt.evaluate_strings` call each; a
+        result's ``time`` is its solve plus its share of the two scorings.
         """
         X = np.asarray(X, dtype=float)
         if X.ndim != 2:
@@ -332,7 +308,52 @@ class PolisherBase:
             qg = np.broadcast_to(np.asarray(q_goal, dtype=float), (P, 2))
         except ValueError as exc:
             raise ValueError(f"q_start and q_goal must have shape ({P}, 2) or (2,): {exc}") from None
-        return [self.polish(X[i], qs[i], qg[i]) for i in range(P)]
+        if P == 0:
+            return []
+        t0 = time.perf_counter()
+        checked = [self._check(X[i], qs[i], qg[i]) for i in range(P)]
+        Xc = np.stack([x for x, _ in checked])
+        ends = np.stack([p for _, p in checked])
+        f_before = np.asarray(evaluate_strings(Xc, ends[:, :2], ends[:, 2:], self.arm, self.spec).f, dtype=float)
+        shared = (time.perf_counter() - t0) / P
+        solved, solve_time = [], np.zeros(P)
+        for i in range(P):
+            t1 = time.perf_counter()
+            status, iterations, x_new, f_nlp = "Invalid_Start", 0, None, float("nan")
+            if np.isfinite(f_before[i]):
+                status, iterations, x_new, f_nlp = self._solve(Xc[i], ends[i])
+            if x_new is not None:
+                x_new = np.clip(np.asarray(x_new, dtype=float), self._x_lo, self._x_hi)
+                if not np.isfinite(x_new).all():
+                    x_new = None
+            solved.append((status, iterations, x_new, f_nlp))
+            solve_time[i] = time.perf_counter() - t1
+        t2 = time.perf_counter()
+        has = [i for i in range(P) if solved[i][2] is not None]
+        f_solver = np.full(P, np.nan)
+        if has:
+            Xn = np.stack([solved[i][2] for i in has])
+            f_solver[has] = evaluate_strings(Xn, ends[has, :2], ends[has, 2:], self.arm, self.spec).f
+        shared += (time.perf_counter() - t2) / P
+        out = []
+        for i in range(P):
+            status, iterations, x_new, f_nlp = solved[i]
+            improved = bool(np.isfinite(f_solver[i]) and f_solver[i] < f_before[i])
+            if status != SUCCESS_STATUS:
+                log.debug("polish ended with status %s after %d iterations", status, iterations)
+            out.append(PolishResult(
+                x=x_new if improved else Xc[i].copy(),
+                f_before=float(f_before[i]),
+                f_after=float(f_solver[i] if improved else f_before[i]),
+                iterations=iterations,
+                time=float(solve_time[i] + shared),
+                status=status,
+                success=status == SUCCESS_STATUS,
+                f_solver=float(f_solver[i]),
+                improved=improved,
+                f_nlp=f_nlp,
+            ))  # fmt: skip
+        return out
 
 
 class Polisher(PolisherBase):

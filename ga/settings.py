@@ -121,9 +121,17 @@ class GASettings:
 
     @classmethod
     def default(cls, **kw) -> "GASettings":
-        """r2opt's defaults: the paper's operators, the dense-aware f_ot and the polish."""
+        """r2opt's defaults: the paper's operators, the dense-aware f_ot, 100 generations and the polish.
+
+        100 instead of the paper's 300 generations: once polished, the answers are as good (the
+        polished f has median ratio 1.000 to the one after 300 generations under both criteria,
+        ``studies/bench_build.py`` → ``polish_cost.csv``) at a third of the GA's time, which is
+        what lets the default 256-cell build fit in 4 minutes. Without the polish the paper's count
+        is kept (``default(polish=False)`` runs 300 generations).
+        """
         kw.setdefault("torque_term", "dense")
         kw.setdefault("polish", True)
+        kw.setdefault("generations", 100 if kw["polish"] else 300)
         return cls(**kw)
 
     def spec(self, criterion: str) -> r2opt.FitnessSpec:

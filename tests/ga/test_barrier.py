@@ -85,9 +85,11 @@ def test_settings_are_checked_and_pick_the_solver():
 
 def test_ga_polishes_with_the_polisher_its_settings_name():
     base = GASettings(generations=10, population=20)
-    a = solve(A, B, "time", base, seed=1)
-    b = solve(A, B, "time", base.with_(polisher="ipopt"), seed=1)
-    assert a.polish.status and b.polish.status
-    np.testing.assert_array_equal(a.breakdown_before_polish.f, b.breakdown_before_polish.f)  # the same GA
-    assert a.breakdown.f <= a.breakdown_before_polish.f and b.breakdown.f <= b.breakdown_before_polish.f
-    assert a.breakdown.f == pytest.approx(b.breakdown.f, rel=1e-3)
+    x_ga = solve(A, B, "time", base.with_(polish=False), seed=1).x  # the same GA, bit for bit
+    spec = base.spec("time")
+    for name, cls in (("barrier", BarrierPolisher), ("ipopt", Polisher)):
+        r = solve(A, B, "time", base.with_(polisher=name), seed=1)
+        alone = cls(ARM, spec, base.dt_bounds).polish(x_ga, r.q_start, r.q_goal)
+        np.testing.assert_array_equal(r.x, alone.x)
+        assert r.polish.status == alone.status and r.polish.iterations == alone.iterations
+        assert r.breakdown.f <= r.breakdown_before_polish.f
