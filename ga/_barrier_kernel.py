@@ -18,6 +18,7 @@ The rules and their order are those of :func:`r2opt.kernel.fitness_loops` (teste
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numba as nb
 import numpy as np
@@ -51,16 +52,10 @@ class ResidualData:
         self.lim = np.concatenate([np.tile(np.asarray(arm.tau_max, dtype=float), K), np.zeros(n_e)])
 
 
-_CACHE: dict = {}
-
-
+@lru_cache(maxsize=32)
 def residual_data(arm: Arm, spec: FitnessSpec) -> ResidualData:
     """Cached :class:`ResidualData` per (arm, spec)."""
-    key = (arm, spec)
-    rd = _CACHE.get(key)
-    if rd is None:
-        rd = _CACHE[key] = ResidualData(arm, spec)
-    return rd
+    return ResidualData(arm, spec)
 
 
 @nb.njit(cache=True, error_model="numpy")
