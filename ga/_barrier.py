@@ -23,7 +23,7 @@ Method (feasible interior point, a small cousin of IPOPT's):
   is never infeasible: a torque sample that moves by more than its slack's linear prediction no
   longer cuts the step); duals kept within [μ/(κ s), κ μ/s], κ = 10¹⁰;
 * μ ← max(tol/10, min(0.2 μ, μ^1.5)) when the barrier error is below 10 μ (IPOPT's monotone rule);
-* derivatives of Φ and c by central differences over 2L + 1 columns of one kernel call.
+* exact first derivatives of Φ and c (:func:`ga._barrier_kernel.residual_jacobian`).
 
 Status codes: 0 converged (error ≤ tol), 1 iteration limit, 2 line search failed, 3 non-finite values.
 """
@@ -35,7 +35,7 @@ import math
 import numba as nb
 import numpy as np
 
-from ._barrier_kernel import residual_columns
+from ._barrier_kernel import residual_columns, residual_jacobian
 
 __all__ = ["barrier_solve", "STATUS", "OPTION_ROWS"]
 
@@ -48,44 +48,20 @@ STATUS: dict[int, str] = {
 }
 
 #: the rows of the ``opt`` array of :func:`barrier_solve`
-OPTION_ROWS: tuple[str, ...] = ("max_iter", "tol", "mu_init", "bound_push", "fd_step")
+OPTION_ROWS: tuple[str, ...] = ("max_iter", "tol", "mu_init", "bound_push", "max_step")
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _evaluate(x, qs, qg, h, ncol, Z, phi, C, M, nt, W, prm, amom, coef):
-    """Columns 0 = x, 1 + 2k = x + h_k e_k, 2 + 2k = x − h_k e_k (k < ncol // 2), evaluated."""
+def _evaluate(x, qs, qg, Z, phi, C, M, nt, W, prm, amom, coef):
+    """Φ and c of the one string x (column 0 of the kernel's layout), no derivatives."""
     L = x.size
     n = (L - 1) // 2 + 1
-    for c in range(ncol):
-        Z[0, c] = x[0]
-        Z[1, c], Z[2, c] = qs[0], qs[1]
-        for k in range(1, L):
-            Z[2 + k, c] = x[k]
-        Z[1 + 2 * n, c], Z[2 + 2 * n, c] = qg[0], qg[1]
-    for k in range((ncol - 1) // 2):
-        row = 0 if k == 0 else 2 + k
-        Z[row, 1 + 2 * k] += h[k]
-        Z[row, 2 + 2 * k] -= h[k]
-    residual_columns(Z, ncol, prm, amom, coef, phi, C, M, nt, W)
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _fd_steps(x, fd, h):
-    """Central-difference steps: relative to |Δt|, and to max(|q|, 1) for the angles."""
-    h[0] = fd * max(abs(x[0]), 1e-3)
-    for k in range(1, x.size):
-        h[k] = fd * max(abs(x[k]), 1.0)
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _derivatives(h, phi, C, gphi, J):
-    L = h.size
-    R = C.shape[0]
-    for k in range(L):
-        inv = 0.5 / h[k]
-        gphi[k] = (phi[1 + 2 * k] - phi[2 + 2 * k]) * inv
-        for i in range(R):
-            J[i, k] = (C[i, 1 + 2 * k] - C[i, 2 + 2 * k]) * inv
+    Z[0, 0] = x[0]
+    Z[1, 0], Z[2, 0] = qs[0], qs[1]
+    for k in range(1, L):
+        Z[2 + k, 0] = x[k]
+    Z[1 + 2 * n, 0], Z[2 + 2 * n, 0] = qg[0], qg[1]
+    residual_columns(Z, 1, prm, amom, coef, phi, C, M, nt, W)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -209,7 +185,7 @@ def _clamp_duals(z, s, mu):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
+def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, x_out):
     """Polish the string ``x0`` of q_start = ``qs`` → q_goal = ``qg``; the answer goes to ``x_out``.
 
     ``opt`` holds :data:`OPTION_ROWS`. Returns ``(status, iterations, evaluations, objective Φ + wᵀu at the answer)``.
@@ -217,17 +193,18 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
     L = x0.size
     n = (L - 1) // 2 + 1
     R = w.size
-    max_iter, tol, mu, push, fd = int(opt[0]), opt[1], opt[2], opt[3], opt[4]
-    ncol = 2 * L + 1
-    Z = np.empty((1 + 2 * (n + 1), ncol))
-    phi = np.empty(ncol)
-    C = np.empty((R, ncol))
-    M = np.empty((2 * (n + 1), ncol))
-    nt = np.empty((2 * (n + 1), ncol))
-    W = np.empty((8, ncol))
+    max_iter, tol, mu, push, max_step = int(opt[0]), opt[1], opt[2], opt[3], opt[4]
+    Z = np.empty((1 + 2 * (n + 1), 1))
+    phi = np.empty(1)
+    C = np.empty((R, 1))
+    M = np.empty((2 * (n + 1), 1))
+    nt = np.empty((2 * (n + 1), 1))
+    W = np.empty((8, 1))
+    Qs = np.empty((n + 1, 2))
+    Ts = np.empty((n + 1, 14))
     gphi, gphi_old, lag = np.empty(L), np.empty(L), np.empty(L)
     J, J_old = np.empty((R, L)), np.empty((R, L))
-    h = np.empty(L)
+    c = np.empty(R)
 
     x = x0.copy()
     for k in range(L):  # IPOPT's bound push
@@ -235,12 +212,8 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
         x[k] = min(max(x[k], lo[k] + p), hi[k] - p)
     evals = 0
 
-    _fd_steps(x, fd, h)
-    _evaluate(x, qs, qg, h, ncol, Z, phi, C, M, nt, W, prm, amom, coef)
-    evals += ncol
-    _derivatives(h, phi, C, gphi, J)
-    c = C[:, 0].copy()
-    ph = phi[0]
+    ph = residual_jacobian(x, qs, qg, prm, W0, W1, W2, c, gphi, J, Qs, Ts)
+    evals += 1
     u = np.empty(R)
     for i in range(R):
         u[i] = _slack_floor(c[i], lim[i], w[i], mu)
@@ -333,6 +306,13 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
         amax = min(_step_to_boundary(sa, dsa, tau), _step_to_boundary(sb, dsb, tau), _step_to_boundary(u, du, tau),
                    _step_to_boundary(xl, dl, tau), _step_to_boundary(xr, dr, tau))  # fmt: skip
 
+        # a step in x of at most max_step (∞-norm): BFGS's first steps, on B = I, can be huge
+        big = 0.0
+        for k in range(L):
+            big = max(big, abs(dx[k]))
+        if big * amax > max_step:
+            amax = max_step / big
+
         # Armijo backtracking on ψ_μ at the true slacks
         psi0 = _psi(ph, u, w, sa, sb, x, lo, hi, mu)
         # directional derivative of ψ along (dx, du)
@@ -347,7 +327,7 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
         for _ in range(40):
             for k in range(L):
                 xt[k] = x[k] + alpha * dx[k]
-            _evaluate(xt, qs, qg, h, 1, Z, phi, C, M, nt, W, prm, amom, coef)
+            _evaluate(xt, qs, qg, Z, phi, C, M, nt, W, prm, amom, coef)
             evals += 1
             for i in range(R):
                 # ψ is convex in each u_i: raising a slack to its barrier optimum can only lower ψ,
@@ -374,12 +354,8 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, w, lim, opt, x_out):
             zc[i] += _dual_step(zc[i], dzc[i], tau) * dzc[i]
         gphi_old[:] = gphi
         J_old[:, :] = J
-        _fd_steps(x, fd, h)
-        _evaluate(x, qs, qg, h, ncol, Z, phi, C, M, nt, W, prm, amom, coef)
-        evals += ncol
-        _derivatives(h, phi, C, gphi, J)
-        ph = phi[0]
-        c[:] = C[:, 0]
+        ph = residual_jacobian(x, qs, qg, prm, W0, W1, W2, c, gphi, J, Qs, Ts)
+        evals += 1
         _slacks(c, u, lim, sa, sb)
         _clamp_duals(za, sa, mu)
         _clamp_duals(zb, sb, mu)

@@ -25,10 +25,10 @@ import numpy as np
 
 from r2opt._kernel_ops import sincos, torque
 from r2opt.arm import Arm
-from r2opt.fitness import FitnessSpec
+from r2opt.fitness import FitnessSpec, spline_stencil
 from r2opt.kernel import kernel_data
 
-__all__ = ["ResidualData", "residual_data", "residual_columns", "penalised_f"]
+__all__ = ["ResidualData", "residual_data", "residual_columns", "residual_jacobian", "penalised_f"]
 
 
 class ResidualData:
@@ -38,7 +38,7 @@ class ResidualData:
     residuals' weights w_i and limits L_i.
     """
 
-    __slots__ = ("prm", "amom", "coef", "w", "lim", "n_torque", "n_rows", "spec")
+    __slots__ = ("prm", "amom", "coef", "w", "lim", "n_torque", "n_rows", "spec", "W0", "W1", "W2")
 
     def __init__(self, arm: Arm, spec: FitnessSpec) -> None:
         kd = kernel_data(arm, spec)
@@ -50,6 +50,8 @@ class ResidualData:
         self.n_torque, self.n_rows = 2 * K, 2 * K + n_e
         self.w = np.concatenate([np.full(2 * K, w_t), np.full(n_e, spec.beta[0])])
         self.lim = np.concatenate([np.tile(np.asarray(arm.tau_max, dtype=float), K), np.zeros(n_e)])
+        _, W0, W1, W2 = spline_stencil(n, S)  # the dense points' maps from knots (their order is the kernel's)
+        self.W0, self.W1, self.W2 = (np.ascontiguousarray(a) for a in (W0, W1, W2))
 
 
 @lru_cache(maxsize=32)
@@ -169,6 +171,238 @@ def residual_columns(Z, N, prm, amom, coef, phi, C, M, nt, W):
                 C[row, i] = 0.5 * (nt[2 * j - 2, i] + nt[2 * j, i]) * (Z[r, i] - Z[r - 2, i])
                 C[row + 1, i] = 0.5 * (nt[2 * j - 1, i] + nt[2 * j + 1, i]) * (Z[r + 1, i] - Z[r - 1, i])
             row += 2
+
+
+@nb.njit(inline="always")
+def _torque_partials(l1, l2, m1, m2, g, s1, c1, s2, c2, v1, v2, a1, a2):
+    """τ of eq. (9) and its partials in (q1, q2, v1, v2, a1, a2): rows τ1, τ2 of a (2, 6) tuple."""
+    c12 = c1 * c2 - s1 * s2
+    s12 = s1 * c2 + c1 * s2
+    d1 = m1 * l1 * l1 + m2 * (l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * c2)
+    d2 = m2 * l2 * l2
+    dc = m2 * (l2 * l2 + l1 * l2 * c2)
+    cc = m2 * l1 * l2 * s2
+    g2 = g * m2 * l2 * c12
+    g1 = g * (m1 + m2) * l1 * c1 + g2
+    t1 = d1 * a1 + dc * a2 - cc * v2 * v2 - 2.0 * cc * v1 * v2 + g1
+    t2 = dc * a1 + d2 * a2 + cc * v1 * v1 + g2
+    dg2_q1 = -g * m2 * l2 * s12
+    dg1_q1 = -g * (m1 + m2) * l1 * s1 + dg2_q1
+    k = m2 * l1 * l2
+    dd1, ddc, dcc = -2.0 * k * s2, -k * s2, k * c2
+    t1_q1, t2_q1 = dg1_q1, dg2_q1
+    t1_q2 = dd1 * a1 + ddc * a2 - dcc * (v2 * v2 + 2.0 * v1 * v2) + dg2_q1
+    t2_q2 = ddc * a1 + dcc * v1 * v1 + dg2_q1
+    t1_v1, t1_v2 = -2.0 * cc * v2, -2.0 * cc * v2 - 2.0 * cc * v1
+    t2_v1, t2_v2 = 2.0 * cc * v1, 0.0
+    return (t1, t2, t1_q1, t1_q2, t1_v1, t1_v2, d1, dc, t2_q1, t2_q2, t2_v1, t2_v2, dc, d2)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def residual_jacobian(x, qs, qg, prm, W0, W1, W2, C, gphi, J, Q, T):
+    """Φ, the residuals c (into ``C``) and their exact derivatives in x (``gphi``, ``J`` (R, L)) of one string.
+
+    Returns Φ. ``Q`` (n+1, 2) and ``T`` (n+1, 14) are scratch (knots; node torques with partials).
+    The dense points' q, q̇Δt, q̈Δt² are W0 Q, W1 Q, W2 Q (:func:`r2opt.spline_stencil`, the kernel's
+    own spline), so ∂τ_k/∂Q_r = τ_q W0[k, r] + τ_v W1[k, r]/Δt + τ_a W2[k, r]/Δt² per joint, and
+    q̇ ∝ 1/Δt, q̈ ∝ 1/Δt² give ∂τ_k/∂Δt = −(τ_v·v + 2 τ_a·a)/Δt. Node j has v = (Q_j − Q_{j−1})/Δt in
+    and out, w = ½(v_in + v_out) inside, a = (v_out − v_in)/Δt.
+    """
+    L = x.size
+    n = (L - 1) // 2 + 1
+    l1, l2, m1, m2, g = prm[0], prm[1], prm[2], prm[3], prm[4]
+    b1, b2, b3, b4, b5 = prm[7], prm[8], prm[9], prm[10], prm[11]
+    energy = prm[13] != 0.0
+    dense = prm[14] != 0.0
+    dt = x[0]
+    iv = 1.0 / dt
+    iv2 = iv * iv
+    Q[0, 0], Q[0, 1] = qs[0], qs[1]
+    for j in range(1, n):
+        Q[j, 0], Q[j, 1] = x[1 + 2 * (j - 1)], x[2 + 2 * (j - 1)]
+    Q[n, 0], Q[n, 1] = qg[0], qg[1]
+    R = C.shape[0]
+    for k in range(L):
+        gphi[k] = 0.0
+    for i in range(R):
+        for k in range(L):
+            J[i, k] = 0.0
+
+    # ---- nodes: torques with partials (T rows), the smooth part and its gradient
+    qd = 0.0
+    qdd = 0.0
+    pd = 0.0
+    pdd = 0.0
+    dprev = 0.0
+    gd_prev0, gd_prev1, gd_prev2, gd_prev3 = 0.0, 0.0, 0.0, 0.0  # ∂d_{j-1}/∂(Q_{j-2}, Q_{j-1}) (2 joints each)
+    pxp, pyp = 0.0, 0.0
+    jx_p1, jx_p2, jy_p1, jy_p2 = 0.0, 0.0, 0.0, 0.0  # ∂p_{j-1}/∂q of the previous node
+    for j in range(n + 1):
+        has_in = 1.0 if j > 0 else 0.0
+        has_out = 1.0 if j < n else 0.0
+        inner = has_in * has_out
+        q1, q2 = Q[j, 0], Q[j, 1]
+        vi1 = (q1 - Q[j - 1, 0]) * iv if j > 0 else 0.0
+        vi2 = (q2 - Q[j - 1, 1]) * iv if j > 0 else 0.0
+        vo1 = (Q[j + 1, 0] - q1) * iv if j < n else 0.0
+        vo2 = (Q[j + 1, 1] - q2) * iv if j < n else 0.0
+        w1, w2 = 0.5 * (vi1 + vo1) * inner, 0.5 * (vi2 + vo2) * inner
+        a1, a2 = (vo1 - vi1) * iv, (vo2 - vi2) * iv
+        s1, c1 = sincos(q1)
+        s2, c2 = sincos(q2)
+        r = _torque_partials(l1, l2, m1, m2, g, s1, c1, s2, c2, w1, w2, a1, a2)
+        for p in range(14):
+            T[j, p] = r[p]
+        # q̇ = Σ|v_in|², q̈ = Σ|a|²: gradients in the knots (fixed ends drop out below)
+        qd += vi1 * vi1 + vi2 * vi2
+        qdd += a1 * a1 + a2 * a2
+        if j > 0:  # ∂|v_in|²/∂Q_j = 2 v_in/Δt, ∂/∂Q_{j−1} = −2 v_in/Δt
+            _add_q(gphi, n, j, 0, b2 * 2.0 * vi1 * iv)
+            _add_q(gphi, n, j, 1, b2 * 2.0 * vi2 * iv)
+            _add_q(gphi, n, j - 1, 0, -b2 * 2.0 * vi1 * iv)
+            _add_q(gphi, n, j - 1, 1, -b2 * 2.0 * vi2 * iv)
+        # a = (Q_{j+1} − Q_j)·out/Δt² − (Q_j − Q_{j−1})·in/Δt²
+        for jt in range(2):
+            aj = a1 if jt == 0 else a2
+            gq = b3 * 2.0 * aj * iv2
+            if j < n:
+                _add_q(gphi, n, j + 1, jt, gq)
+            if j > 0:
+                _add_q(gphi, n, j - 1, jt, gq)
+            _add_q(gphi, n, j, jt, -gq * (has_in + has_out))
+        # ṗ = Σ d_j², p̈ = Σ (d_j − d_{j−1})²
+        c12 = c1 * c2 - s1 * s2
+        s12 = s1 * c2 + c1 * s2
+        px, py = l1 * c1 + l2 * c12, l1 * s1 + l2 * s12
+        jx1, jx2 = -l1 * s1 - l2 * s12, -l2 * s12
+        jy1, jy2 = l1 * c1 + l2 * c12, l2 * c12
+        if j > 0:
+            dx, dy = px - pxp, py - pyp
+            d = math.sqrt(dx * dx + dy * dy)
+            pd += d * d
+            # ∂d²: 2(Δp)·∂p_j and −2(Δp)·∂p_{j−1}
+            _add_q(gphi, n, j, 0, b4 * 2.0 * (dx * jx1 + dy * jy1))
+            _add_q(gphi, n, j, 1, b4 * 2.0 * (dx * jx2 + dy * jy2))
+            _add_q(gphi, n, j - 1, 0, -b4 * 2.0 * (dx * jx_p1 + dy * jy_p1))
+            _add_q(gphi, n, j - 1, 1, -b4 * 2.0 * (dx * jx_p2 + dy * jy_p2))
+            if d > 0.0:
+                gd0 = -(dx * jx_p1 + dy * jy_p1) / d  # ∂d_j/∂Q_{j−1}
+                gd1 = -(dx * jx_p2 + dy * jy_p2) / d
+                gd2 = (dx * jx1 + dy * jy1) / d        # ∂d_j/∂Q_j
+                gd3 = (dx * jx2 + dy * jy2) / d
+            else:
+                gd0, gd1, gd2, gd3 = 0.0, 0.0, 0.0, 0.0
+            if j >= 2:
+                dd = d - dprev
+                pdd += dd * dd
+                f = b5 * 2.0 * dd
+                # d_j depends on Q_{j−1}, Q_j; d_{j−1} on Q_{j−2}, Q_{j−1}
+                _add_q(gphi, n, j - 1, 0, f * (gd0 - gd_prev2))
+                _add_q(gphi, n, j - 1, 1, f * (gd1 - gd_prev3))
+                _add_q(gphi, n, j, 0, f * gd2)
+                _add_q(gphi, n, j, 1, f * gd3)
+                _add_q(gphi, n, j - 2, 0, -f * gd_prev0)
+                _add_q(gphi, n, j - 2, 1, -f * gd_prev1)
+            dprev = d
+            gd_prev0, gd_prev1, gd_prev2, gd_prev3 = gd0, gd1, gd2, gd3
+        pxp, pyp = px, py
+        jx_p1, jx_p2, jy_p1, jy_p2 = jx1, jx2, jy1, jy2
+    phi = (0.0 if energy else b1 * n * dt) + b2 * qd + b3 * qdd + b4 * pd + b5 * pdd
+    gphi[0] = (0.0 if energy else b1 * n) - 2.0 * b2 * qd * iv - 4.0 * b3 * qdd * iv
+
+    # ---- residual rows
+    row = 0
+    if dense:
+        K = W0.shape[0]
+        for k in range(K):
+            q1 = 0.0
+            q2 = 0.0
+            p1 = 0.0
+            p2 = 0.0
+            r1 = 0.0
+            r2 = 0.0
+            for rr in range(n + 1):
+                q1 += W0[k, rr] * Q[rr, 0]
+                q2 += W0[k, rr] * Q[rr, 1]
+                p1 += W1[k, rr] * Q[rr, 0]
+                p2 += W1[k, rr] * Q[rr, 1]
+                r1 += W2[k, rr] * Q[rr, 0]
+                r2 += W2[k, rr] * Q[rr, 1]
+            v1, v2, a1, a2 = p1 * iv, p2 * iv, r1 * iv2, r2 * iv2
+            s1, c1 = sincos(q1)
+            s2, c2 = sincos(q2)
+            t = _torque_partials(l1, l2, m1, m2, g, s1, c1, s2, c2, v1, v2, a1, a2)
+            for jt in range(2):
+                o = 2 + 6 * jt
+                tq1, tq2, tv1, tv2, ta1, ta2 = t[o], t[o + 1], t[o + 2], t[o + 3], t[o + 4], t[o + 5]
+                C[row + jt] = t[jt]
+                J[row + jt, 0] = -(tv1 * v1 + tv2 * v2 + 2.0 * (ta1 * a1 + ta2 * a2)) * iv
+                for rr in range(1, n):
+                    col = 1 + 2 * (rr - 1)
+                    J[row + jt, col] = tq1 * W0[k, rr] + tv1 * W1[k, rr] * iv + ta1 * W2[k, rr] * iv2
+                    J[row + jt, col + 1] = tq2 * W0[k, rr] + tv2 * W1[k, rr] * iv + ta2 * W2[k, rr] * iv2
+            row += 2
+    else:
+        for j in range(1, n):
+            for jt in range(2):
+                C[row + jt] = T[j, jt]
+                _node_torque_row(J, row + jt, T, j, jt, n, Q, iv, 1.0)
+            row += 2
+    if energy:
+        for j in range(1, n + 1):
+            for jt in range(2):
+                dq = Q[j, jt] - Q[j - 1, jt]
+                tm = 0.5 * (T[j - 1, jt] + T[j, jt])
+                C[row + jt] = tm * dq
+                _node_torque_row(J, row + jt, T, j - 1, jt, n, Q, iv, 0.5 * dq)
+                _node_torque_row(J, row + jt, T, j, jt, n, Q, iv, 0.5 * dq)
+                if j < n:
+                    J[row + jt, 1 + 2 * (j - 1) + jt] += tm
+                if j > 1:
+                    J[row + jt, 1 + 2 * (j - 2) + jt] -= tm
+            row += 2
+    return phi
+
+
+@nb.njit(inline="always")
+def _add_q(gphi, n, j, jt, v):
+    """Add v to the gradient entry of knot j, joint jt (nothing for the fixed ends j = 0, n)."""
+    if 0 < j < n:
+        gphi[1 + 2 * (j - 1) + jt] += v
+
+
+@nb.njit(inline="always")
+def _node_torque_row(J, row, T, j, jt, n, Q, iv, scale):
+    """Add scale · ∂τ_jt(node j)/∂x to J[row]: the node's w and a are linear in Q_{j−1}, Q_j, Q_{j+1}."""
+    o = 2 + 6 * jt
+    has_in = 1.0 if j > 0 else 0.0
+    has_out = 1.0 if j < n else 0.0
+    inner = has_in * has_out
+    iv2 = iv * iv
+    vi1 = (Q[j, 0] - Q[j - 1, 0]) * iv if j > 0 else 0.0
+    vi2 = (Q[j, 1] - Q[j - 1, 1]) * iv if j > 0 else 0.0
+    vo1 = (Q[j + 1, 0] - Q[j, 0]) * iv if j < n else 0.0
+    vo2 = (Q[j + 1, 1] - Q[j, 1]) * iv if j < n else 0.0
+    w1, w2 = 0.5 * (vi1 + vo1) * inner, 0.5 * (vi2 + vo2) * inner
+    a1, a2 = (vo1 - vi1) * iv, (vo2 - vi2) * iv
+    tq1, tq2, tv1, tv2, ta1, ta2 = T[j, o], T[j, o + 1], T[j, o + 2], T[j, o + 3], T[j, o + 4], T[j, o + 5]
+    J[row, 0] += -scale * (tv1 * w1 + tv2 * w2 + 2.0 * (ta1 * a1 + ta2 * a2)) * iv  # w ∝ 1/Δt, a ∝ 1/Δt²
+    for jj in range(j - 1, j + 2):
+        if 0 < jj < n:
+            col = 1 + 2 * (jj - 1)
+            if jj == j:
+                dw = 0.0
+                da = -(has_in + has_out) * iv2
+                J[row, col] += scale * tq1
+                J[row, col + 1] += scale * tq2
+            elif jj == j + 1:
+                dw = 0.5 * inner * iv
+                da = iv2
+            else:
+                dw = -0.5 * inner * iv
+                da = iv2
+            J[row, col] += scale * (tv1 * dw + ta1 * da)
+            J[row, col + 1] += scale * (tv2 * dw + ta2 * da)
 
 
 def penalised_f(x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray, rd: ResidualData) -> float:

@@ -8,8 +8,8 @@ Same problem as :class:`ga.polish.Polisher` (IPOPT): minimise f(x; q^0, q^n) of
 (Φ the smooth part, c_i the torque samples of f_ot and, under minimum energy, the terms of E_a;
 :mod:`ga._barrier_kernel`). The solver (:mod:`ga._barrier`) is IPOPT's method cut to this shape:
 one slack per residual, each eliminated from the Newton system, which leaves a dense
-(1 + 2m) × (1 + 2m) system per iteration; a damped-BFGS Hessian; derivatives by central
-differences of the compiled fitness kernel. Why: IPOPT takes ~0.8 ms per iteration on the
+(1 + 2m) × (1 + 2m) system per iteration; a damped-BFGS Hessian; exact first derivatives from
+a compiled kernel. Why: IPOPT takes ~0.8 ms per iteration on the
 89-variable NLP (most of it in MUMPS and its own bookkeeping, ~15 % in CasADi's function
 evaluations), this takes ~50 µs, so a polish costs a few ms instead of ~40 ms and the default
 build fits its time budget. It takes more iterations than IPOPT with its exact Hessian (about
@@ -56,28 +56,29 @@ class BarrierSettings:
     mu_init : float
         Initial barrier parameter μ (IPOPT's default 0.1).
     bound_push : float
-        Start strings are pushed this far (relative, IPOPT's κ1) inside their box, slacks above 0.
-    fd_step : float
-        Relative step h of the central differences (≈ ε^(1/3): truncation and round-off balance).
+        Start strings are pushed this far (relative, IPOPT's κ1) inside their box.
+    max_step : float
+        Largest step in x (∞-norm; rad, and s for Δt) per iteration: BFGS's first steps, on B = I,
+        can otherwise jump far from the GA's string into another basin.
     """
 
     max_iter: int = 500
     tol: float = 1e-7
     mu_init: float = 0.1
     bound_push: float = 1e-2
-    fd_step: float = 6e-6
+    max_step: float = 0.5
 
     def __post_init__(self) -> None:
         if not (isinstance(self.max_iter, int) and not isinstance(self.max_iter, bool) and self.max_iter >= 1):
             raise ValueError(f"BarrierSettings.max_iter must be an integer >= 1, got {self.max_iter!r}")
-        for name in ("tol", "mu_init", "bound_push", "fd_step"):
+        for name in ("tol", "mu_init", "bound_push", "max_step"):
             object.__setattr__(self, name, _positive(name, getattr(self, name)))
         if self.bound_push >= 0.5:
             raise ValueError(f"BarrierSettings.bound_push must be below 0.5, got {self.bound_push!r}")
 
     def array(self) -> np.ndarray:
         """The solver's option vector (rows :data:`ga._barrier.OPTION_ROWS`)."""
-        return np.array([self.max_iter, self.tol, self.mu_init, self.bound_push, self.fd_step], dtype=float)
+        return np.array([self.max_iter, self.tol, self.mu_init, self.bound_push, self.max_step], dtype=float)
 
 
 class BarrierPolisher(PolisherBase):
@@ -118,7 +119,8 @@ class BarrierPolisher(PolisherBase):
         d = self._data
         out = np.empty_like(x)
         code, iterations, _, objective = barrier_solve(
-            x, p[:2].copy(), p[2:].copy(), self._x_lo, self._x_hi, d.prm, d.amom, d.coef, d.w, d.lim, self._opt, out
+            x, p[:2].copy(), p[2:].copy(), self._x_lo, self._x_hi, d.prm, d.amom, d.coef, d.W0, d.W1, d.W2, d.w, d.lim,
+            self._opt, out,
         )
         return STATUS[int(code)], int(iterations), out, float(objective)
 

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from ga import GASettings, solve
 from ga._barrier import _slack_floor
-from ga._barrier_kernel import penalised_f, residual_data
+from ga._barrier_kernel import penalised_f, residual_columns, residual_data, residual_jacobian
 from ga.barrier import BarrierPolisher, BarrierSettings
 from ga.polish import PolishSettings, Polisher, get_polisher, polisher_settings
 from r2opt import Arm, FitnessSpec, evaluate_strings, inverse
@@ -39,6 +39,40 @@ def test_smooth_part_plus_penalties_is_the_fitness(dt, q, ends, k):
     )
 
 
+def _phi_and_c(X, qs, qg, rd):
+    """Φ and c of strings X (N, L) by the column kernel."""
+    from r2opt.kernel import columns_from_strings
+
+    Z = columns_from_strings(X, qs, qg)
+    N, n = X.shape[0], rd.spec.n
+    phi, C = np.empty(N), np.empty((rd.n_rows, N))
+    scratch = np.empty((2 * (n + 1), N))
+    residual_columns(Z, N, rd.prm, rd.amom, rd.coef, phi, C, scratch, scratch.copy(), np.empty((8, N)))
+    return phi, C
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=IDS)
+def test_exact_derivatives_match_central_differences(spec):
+    rng = np.random.default_rng(21)
+    rd = residual_data(ARM, spec)
+    L, n = spec.string_length, spec.n
+    for _ in range(10):
+        x = np.r_[rng.uniform(0.1, 1.5), rng.uniform(-3, 3, L - 1)]
+        qs, qg = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+        c, g, J = np.empty(rd.n_rows), np.empty(L), np.empty((rd.n_rows, L))
+        phi = residual_jacobian(x, qs, qg, rd.prm, rd.W0, rd.W1, rd.W2, c, g, J, np.empty((n + 1, 2)), np.empty((n + 1, 14)))
+        phi0, C0 = _phi_and_c(x[None], qs, qg, rd)
+        assert phi == pytest.approx(phi0[0], rel=1e-12)
+        np.testing.assert_allclose(c, C0[:, 0], rtol=1e-12, atol=1e-10)
+        h = 6e-6 * np.maximum(np.abs(x), 1.0)
+        E = np.eye(L) * h
+        pp, Cp = _phi_and_c(x + E, qs, qg, rd)
+        pm, Cm = _phi_and_c(x - E, qs, qg, rd)
+        np.testing.assert_allclose(g, (pp - pm) / (2 * h), rtol=1e-6, atol=1e-7 * max(1.0, np.abs(g).max()))
+        Jfd = (Cp - Cm) / (2 * h)
+        np.testing.assert_allclose(J, Jfd, rtol=1e-6, atol=1e-7 * max(1.0, np.abs(J).max()))
+
+
 @settings(max_examples=200, deadline=None)
 @given(c=st.floats(-50, 50), lim=st.sampled_from([0.0, 5.0, 16.0]), w=st.floats(0.1, 10), mu=st.floats(1e-9, 1.0))
 def test_slack_floor_is_the_barrier_minimiser(c, lim, w, mu):
@@ -66,7 +100,7 @@ def test_barrier_reaches_ipopts_fitness_from_a_ga_string(spec):
 
 
 def test_settings_are_checked_and_pick_the_solver():
-    for bad in ({"max_iter": 0}, {"tol": 0.0}, {"mu_init": float("nan")}, {"bound_push": 0.7}, {"fd_step": -1.0}):
+    for bad in ({"max_iter": 0}, {"tol": 0.0}, {"mu_init": float("nan")}, {"bound_push": 0.7}, {"bound_push": -1.0}):
         with pytest.raises(ValueError, match="BarrierSettings"):
             BarrierSettings(**bad)
     with pytest.raises(ValueError, match="polisher"):
