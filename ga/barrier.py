@@ -11,7 +11,7 @@ one slack per residual, each eliminated from the Newton system, which leaves a d
 (1 + 2m) × (1 + 2m) system per iteration; a damped-BFGS Hessian; exact first derivatives from
 a compiled kernel. Why: IPOPT takes ~0.8 ms per iteration on the
 89-variable NLP (most of it in MUMPS and its own bookkeeping, ~15 % in CasADi's function
-evaluations), this takes ~50 µs, so a polish costs a few ms instead of ~40 ms and the default
+evaluations), this takes 17–30 µs, so a polish costs 2–3 ms instead of 20–50 ms and the default
 build fits its time budget. It takes more iterations than IPOPT with its exact Hessian (about
 twice under minimum time), reaches the same f in the median (``studies/bench_build.py``,
 ``polish_cost.csv``), and, like IPOPT, may end in another local optimum on a few pairs.
