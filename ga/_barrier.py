@@ -17,7 +17,11 @@ Method (feasible interior point, a small cousin of IPOPT's):
   Φ + Σ (z_a − z_b)_i c_i. Each u_i enters one 1×1 block, which is eliminated, so the linear system
   is the dense (L × L) condensed matrix  B + Σ_i D_i ∇c_i ∇c_iᵀ + diag(z_l/l + z_r/r)  with
   D_i = [(Σ_a + Σ_b) Σ_c + 4 Σ_a Σ_b] / (Σ_a + Σ_b + Σ_c), solved by Cholesky;
-* fraction to the boundary τ = max(0.99, 1 − μ) on the linearised slacks and on the duals, then an
+* B starts at I, scaled after the first step by yᵀy / sᵀy (Shanno–Phua); Powell's damping keeps it
+  positive definite; a step in x is at most ``max_step`` in the ∞-norm;
+* fraction to the boundary τ = max(0.99, 1 − μ) on the linearised slacks (one primal step) and on
+  each multiplier on its own (a common dual step let one multiplier hold all the others back long
+  after the primal had converged), then an
   Armijo backtracking on ψ_μ at the true slacks; at a trial point each u_i is raised to at least its
   barrier optimum for the trial's c_i (ψ is convex in u_i, so this only lowers ψ, and a trial point
   is never infeasible: a torque sample that moves by more than its slack's linear prediction no
