@@ -1,16 +1,16 @@
-r"""Benchmark of the GA's IPOPT polish, and the study behind the default weights β.
+r"""Benchmark of the GA's polishers (IPOPT and the barrier method), and the study behind the default weights β.
 
-``run(out_dir, quick)`` (joins ``r2opt study bench``) polishes, for every fitness spec (time /
-energy × paper / dense torque term) and a seeded set of problems (the paper's query A → B and
-random pairs of reachable points):
+``run(out_dir, quick)`` (joins ``r2opt study bench``) polishes with both polishers the same start
+strings, for every fitness spec (time / energy × paper / dense torque term) and a seeded set of
+problems (the paper's query A → B and random pairs of reachable points):
 
 * *random* starts: strings drawn like the GA's initial population;
 * *near* starts: the best multi-start answer perturbed by N(0, 0.05) (Δt by a 5 % factor),
   a stand-in for a GA's best string until the GA lands;
 
 and writes one row per polish (``polish_bench.csv``) and the medians per spec and start kind
-(``polish_bench_summary.csv``): time per polish, fraction reaching IPOPT's KKT tolerance
-("Solve_Succeeded"), f before/after, and the fraction that reaches the multi-start best.
+(``polish_bench_summary.csv``, per polisher): time per polish, fraction reaching the solver's KKT
+tolerance ("Solve_Succeeded"), f before/after, and the fraction that reaches the best f of all runs.
 
 ``weights_study(out_dir)`` measures what a weight set does to the optimum of each criterion
 (multi-start polish with the dense torque term) against references computed here:
@@ -38,7 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ga.polish import Polisher, get_polisher, multistart
+from ga.barrier import BarrierSettings
+from ga.polish import PolishSettings, PolisherBase, get_polisher, multistart, multistart_strings
 from r2opt import (
     Arm,
     FitnessSpec,
@@ -91,7 +92,7 @@ def _problem(arm: Arm, name: str, a, b) -> Problem:
     return Problem(name, tuple(map(float, a)), tuple(map(float, b)), inverse(arm, np.array(a)), inverse(arm, np.array(b)))
 
 
-def _near_starts(rng: np.random.Generator, x: np.ndarray, k: int, sigma: float, polisher: Polisher) -> np.ndarray:
+def _near_starts(rng: np.random.Generator, x: np.ndarray, k: int, sigma: float, polisher: PolisherBase) -> np.ndarray:
     X = np.repeat(x[None, :], k, axis=0)
     X[:, 1:] += rng.normal(0.0, sigma, (k, x.size - 1))
     X[:, 0] *= np.exp(rng.normal(0.0, sigma, k))
@@ -108,23 +109,29 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     rows = []
     total, done = len(SPECS) * len(probs), 0
     for spec in SPECS:
-        polisher = get_polisher(arm, spec)
+        ipopt = get_polisher(arm, spec, settings=PolishSettings())
+        barrier = get_polisher(arm, spec, settings=BarrierSettings())
         for k, prob in enumerate(probs):
             rng = np.random.default_rng([7, k, SPECS.index(spec)])
-            best, res_random = multistart(polisher, prob.q_start, prob.q_goal, rng, n_random=n_random, n_lines=0)
-            X_near = _near_starts(rng, best.x, n_near, 0.05, polisher)
-            res_near = polisher.polish_many(X_near, prob.q_start, prob.q_goal)
-            f_best = min(r.f_after for r in res_random + res_near)
-            for kind, results in (("random", res_random), ("near", res_near)):
-                for r in results:
-                    rows.append(
-                        dict(
-                            criterion=spec.criterion, torque_term=spec.torque_term, problem=prob.name, start=kind,
-                            f_before=r.f_before, f_after=r.f_after, f_best=f_best,
-                            reached_best=bool(r.f_after <= f_best * (1 + 1e-6) + 1e-12),
-                            iterations=r.iterations, time_ms=1e3 * r.time, status=r.status, success=r.success,
-                        )  # fmt: skip
-                    )
+            X_random = multistart_strings(rng, n_random, prob.q_start, prob.q_goal, spec.m, ipopt.dt_bounds, n_lines=0)
+            runs = {"ipopt": {"random": ipopt.polish_many(X_random, prob.q_start, prob.q_goal)}}
+            best = min(runs["ipopt"]["random"], key=lambda r: r.f_after)
+            X_near = _near_starts(rng, best.x, n_near, 0.05, ipopt)
+            runs["ipopt"]["near"] = ipopt.polish_many(X_near, prob.q_start, prob.q_goal)
+            runs["barrier"] = {kind: barrier.polish_many(X, prob.q_start, prob.q_goal)
+                               for kind, X in (("random", X_random), ("near", X_near))}  # fmt: skip
+            f_best = min(r.f_after for by_kind in runs.values() for res in by_kind.values() for r in res)
+            for name, by_kind in runs.items():
+                for kind, results in by_kind.items():
+                    for r in results:
+                        rows.append(
+                            dict(
+                                polisher=name, criterion=spec.criterion, torque_term=spec.torque_term,
+                                problem=prob.name, start=kind, f_before=r.f_before, f_after=r.f_after, f_best=f_best,
+                                reached_best=bool(r.f_after <= f_best * (1 + 1e-6) + 1e-12),
+                                iterations=r.iterations, time_ms=1e3 * r.time, status=r.status, success=r.success,
+                            )  # fmt: skip
+                        )
             done += 1
             if progress is not None:
                 progress(done, total)
@@ -136,8 +143,8 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
 
 
 def summarise(df: pd.DataFrame) -> pd.DataFrame:
-    """Medians and rates per (criterion, torque term, start kind)."""
-    g = df.groupby(["criterion", "torque_term", "start"], sort=False)
+    """Medians and rates per (polisher, criterion, torque term, start kind)."""
+    g = df.groupby(["polisher", "criterion", "torque_term", "start"], sort=False)
     return g.agg(
         runs=("success", "size"),
         time_ms_median=("time_ms", "median"),
@@ -271,7 +278,8 @@ def weights_study(
                 t0 = time.perf_counter()
                 spec = FitnessSpec(criterion=criterion, weights=w, torque_term="dense", points_per_interval=S)
                 rng = np.random.default_rng([11, k])  # the same starts for every weight set
-                best, res = multistart(get_polisher(arm, spec), prob.q_start, prob.q_goal, rng, n_random=n_random)
+                best, res = multistart(get_polisher(arm, spec, settings=PolishSettings()), prob.q_start, prob.q_goal, rng,
+                                      n_random=n_random)
                 b = evaluate_strings(best.x, prob.q_start, prob.q_goal, arm, spec)
                 d = dense_figures(string_trajectory(best.x, prob.q_start, prob.q_goal), arm)
                 answers.append(best.x)
