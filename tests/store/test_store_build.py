@@ -168,3 +168,22 @@ def test_scaled_answers_meet_the_limits_and_keep_the_ga_path(tmp_path):
         assert np.isclose(t_on["f"][r], r2opt.evaluate_strings(x, qa, qb, g.arm, gs.spec("time")).f, rtol=1e-12)
         assert figs.peak_ratio <= 1.0 + r2opt.FEASIBILITY_TOL  # every stored answer meets the torque limits
         assert figs.feasible == figs.joint_range_ok
+
+
+@pytest.mark.skipif(not REAL_GA, reason="needs the real GA")
+def test_a_polished_build_is_the_same_inline_and_on_processes():
+    """The default build's polish (the compiled barrier method) keeps the store bit for bit equal
+    whatever the executor, and every stored string is the polish of the GA's own."""
+    from ga import GASettings
+
+    gs = GASettings.default(population=24, generations=20)
+    assert gs.polish and gs.polisher == "barrier"
+    goals = [5, 10]
+    inline = build_store(16, "energy", gs, seed=2, workers=0, goals=goals, settings=build_settings())
+    with ProcessPoolExecutor(2) as ex:
+        pooled = build_store(16, "energy", gs, seed=2, executor=ex, goals=goals, settings=build_settings(batch_size=1))
+    assert pooled.to_bytes() == inline.to_bytes()
+    plain = build_store(16, "energy", gs.with_(polish=False), seed=2, workers=0, goals=goals, settings=build_settings())
+    moving = inline.table["start"] != inline.table["goal"]
+    assert np.all(inline.table["f"][moving] <= plain.table["f"][moving] + 1e-12)  # the polish never loses
+    assert np.mean(inline.table["f"][moving] < plain.table["f"][moving]) > 0.8
