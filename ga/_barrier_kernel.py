@@ -23,7 +23,7 @@ from functools import lru_cache
 import numba as nb
 import numpy as np
 
-from r2opt._kernel_ops import sincos, torque
+from r2opt._kernel_ops import sincos, spline_point, torque
 from r2opt.arm import Arm
 from r2opt.fitness import FitnessSpec, spline_stencil
 from r2opt.kernel import kernel_data
@@ -139,18 +139,11 @@ def residual_columns(Z, N, prm, amom, coef, phi, C, M, nt, W):
             for t in range(S + 1 if j < n else 1):
                 ti = t if j < n else S + 1
                 u, th, qa, qb, da, db = coef[0, ti], coef[1, ti], coef[2, ti], coef[3, ti], coef[4, ti], coef[5, ti]
-                knot = 1.0 if t == 0 else 0.0  # a knot: the node's own configuration
-                kr = 1 + 2 * j
                 for i in range(N):
-                    iv = inv[i]
                     Qa1, Qa2, Qb1, Qb2 = Z[ra, i], Z[ra + 1, i], Z[rb, i], Z[rb + 1, i]
                     Ma1, Ma2, Mb1, Mb2 = M[ma, i], M[ma + 1, i], M[mb, i], M[mb + 1, i]
-                    qq1 = knot * Z[kr, i] + (1.0 - knot) * (u * Qa1 + th * Qb1 + qa * Ma1 + qb * Mb1)
-                    qq2 = knot * Z[kr + 1, i] + (1.0 - knot) * (u * Qa2 + th * Qb2 + qa * Ma2 + qb * Mb2)
-                    qd1 = ((Qb1 - Qa1) + da * Ma1 + db * Mb1) * iv
-                    qd2 = ((Qb2 - Qa2) + da * Ma2 + db * Mb2) * iv
-                    qdd1 = (u * Ma1 + th * Mb1) * (iv * iv)
-                    qdd2 = (u * Ma2 + th * Mb2) * (iv * iv)
+                    qq1, qq2, qd1, qd2, qdd1, qdd2 = spline_point(u, th, qa, qb, da, db, Qa1, Qa2, Qb1, Qb2,
+                                                                  Ma1, Ma2, Mb1, Mb2, inv[i])  # fmt: skip
                     s1, c1 = sincos(qq1)
                     s2, c2 = sincos(qq2)
                     c12 = c1 * c2 - s1 * s2
@@ -175,27 +168,46 @@ def residual_columns(Z, N, prm, amom, coef, phi, C, M, nt, W):
 
 @nb.njit(inline="always")
 def _torque_partials(l1, l2, m1, m2, g, s1, c1, s2, c2, v1, v2, a1, a2):
-    """τ of eq. (9) and its partials in (q1, q2, v1, v2, a1, a2): rows τ1, τ2 of a (2, 6) tuple."""
+    """τ of eq. (9) and its partials in (q1, q2, v1, v2, a1, a2), all from the one formula.
+
+    Returns (τ1, τ2, then ∂τ1/∂(q1, q2, v1, v2, a1, a2), then the same for τ2). No second copy of
+    the dynamics: :func:`r2opt.dynamics.torque_from_trig` is affine in a and in each of cos q1,
+    cos(q1+q2), sin q2, cos q2 separately, and (at a = 0, g = 0) a quadratic form in v without a linear
+    term, so differences of it at unit steps are its exact partials; the chain rule through
+    ∂cos q1/∂q1 = −sin q1, ∂cos(q1+q2)/∂q = −sin(q1+q2), ∂sin q2/∂q2 = cos q2, ∂cos q2/∂q2 = −sin q2
+    gives those in q.
+    """
     c12 = c1 * c2 - s1 * s2
     s12 = s1 * c2 + c1 * s2
-    d1 = m1 * l1 * l1 + m2 * (l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * c2)
-    d2 = m2 * l2 * l2
-    dc = m2 * (l2 * l2 + l1 * l2 * c2)
-    cc = m2 * l1 * l2 * s2
-    g2 = g * m2 * l2 * c12
-    g1 = g * (m1 + m2) * l1 * c1 + g2
-    t1 = d1 * a1 + dc * a2 - cc * v2 * v2 - 2.0 * cc * v1 * v2 + g1
-    t2 = dc * a1 + d2 * a2 + cc * v1 * v1 + g2
-    dg2_q1 = -g * m2 * l2 * s12
-    dg1_q1 = -g * (m1 + m2) * l1 * s1 + dg2_q1
-    k = m2 * l1 * l2
-    dd1, ddc, dcc = -2.0 * k * s2, -k * s2, k * c2
-    t1_q1, t2_q1 = dg1_q1, dg2_q1
-    t1_q2 = dd1 * a1 + ddc * a2 - dcc * (v2 * v2 + 2.0 * v1 * v2) + dg2_q1
-    t2_q2 = ddc * a1 + dcc * v1 * v1 + dg2_q1
-    t1_v1, t1_v2 = -2.0 * cc * v2, -2.0 * cc * v2 - 2.0 * cc * v1
-    t2_v1, t2_v2 = 2.0 * cc * v1, 0.0
-    return (t1, t2, t1_q1, t1_q2, t1_v1, t1_v2, d1, dc, t2_q1, t2_q2, t2_v1, t2_v2, dc, d2)
+    t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, v1, v2, a1, a2)
+    # ∂/∂a: the mass matrix's columns (no gravity, no velocity)
+    ta11, ta21 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, 0.0, 0.0, 1.0, 0.0)
+    ta12, ta22 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, 0.0, 0.0, 0.0, 1.0)
+    # ∂/∂v: exact central differences of the quadratic form
+    p1, p2 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, v1 + 1.0, v2, 0.0, 0.0)
+    q1, q2 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, v1 - 1.0, v2, 0.0, 0.0)
+    tv11, tv21 = 0.5 * (p1 - q1), 0.5 * (p2 - q2)
+    p1, p2 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, v1, v2 + 1.0, 0.0, 0.0)
+    q1, q2 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, v1, v2 - 1.0, 0.0, 0.0)
+    tv12, tv22 = 0.5 * (p1 - q1), 0.5 * (p2 - q2)
+    # ∂/∂(cos q1, cos(q1+q2), sin q2, cos q2): differences between 1 and 0 of an affine function
+    p1, p2 = torque(l1, l2, m1, m2, g, 1.0, c12, s2, c2, v1, v2, a1, a2)
+    q1, q2 = torque(l1, l2, m1, m2, g, 0.0, c12, s2, c2, v1, v2, a1, a2)
+    dc1_1, dc1_2 = p1 - q1, p2 - q2
+    p1, p2 = torque(l1, l2, m1, m2, g, c1, 1.0, s2, c2, v1, v2, a1, a2)
+    q1, q2 = torque(l1, l2, m1, m2, g, c1, 0.0, s2, c2, v1, v2, a1, a2)
+    dc12_1, dc12_2 = p1 - q1, p2 - q2
+    p1, p2 = torque(l1, l2, m1, m2, g, c1, c12, 1.0, c2, v1, v2, a1, a2)
+    q1, q2 = torque(l1, l2, m1, m2, g, c1, c12, 0.0, c2, v1, v2, a1, a2)
+    ds2_1, ds2_2 = p1 - q1, p2 - q2
+    p1, p2 = torque(l1, l2, m1, m2, g, c1, c12, s2, 1.0, v1, v2, a1, a2)
+    q1, q2 = torque(l1, l2, m1, m2, g, c1, c12, s2, 0.0, v1, v2, a1, a2)
+    dcc2_1, dcc2_2 = p1 - q1, p2 - q2
+    t1_q1 = -dc1_1 * s1 - dc12_1 * s12
+    t2_q1 = -dc1_2 * s1 - dc12_2 * s12
+    t1_q2 = -dc12_1 * s12 + ds2_1 * c2 - dcc2_1 * s2
+    t2_q2 = -dc12_2 * s12 + ds2_2 * c2 - dcc2_2 * s2
+    return (t1, t2, t1_q1, t1_q2, tv11, tv12, ta11, ta12, t2_q1, t2_q2, tv21, tv22, ta21, ta22)
 
 
 @nb.njit(cache=True, error_model="numpy")

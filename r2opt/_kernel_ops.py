@@ -8,7 +8,7 @@ import numba as nb
 
 from .dynamics import torque_from_trig
 
-__all__ = ["sincos", "torque"]
+__all__ = ["sincos", "torque", "spline_point"]
 
 #: eq. (9) compiled from the one source, :func:`r2opt.dynamics.torque_from_trig`
 torque = nb.njit(inline="always")(torque_from_trig)
@@ -38,3 +38,19 @@ def sincos(x):
     s = a if kq < 2.0 else -a
     c = b if (kq == 0.0) | (kq == 3.0) else -b
     return s, c
+
+
+@nb.njit(inline="always")
+def spline_point(u, th, qa, qb, da, db, Qa1, Qa2, Qb1, Qb2, Ma1, Ma2, Mb1, Mb2, iv):
+    """(q1, q2, q̇1, q̇2, q̈1, q̈2) at one point θ of a clamped-spline interval (:mod:`r2opt.kernel`'s formulas).
+
+    ``u, th, qa, qb, da, db`` are the point's weights (1−θ, θ, ((1−θ)³−(1−θ))/6, (θ³−θ)/6,
+    −(3(1−θ)²−1)/6, (3θ²−1)/6), Q and M the interval's knot values and moments per joint, iv = 1/Δt.
+    """
+    q1 = u * Qa1 + th * Qb1 + qa * Ma1 + qb * Mb1
+    q2 = u * Qa2 + th * Qb2 + qa * Ma2 + qb * Mb2
+    qd1 = ((Qb1 - Qa1) + da * Ma1 + db * Mb1) * iv
+    qd2 = ((Qb2 - Qa2) + da * Ma2 + db * Mb2) * iv
+    qdd1 = (u * Ma1 + th * Mb1) * (iv * iv)
+    qdd2 = (u * Ma2 + th * Mb2) * (iv * iv)
+    return q1, q2, qd1, qd2, qdd1, qdd2

@@ -38,7 +38,7 @@ import numba as nb
 import numpy as np
 
 from ._kernel_n8 import base_n8, moments_n8
-from ._kernel_ops import sincos, torque
+from ._kernel_ops import sincos, spline_point, torque
 from .arm import Arm
 from .fitness import FitnessBreakdown, FitnessSpec, spline_stencil
 
@@ -304,12 +304,8 @@ def dense_excess(Z, i0, i1, prm, amom, coef, M, E, out):
                 iv = 1.0 / Z[0, i]
                 Qa1, Qa2, Qb1, Qb2 = Z[ra, i], Z[ra + 1, i], Z[rb, i], Z[rb + 1, i]
                 Ma1, Ma2, Mb1, Mb2 = M[ma, i], M[ma + 1, i], M[mb, i], M[mb + 1, i]
-                q1 = u * Qa1 + th * Qb1 + qa * Ma1 + qb * Mb1
-                q2 = u * Qa2 + th * Qb2 + qa * Ma2 + qb * Mb2
-                qd1 = ((Qb1 - Qa1) + da * Ma1 + db * Mb1) * iv
-                qd2 = ((Qb2 - Qa2) + da * Ma2 + db * Mb2) * iv
-                qdd1 = (u * Ma1 + th * Mb1) * (iv * iv)
-                qdd2 = (u * Ma2 + th * Mb2) * (iv * iv)
+                q1, q2, qd1, qd2, qdd1, qdd2 = spline_point(u, th, qa, qb, da, db, Qa1, Qa2, Qb1, Qb2,
+                                                            Ma1, Ma2, Mb1, Mb2, iv)  # fmt: skip
                 s1, c1 = sincos(q1)
                 s2, c2 = sincos(q2)
                 c12 = c1 * c2 - s1 * s2
