@@ -136,7 +136,7 @@ def throughput(quick: bool = False, progress=None) -> pd.DataFrame:
 
 
 def polish_time(quick: bool = False) -> pd.DataFrame:
-    """Time per problem of the polish (when :mod:`ga.polish` is available), from the default GA."""
+    """Time per problem of each polisher (barrier, IPOPT) on the default GA's best strings."""
     try:
         import ga.polish  # noqa: F401
     except ImportError:
@@ -145,11 +145,12 @@ def polish_time(quick: bool = False) -> pd.DataFrame:
     P = 8 if quick else 32
     qs, qg = convergence_problems(P, seed=7)
     rows = []
-    for criterion in ("time", "energy"):
-        b = solve_many(qs, qg, criterion, GASettings.default(), list(range(P)))
-        for r in b.polish:
-            rows.append(dict(criterion=criterion, f_before=r.f_before, f_after=r.f_after, time=r.time,
-                             iterations=r.iterations, status=r.status, success=r.success))  # fmt: skip
+    for polisher in ("barrier", "ipopt"):
+        for criterion in ("time", "energy"):
+            b = solve_many(qs, qg, criterion, GASettings.default(polisher=polisher), list(range(P)))
+            for r in b.polish:
+                rows.append(dict(polisher=polisher, criterion=criterion, f_before=r.f_before, f_after=r.f_after,
+                                 time=r.time, iterations=r.iterations, status=r.status, success=r.success))  # fmt: skip
     return pd.DataFrame(rows)
 
 
