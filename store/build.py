@@ -205,6 +205,7 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
     X = np.asarray(batch.x, dtype=float)
     f = np.asarray(batch.f, dtype=float)
     rows = []
+    scaled = []  # (row, string) of the answers run answer_scale times slower
     for i, g in enumerate(goals.tolist()):
         traj = string_trajectory(X[i], qs[i], qg[i])
         figs = dense_figures_fast(traj, arm, task.dense_dt)
@@ -217,7 +218,7 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
                 figs = dense_figures_fast(string_trajectory(xk, qs[i], qg[i]), arm, task.dense_dt)
                 k_ans = k
                 if hasattr(task.ga_settings, "spec"):
-                    f_ans = float(evaluate_strings(xk, qs[i], qg[i], arm, task.ga_settings.spec(task.criterion)).f)
+                    scaled.append((len(rows), xk))  # its f: one vectorised evaluate_strings call below
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
             raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
@@ -228,6 +229,12 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
         rec = np.concatenate([X[i], [f_ans, figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2,
                                      float(figs.feasible), k, float(ok), k_ans], factors])  # fmt: skip
         rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches, path.turns])))
+    if scaled:
+        idx = [r for r, _ in scaled]
+        xs = np.stack([xk for _, xk in scaled])
+        f_scaled = evaluate_strings(xs, qs[idx], qg[idx], arm, task.ga_settings.spec(task.criterion)).f
+        for r, fk in zip(idx, np.atleast_1d(f_scaled)):
+            rows[r][2][X.shape[1]] = float(fk)  # rec = [x, f, ...]
     return rows
 
 
