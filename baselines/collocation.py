@@ -108,19 +108,22 @@ class CollocationSettings:
         IPOPT options on top of the defaults (tol 1e-8, max_iter 3000, adaptive μ, silent).
     warm_ipopt : dict
         Options added when a warm start is given (none by default: see ``_DEFAULT_WARM_IPOPT``).
-    warm_solver : "ipopt" | "sqp"
+    warm_solver : "ipopt" | "sqp" | "blocksqp"
         The solver of a warm-started solve (cold solves are always IPOPT's): ``"sqp"`` is CasADi's
-        ``sqpmethod`` with the exact Hessian and qpOASES (:mod:`baselines.solvers`).
+        ``sqpmethod`` with the exact Hessian and qpOASES, ``"blocksqp"`` blockSQP with the exact
+        Hessian, a filter line search and convexified fallback QPs (:mod:`baselines.solvers`).
     sqp : dict
         sqpmethod options on top of :data:`baselines.solvers.DEFAULT_SQP` (nested dicts allowed,
         e.g. ``{"qpsol_options": {...}}`` replaces the QP solver's options).
     sqp_fallback : bool
-        A failed SQP solve continues with IPOPT (warm options) from the SQP's last iterate (from
+        A failed SQP (either kind) solve continues with IPOPT (warm options) from the SQP's last iterate (from
         the warm start itself if that iterate violates the constraints more than the warm start
         does: a diverged SQP iterate cost IPOPT 3000 iterations on the energy NLP); the result
         records both stages.
     dual_ipopt : dict
         Options added when multipliers are given (``duals=``); ``_DEFAULT_DUAL_IPOPT`` if None.
+    blocksqp : dict
+        blocksqp options on top of :data:`baselines.solvers.DEFAULT_BLOCKSQP`.
     """
 
     intervals: int = 40
@@ -137,6 +140,7 @@ class CollocationSettings:
     sqp: Any = field(default_factory=tuple)
     sqp_fallback: bool = True
     dual_ipopt: Any = None
+    blocksqp: Any = field(default_factory=tuple)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.intervals, int) and self.intervals >= 2):
@@ -161,6 +165,9 @@ class CollocationSettings:
         sqp = sv.freeze(sv.DEFAULT_SQP, "SQP option", nested=True)
         object.__setattr__(self, "sqp", sv.freeze(dict(sqp) | dict(sv.freeze(self.sqp, "SQP option", nested=True)),
                                                   "SQP option", nested=True))
+        blk = sv.freeze(sv.DEFAULT_BLOCKSQP, "blocksqp option", nested=True)
+        object.__setattr__(self, "blocksqp", sv.freeze(
+            dict(blk) | dict(sv.freeze(self.blocksqp, "blocksqp option", nested=True)), "blocksqp option", nested=True))
         dual = _DEFAULT_DUAL_IPOPT if self.dual_ipopt is None else self.dual_ipopt
         object.__setattr__(self, "dual_ipopt", _freeze(dual))
 
@@ -174,9 +181,11 @@ class CollocationSettings:
         return opts
 
     def solver_options(self, kind: str, warm: bool = False, duals: bool = False) -> dict[str, Any]:
-        """The options of solver ``kind`` ("ipopt" | "sqp") for a cold or warm solve."""
+        """The options of solver ``kind`` ("ipopt" | "sqp" | "blocksqp") for a cold or warm solve."""
         if kind == "sqp":
             return sv.thaw(self.sqp)
+        if kind == "blocksqp":
+            return sv.thaw(self.blocksqp)
         return self.ipopt_options(warm, duals)
 
 
@@ -212,7 +221,8 @@ class CollocationResult:
     total_solve_time : float
         Wall time of all of them [s] (the ``solve_time`` for a single solve).
     solver : str
-        Who solved it: ``"ipopt"``, ``"sqp"``, or ``"sqp+ipopt"`` (a failed SQP continued by IPOPT).
+        Who solved it: ``"ipopt"``, ``"sqp"``, ``"blocksqp"``, or ``"sqp+ipopt"`` /
+        ``"blocksqp+ipopt"`` (a failed SQP continued by IPOPT).
     stages : tuple of SolveStage
         Every solver run of this solve, in order, with its own status and iterations;
         ``status``/``success`` are the last stage's, ``iterations`` and ``solver_time`` their sums.
@@ -247,7 +257,7 @@ class CollocationResult:
 
 @dataclass(frozen=True)
 class SolveStage:
-    """One solver run inside a solve: ``solver`` ("ipopt" | "sqp"), its own return status,
+    """One solver run inside a solve: ``solver`` ("ipopt" | "sqp" | "blocksqp"), its own return status,
     success flag, iterations (IPOPT's or SQP iterations), CasADi's ``t_wall_total`` [s] and the QPs
     it solved (SQP only)."""
 
@@ -510,11 +520,12 @@ class Collocation:
         x0 = self._initial_point(q_start, q_goal, warm_start, T_guess)
         p = np.concatenate([q_start, q_goal])
         stages = []
-        if warm and lam is None and self.settings.warm_solver == "sqp":
-            x, objective, lam_x, lam_g, stage = self._run("sqp", True, x0, p)
+        kind = self.settings.warm_solver
+        if warm and lam is None and kind != "ipopt":
+            x, objective, lam_x, lam_g, stage = self._run(kind, True, x0, p)
             stages.append(stage)
             if not stage.success:
-                self._drop_solver("sqp", True)
+                self._drop_solver(kind, True)
                 logger.info("SQP warm solve (%s) %s -> %s: %s", self.criterion, q_start, q_goal, stage.status)
                 if self.settings.sqp_fallback:
                     start = x if self._violation(x, p) <= self._violation(x0, p) else x0

@@ -13,6 +13,16 @@ r"""The collocation's NLP solvers: one small mapping from a solver name to its b
     set it converges in a few iterations (Newton on the KKT system), which is what a warm start
     needs. ``iter_count`` counts SQP iterations (QPs solved is ``n_call_QP``); CasADi does not
     expose the QP solver's own working-set iterations from inside ``sqpmethod``.
+``"blocksqp"``
+    CasADi ``nlpsol(..., "blocksqp", ...)``: an SQP with the exact Hessian (``which_second_derv``
+    2), a filter line search with second-order corrections and, where qpOASES meets an indefinite
+    reduced Hessian, a convexified fallback QP (Janka, Kirches, Sager, Wächter 2016). Slower per
+    iteration and converging in more iterations than ``"sqp"`` near a solution, but it converged from
+    every tree-answer start measured, where ``sqpmethod``'s line search (which accepts a step after
+    ``max_iter_ls`` backtracks even if the merit rose) diverged on about half of them
+    (docs/baselines.md). blockSQP's stats have no iteration count: one gradient/Jacobian
+    evaluation per accepted iterate plus one at the start, so iterations = ``n_call_nlp_gf_jg`` − 1
+    (checked against its printed iteration log); its QP count is not reported.
 
 Options are kept frozen (sorted tuples of ``(name, value)``, nested mappings as nested tuples) so
 that settings holding them stay hashable; :func:`thaw` turns them back into the dicts CasADi takes.
@@ -23,7 +33,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any
 
-__all__ = ["SOLVERS", "DEFAULT_SQP", "freeze", "thaw", "build_solver", "run_stats"]
+__all__ = ["SOLVERS", "DEFAULT_SQP", "DEFAULT_BLOCKSQP", "freeze", "thaw", "build_solver", "run_stats"]
 
 #: sqpmethod options of the "sqp" warm solver (on top of which ``CollocationSettings.sqp`` goes).
 #: qpOASES in sparse mode: the dense mode took the same 5 iterations and 1.6× the time (0.245 s against 0.152 s) on
@@ -38,6 +48,19 @@ DEFAULT_SQP: dict[str, Any] = {
     "print_header": False,
     "print_iteration": False,
     "print_status": False,
+    "error_on_fail": False,
+}
+
+#: blocksqp options of the "blocksqp" warm solver (on top of which ``CollocationSettings.blocksqp`` goes). The
+#: Schur-complement QP mode (blockSQP's default) needs HSL's MA27, absent from this CasADi build: ``schur`` off.
+DEFAULT_BLOCKSQP: dict[str, Any] = {
+    "which_second_derv": 2,
+    "schur": False,
+    "max_iter": 100,
+    "opttol": 1e-8,
+    "nlinfeastol": 1e-8,
+    "print_header": False,
+    "print_iteration": False,
     "error_on_fail": False,
 }
 
@@ -83,12 +106,18 @@ def _sqp(name: str, nlp: dict, options: dict[str, Any]) -> Any:
     return ca.nlpsol(name, "sqpmethod", nlp, {**options, "print_time": False, "record_time": True})
 
 
+def _blocksqp(name: str, nlp: dict, options: dict[str, Any]) -> Any:
+    import casadi as ca
+
+    return ca.nlpsol(name, "blocksqp", nlp, {**options, "print_time": False, "record_time": True})
+
+
 #: name → builder(name, nlp, options) of a CasADi nlpsol
-SOLVERS: dict[str, Callable[[str, dict, dict[str, Any]], Any]] = {"ipopt": _ipopt, "sqp": _sqp}
+SOLVERS: dict[str, Callable[[str, dict, dict[str, Any]], Any]] = {"ipopt": _ipopt, "sqp": _sqp, "blocksqp": _blocksqp}
 
 
 def build_solver(kind: str, name: str, nlp: dict, options: dict[str, Any]) -> Any:
-    """The CasADi solver ``kind`` ("ipopt" | "sqp") of ``nlp`` with ``options``."""
+    """The CasADi solver ``kind`` ("ipopt" | "sqp" | "blocksqp") of ``nlp`` with ``options``."""
     if kind not in SOLVERS:
         raise ValueError(f"solver must be one of {tuple(SOLVERS)}, got {kind!r}")
     return SOLVERS[kind](name, nlp, options)
@@ -96,6 +125,9 @@ def build_solver(kind: str, name: str, nlp: dict, options: dict[str, Any]) -> An
 
 def run_stats(solver: Any) -> dict[str, Any]:
     """The solver's ``stats()`` as (status, success, iterations, wall time, QPs solved).
+
+    Iterations are ``iter_count``; blockSQP reports none, so for it they are
+    ``n_call_nlp_gf_jg`` − 1 and its status is CasADi's ``unified_return_status``.
 
     CasADi's sqpmethod raises from ``stats()`` when its QP solver failed before setting a return
     status; that becomes the status ``"QP_Failed (no return status)"``, a failure.
@@ -106,10 +138,16 @@ def run_stats(solver: Any) -> dict[str, Any]:
         first = str(exc).strip().splitlines()[-1] if str(exc).strip() else "unknown"
         return {"status": f"QP_Failed (no return status: {first})", "success": False, "iterations": -1,
                 "solver_time": float("nan"), "qp_solves": 0}
+    if "iter_count" in st:
+        iterations = int(st["iter_count"])
+    elif "n_call_nlp_gf_jg" in st:  # blockSQP: one gradient/Jacobian per accepted iterate, plus the start
+        iterations = max(int(st["n_call_nlp_gf_jg"]) - 1, 0)
+    else:
+        iterations = -1
     return {
-        "status": str(st.get("return_status", "unknown")),
+        "status": str(st.get("return_status", st.get("unified_return_status", "unknown"))),
         "success": bool(st.get("success", False)),
-        "iterations": int(st.get("iter_count", -1)),
+        "iterations": iterations,
         "solver_time": float(st.get("t_wall_total", float("nan"))),
         "qp_solves": int(st.get("n_call_QP", 0)),
     }
