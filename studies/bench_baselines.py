@@ -1,9 +1,10 @@
 """Benchmark of the baselines: collocation solve times, cold vs warm iterations, overhead, TOPP-RA.
 
 Queries: the paper's continuous query A = (−1.00, −0.20) → B = (1.40, 1.40) and a seeded set of
-pairs (4; 1 with ``quick``) of cell centres of the 16-cell grid (the centres inside the reachable disc; a pair never
-repeats a cell). For each criterion, one :class:`baselines.Collocation` is built (its build time is
-a row of its own) and every query is solved
+``TREE_PAIRS`` pairs (8; 1 with ``quick``) of cell centres of the 16-cell grid (the centres inside the reachable disc;
+a pair never repeats a cell). The tree-answer rows (the warm-start target) are measured on all of them; the other
+rows on the paper query and the first ``DETAIL_PAIRS`` (4) pairs. For each criterion, one
+:class:`baselines.Collocation` is built (its build time is a row of its own) and every query is solved
 
 * cold: a first solve (not timed into the medians), then ``repeats`` (3; 2 with ``quick``) more; the rows give the median
   wall time of :meth:`Collocation.solve` (dense scoring excluded), the median of IPOPT's own
@@ -24,8 +25,9 @@ a row of its own) and every query is solved
   (its path retimed by TOPP-RA first: the stored answers are slowed for feasibility);
 * every warm start once with IPOPT and, for minimum time (``SQP_CRITERIA``), once with the SQP warm
   solver (``CollocationSettings(warm_solver="sqp")``; the quick bench only on the paper query's
-  three built warm starts); ``solver`` says who solved it (``sqp+ipopt`` = a failed SQP continued
-  by IPOPT), ``stages`` every stage's status and iterations, ``qp_solves`` the SQP's QPs;
+  three built warm starts; ``tree-smoothed`` only on the detail queries, ``tree-retimed`` on all);
+  ``solver`` says who solved it (``sqp+ipopt`` = a failed SQP continued by IPOPT), ``stages`` every
+  stage's status and iterations, ``qp_solves`` the SQP's QPs;
 
 * multistart: :meth:`Collocation.solve_best` over cold guesses of durations 1, 2, 4, 8 s; the gap of
   its objective to the single cold solve's shows how much the local optima differ (its time is the
@@ -35,6 +37,10 @@ TOPP-RA rows: the time per retimed path (median of ``repeats``) of the straight 
 sizes and of the minimum-time collocation's own path, with the grid size, duration and peak ratio.
 
 Writes ``baselines.csv`` (all rows) and ``baselines_summary.csv`` (medians per group) to ``out_dir``.
+
+:func:`warm_solver_study` (not part of :func:`run`: minutes) compares warm solvers and their options
+(``WARM_VARIANTS``) from the tree answers of the same queries, without IPOPT continuation, and
+writes ``baselines_warm_solvers.csv``.
 """
 
 from __future__ import annotations
@@ -50,7 +56,8 @@ import pandas as pd
 from baselines import Collocation, CollocationSettings, RetimeSettings, retime, straight_line
 from r2opt import Arm, Trajectory, forward, inverse, reachable
 
-__all__ = ["run", "cell_pairs", "warm_starts", "tree_answers", "nearby_goal", "PAPER_QUERY"]
+__all__ = ["run", "cell_pairs", "warm_starts", "tree_answers", "nearby_goal", "warm_solver_study", "WARM_VARIANTS",
+           "PAPER_QUERY"]
 
 PAPER_QUERY = (np.array([-1.00, -0.20]), np.array([1.40, 1.40]))
 #: cold-guess durations of the multi-start rows [s]
@@ -62,6 +69,18 @@ TREE_SEED = 0
 SQP_CRITERIA = ("time",)
 #: joint offset [rad] of the nearby query whose multipliers start the "nearby-duals" rows
 NEARBY_SHIFT = 0.05
+#: seeded cell pairs of the full bench (tree-answer rows on all of them) and how many carry the other rows
+TREE_PAIRS = 8
+DETAIL_PAIRS = 4
+#: warm solvers of :func:`warm_solver_study`: name → (``warm_solver``, its options on top of the defaults)
+WARM_VARIANTS: dict[str, tuple[str, dict]] = {
+    "sqp": ("sqp", {}),
+    "sqp max_iter_ls=6": ("sqp", {"max_iter_ls": 6}),
+    "sqp max_iter_ls=20 beta=0.5": ("sqp", {"max_iter_ls": 20, "beta": 0.5}),
+    "sqp regularize": ("sqp", {"convexify_strategy": "regularize"}),
+    "sqp eigen-clip": ("sqp", {"convexify_strategy": "eigen-clip"}),
+    "blocksqp": ("blocksqp", {}),
+}
 
 
 def cell_pairs(arm: Arm, n_pairs: int, seed: int = 2026, k: int = 2) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -140,11 +159,10 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     settings = CollocationSettings()
     sqp_settings = replace(settings, warm_solver="sqp")
     repeats = 2 if quick else 3
-    queries = [("paper", *PAPER_QUERY)] + [
-        (f"cells-{i}", a, b) for i, (a, b) in enumerate(cell_pairs(arm, 1 if quick else 4))
-    ]
+    queries = _queries(arm, 1 if quick else TREE_PAIRS)
+    detail = {name for name, _, _ in queries[: 1 + DETAIL_PAIRS]}
     grids = (100, 200) if quick else (100, 200, 400)
-    total = 2 * len(queries) + len(queries)
+    total = 2 * len(queries) + len(detail)
     done = 0
     rows: list[dict] = []
 
@@ -213,11 +231,12 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                      "build_time": time.perf_counter() - t0})
         for name, a, b in queries:
             qa, qb = inverse(arm, a), inverse(arm, b)
-            cold_row, first = timed_cold(colloc, criterion, name, a, b, qa, qb)
-            rows.append(cold_row)
-            if criterion == "time" and first.trajectory is not None:
-                min_time_paths[name] = first.trajectory
-            if first.trajectory is not None:
+            if name in detail:
+                cold_row, first = timed_cold(colloc, criterion, name, a, b, qa, qb)
+                rows.append(cold_row)
+                if criterion == "time" and first.trajectory is not None:
+                    min_time_paths[name] = first.trajectory
+            if name in detail and first.trajectory is not None:
                 for source, traj in warm_starts(first.trajectory, qa, qb, arm).items():
                     rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, source, traj, first))
                     if sqp is not None and (not quick or name == "paper"):
@@ -244,8 +263,13 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                     sources["tree-retimed"] = rt.trajectory
             for source, traj in sources.items():
                 rows.append(warm_row(colloc, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
-                if sqp is not None and not quick:
+                if sqp is not None and not quick and (name in detail or source == "tree-retimed"):
                     rows.append(warm_row(sqp, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
+            done += 1
+            if progress:
+                progress(done, total)
+            if name not in detail:
+                continue
             best = colloc.solve_best(qa, qb, T_guesses=MULTISTART)
             rows.append({
                 "method": "collocation", "criterion": criterion, "row": "multistart", **base(name, a, b),
@@ -255,11 +279,10 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                 "objective": best.objective, "objective_gap": best.objective / first.objective - 1.0,
                 **_figure_cols(best), "solve_time_median": best.total_solve_time, "repeats": 1,
             })  # fmt: skip
-            done += 1
-            if progress:
-                progress(done, total)
 
     for name, a, b in queries:
+        if name not in detail:
+            continue
         qa, qb = inverse(arm, a), inverse(arm, b)
         paths = [("straight-line", straight_line(qa, qb), g) for g in grids]
         if name in min_time_paths:
@@ -288,6 +311,73 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     df.to_csv(out_dir / "baselines.csv", index=False)
     summary = summarise(df)
     summary.to_csv(out_dir / "baselines_summary.csv", index=False)
+    return df
+
+
+def _queries(arm: Arm, n_pairs: int) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """The paper query and ``n_pairs`` seeded cell pairs, named "paper", "cells-0", …"""
+    return [("paper", *PAPER_QUERY)] + [(f"cells-{i}", a, b) for i, (a, b) in enumerate(cell_pairs(arm, n_pairs))]
+
+
+def warm_solver_study(
+    out_dir: pathlib.Path,
+    n_pairs: int = TREE_PAIRS,
+    variants: dict[str, tuple[str, dict]] | None = None,
+    criteria: tuple[str, ...] = ("time",),
+    progress: Callable[[int, int], None] | None = None,
+) -> pd.DataFrame:
+    """Warm solvers from the tree answers: every variant once per query and start, no IPOPT continuation.
+
+    Queries as in :func:`run` (the paper query and ``n_pairs`` seeded cell pairs), problems between the
+    tree answers' own ends; starts ``tree-smoothed`` and, for minimum time, ``tree-retimed``. Per query,
+    one cold IPOPT solve gives ``iterations_cold``; each variant (``WARM_VARIANTS`` by default: name →
+    (``warm_solver``, options)) has one :class:`baselines.Collocation`, used for all queries in order
+    (qpOASES hot-starts a solve from the previous one; a failed solve drops the solver). A failed warm
+    solve is a row with its status (``iteration_ratio`` counts its iterations all the same). Writes
+    ``baselines_warm_solvers.csv`` into ``out_dir`` and returns the rows.
+    """
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    variants = WARM_VARIANTS if variants is None else variants
+    arm = Arm()
+    queries = _queries(arm, n_pairs)
+    rows: list[dict] = []
+    total, done = len(criteria) * len(queries), 0
+    for criterion in criteria:
+        trees = tree_answers(arm, criterion, queries)
+        cold_c = Collocation(arm, criterion, CollocationSettings())
+        warm_c = {}
+        for v, (kind, opts) in variants.items():
+            key = "blocksqp" if kind == "blocksqp" else "sqp"
+            warm_c[v] = Collocation(arm, criterion, CollocationSettings(warm_solver=kind, sqp_fallback=False,
+                                                                        **{key: opts}))
+        for name, _, _ in queries:
+            tree = trees[name]
+            cold = cold_c.solve(tree.start, tree.end)
+            sources = {"tree-smoothed": tree}
+            if criterion == "time":
+                rt = retime(tree, arm)
+                if rt.trajectory is not None:
+                    sources["tree-retimed"] = rt.trajectory
+            for source, traj in sources.items():
+                for v, colloc in warm_c.items():
+                    w = colloc.solve(tree.start, tree.end, warm_start=traj)
+                    rows.append({
+                        "criterion": criterion, "query": f"{name}/cells", "warm_from": source, "variant": v,
+                        "solver": w.solver, "status": w.status, "success": w.success, "iterations": w.iterations,
+                        "qp_solves": w.qp_solves, "iterations_cold": cold.iterations,
+                        "iteration_ratio": cold.iterations / max(w.iterations, 1),
+                        "objective": w.objective, "objective_cold": cold.objective,
+                        "objective_gap": w.objective / cold.objective - 1.0,
+                        "peak_ratio": w.figures.peak_ratio if w.figures else np.nan,
+                        "solve_time": w.solve_time, "solve_time_cold": cold.solve_time,
+                        "warm_duration": traj.duration,
+                    })  # fmt: skip
+            done += 1
+            if progress:
+                progress(done, total)
+    df = pd.DataFrame(rows)
+    df.to_csv(out_dir / "baselines_warm_solvers.csv", index=False)
     return df
 
 

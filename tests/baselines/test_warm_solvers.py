@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from baselines import Collocation, CollocationSettings, SolveStage
-from baselines.solvers import DEFAULT_SQP, freeze, thaw
+from baselines.solvers import DEFAULT_BLOCKSQP, DEFAULT_SQP, freeze, run_stats, thaw
 from r2opt import Arm, Trajectory, inverse
 
 ARM = Arm()
@@ -110,3 +110,60 @@ def test_solver_settings_are_validated_and_hashable():
     assert thaw(freeze(DEFAULT_SQP, "SQP option", nested=True)) == DEFAULT_SQP
     duals = CollocationSettings().ipopt_options(warm=True, duals=True)
     assert duals["warm_start_init_point"] == "yes"
+
+
+@pytest.mark.slow
+def test_blocksqp_converges_from_a_perturbed_optimum_to_the_same_objective(cold):
+    c = Collocation(ARM, "time", CollocationSettings(warm_solver="blocksqp", sqp_fallback=False))
+    r = c.solve(QA, QB, warm_start=perturbed(cold.trajectory))
+    assert r.solver == "blocksqp" and len(r.stages) == 1
+    assert r.success and r.status == r.stages[0].status == "SOLVER_RET_SUCCESS"
+    assert 0 < r.iterations < 100  # counted from its gradient evaluations (its stats have no iter_count)
+    assert r.objective == pytest.approx(cold.objective, rel=1e-6)
+    assert r.figures.peak_ratio <= 1.01
+    np.testing.assert_allclose(r.trajectory.end, QB, atol=1e-7)
+
+
+@pytest.mark.slow
+def test_a_convexified_sqp_reports_its_stage_and_the_answer_is_the_optimum(cold):
+    """sqpmethod with an eigen-clipped Hessian: whatever its QPs do, the stage is reported and a
+    failure is continued by IPOPT to the same optimum (in CasADi 3.8.2 its second QP fails)."""
+    c = Collocation(ARM, "time", CollocationSettings(warm_solver="sqp", sqp={"convexify_strategy": "eigen-clip"}))
+    r = c.solve(QA, QB, warm_start=perturbed(cold.trajectory))
+    first = r.stages[0]
+    assert first.solver == "sqp" and isinstance(first.status, str) and first.status
+    if first.success:
+        assert r.solver == "sqp"
+    else:
+        assert r.solver == "sqp+ipopt" and r.stages[1].success
+    assert r.success and r.objective == pytest.approx(cold.objective, rel=1e-6)
+
+
+class _Stats:
+    def __init__(self, stats):
+        self._stats = stats
+
+    def stats(self):
+        return self._stats
+
+
+def test_run_stats_counts_blocksqp_iterations_from_its_gradient_evaluations():
+    blk = run_stats(_Stats({"n_call_nlp_gf_jg": 15, "success": True, "unified_return_status": "SOLVER_RET_SUCCESS",
+                            "t_wall_total": 0.5}))
+    assert blk == {"status": "SOLVER_RET_SUCCESS", "success": True, "iterations": 14, "solver_time": 0.5,
+                   "qp_solves": 0}
+    sqp = run_stats(_Stats({"iter_count": 6, "n_call_nlp_gf_jg": 99, "success": False,
+                            "return_status": "Search_Direction_Becomes_Too_Small", "n_call_QP": 6}))
+    assert sqp["iterations"] == 6 and sqp["qp_solves"] == 6 and not sqp["success"]
+    assert sqp["status"] == "Search_Direction_Becomes_Too_Small"
+    assert run_stats(_Stats({}))["iterations"] == -1
+
+
+def test_blocksqp_settings_merge_over_the_defaults():
+    s = CollocationSettings(warm_solver="blocksqp", blocksqp={"max_iter": 7})
+    opts = s.solver_options("blocksqp")
+    assert opts["max_iter"] == 7 and opts["which_second_derv"] == DEFAULT_BLOCKSQP["which_second_derv"]
+    assert CollocationSettings().solver_options("blocksqp") == DEFAULT_BLOCKSQP
+    assert hash(s) == hash(CollocationSettings(warm_solver="blocksqp", blocksqp={"max_iter": 7}))
+    with pytest.raises(ValueError, match="blocksqp option"):
+        CollocationSettings(blocksqp={"max_iter": [7]})
