@@ -25,7 +25,8 @@ rows on the paper query and the first ``DETAIL_PAIRS`` (4) pairs. For each crite
   (its path retimed by TOPP-RA first: the stored answers are slowed for feasibility);
 * every warm start once with IPOPT and, for minimum time (``SQP_CRITERIA``), once with the SQP warm
   solver (``CollocationSettings(warm_solver="sqp")``; the quick bench only on the paper query's
-  three built warm starts; ``tree-smoothed`` only on the detail queries, ``tree-retimed`` on all);
+  three built warm starts; from the tree answers only ``tree-retimed``: a failed SQP solve costs 5–25 s,
+  :func:`warm_solver_study` has both tree starts);
   ``solver`` says who solved it (``sqp+ipopt`` = a failed SQP continued by IPOPT), ``stages`` every
   stage's status and iterations, ``qp_solves`` the SQP's QPs;
 
@@ -263,7 +264,7 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                     sources["tree-retimed"] = rt.trajectory
             for source, traj in sources.items():
                 rows.append(warm_row(colloc, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
-                if sqp is not None and not quick and (name in detail or source == "tree-retimed"):
+                if sqp is not None and not quick and source == "tree-retimed":
                     rows.append(warm_row(sqp, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
             done += 1
             if progress:
