@@ -124,6 +124,12 @@ class CollocationSettings:
         Options added when multipliers are given (``duals=``); ``_DEFAULT_DUAL_IPOPT`` if None.
     blocksqp : dict
         blocksqp options on top of :data:`baselines.solvers.DEFAULT_BLOCKSQP`.
+    sqp_fresh : bool
+        Build the SQP solver anew for every warm solve (its build time, ~0.5 s, is in
+        ``solve_time``). CasADi's qpOASES interface hot-starts every QP from the previous one's
+        working set, also across solves, so without this a solve's outcome depends on the solve
+        before it (measured: the same start converging after one history and diverging after
+        another); with it, a result depends on its inputs only.
     """
 
     intervals: int = 40
@@ -141,6 +147,7 @@ class CollocationSettings:
     sqp_fallback: bool = True
     dual_ipopt: Any = None
     blocksqp: Any = field(default_factory=tuple)
+    sqp_fresh: bool = True
 
     def __post_init__(self) -> None:
         if not (isinstance(self.intervals, int) and self.intervals >= 2):
@@ -162,6 +169,8 @@ class CollocationSettings:
             raise ValueError(f"warm_solver must be one of {WARM_SOLVERS}, got {self.warm_solver!r}")
         if not isinstance(self.sqp_fallback, bool):
             raise ValueError(f"sqp_fallback must be True or False, got {self.sqp_fallback!r}")
+        if not isinstance(self.sqp_fresh, bool):
+            raise ValueError(f"sqp_fresh must be True or False, got {self.sqp_fresh!r}")
         sqp = sv.freeze(sv.DEFAULT_SQP, "SQP option", nested=True)
         object.__setattr__(self, "sqp", sv.freeze(dict(sqp) | dict(sv.freeze(self.sqp, "SQP option", nested=True)),
                                                   "SQP option", nested=True))
@@ -522,6 +531,8 @@ class Collocation:
         stages = []
         kind = self.settings.warm_solver
         if warm and lam is None and kind != "ipopt":
+            if self.settings.sqp_fresh:
+                self._drop_solver(kind, True)  # no qpOASES working set carried over from an earlier solve
             x, objective, lam_x, lam_g, stage = self._run(kind, True, x0, p)
             stages.append(stage)
             if not stage.success:

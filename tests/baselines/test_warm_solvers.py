@@ -167,3 +167,19 @@ def test_blocksqp_settings_merge_over_the_defaults():
     assert hash(s) == hash(CollocationSettings(warm_solver="blocksqp", blocksqp={"max_iter": 7}))
     with pytest.raises(ValueError, match="blocksqp option"):
         CollocationSettings(blocksqp={"max_iter": [7]})
+
+
+@pytest.mark.slow
+def test_a_fresh_sqp_solve_does_not_depend_on_the_solve_before_it(cold):
+    c = Collocation(ARM, "time", CollocationSettings(warm_solver="sqp"))
+    assert c.settings.sqp_fresh
+    warm = perturbed(cold.trajectory)
+    first = c.solve(QA, QB, warm_start=warm)
+    c.solve(QA, QB, warm_start=cold.trajectory.time_scaled(1.3))  # another QP history in between
+    again = c.solve(QA, QB, warm_start=warm)
+    key = [(s.solver, s.status, s.success, s.iterations, s.qp_solves) for s in first.stages]
+    assert [(s.solver, s.status, s.success, s.iterations, s.qp_solves) for s in again.stages] == key
+    np.testing.assert_array_equal(again.lam_g, first.lam_g)
+    assert again.objective == first.objective
+    with pytest.raises(ValueError, match="sqp_fresh"):
+        CollocationSettings(sqp_fresh=1)
