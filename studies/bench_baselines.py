@@ -152,6 +152,17 @@ def _figure_cols(r) -> dict:
             "peak_ratio": f.peak_ratio if f else np.nan}
 
 
+def tree_sources(tree, criterion: str, arm) -> dict:
+    """The warm starts a tree answer gives: itself ("tree-smoothed") and, under minimum time, its
+    TOPP-RA retiming ("tree-retimed") when TOPP-RA succeeds."""
+    sources = {"tree-smoothed": tree}
+    if criterion == "time":
+        rt = retime(tree, arm)
+        if rt.trajectory is not None:
+            sources["tree-retimed"] = rt.trajectory
+    return sources
+
+
 def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
     """Run the benchmark (module docstring), write its CSVs into ``out_dir`` and return all rows."""
     out_dir = pathlib.Path(out_dir)
@@ -257,11 +268,7 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
             tcold_row, tcold = timed_cold(colloc, criterion, tname, ta, tb, tree.start, tree.end, n_again=1)
             tcold_row["tree_T"] = tree.duration
             rows.append(tcold_row)
-            sources = {"tree-smoothed": tree}
-            if criterion == "time":
-                rt = retime(tree, arm)
-                if rt.trajectory is not None:
-                    sources["tree-retimed"] = rt.trajectory
+            sources = tree_sources(tree, criterion, arm)
             for source, traj in sources.items():
                 rows.append(warm_row(colloc, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
                 if sqp is not None and not quick and source == "tree-retimed":
@@ -355,11 +362,7 @@ def warm_solver_study(
         for name, _, _ in queries:
             tree = trees[name]
             cold = cold_c.solve(tree.start, tree.end)
-            sources = {"tree-smoothed": tree}
-            if criterion == "time":
-                rt = retime(tree, arm)
-                if rt.trajectory is not None:
-                    sources["tree-retimed"] = rt.trajectory
+            sources = tree_sources(tree, criterion, arm)
             for source, traj in sources.items():
                 for v, colloc in warm_c.items():
                     w = colloc.solve(tree.start, tree.end, warm_start=traj)
