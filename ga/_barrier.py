@@ -192,7 +192,7 @@ def _clamp_duals(z, s, mu):
 def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, x_out):
     """Polish the string ``x0`` of q_start = ``qs`` → q_goal = ``qg``; the answer goes to ``x_out``.
 
-    ``opt`` holds :data:`OPTION_ROWS`. Returns ``(status, iterations, evaluations, objective Φ + wᵀu at the answer)``.
+    ``opt`` holds :data:`OPTION_ROWS`. Returns ``(status, iterations, objective Φ + wᵀu at the answer)``.
     """
     L = x0.size
     n = (L - 1) // 2 + 1
@@ -214,10 +214,8 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
     for k in range(L):  # IPOPT's bound push
         p = min(push * max(1.0, abs(lo[k]), abs(hi[k])), 0.5 * push * (hi[k] - lo[k]))
         x[k] = min(max(x[k], lo[k] + p), hi[k] - p)
-    evals = 0
 
     ph = residual_jacobian(x, qs, qg, prm, W0, W1, W2, c, gphi, J, Qs, Ts)
-    evals += 1
     u = np.empty(R)
     for i in range(R):
         u[i] = _slack_floor(c[i], lim[i], w[i], mu)
@@ -238,7 +236,7 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
     dl, dr, dzl, dzr = np.empty(L), np.empty(L), np.empty(L), np.empty(L)
     xt, ut, sat, sbt = np.empty(L), np.empty(R), np.empty(R), np.empty(R)
     Bs, yv = np.empty(L), np.empty(L)
-    D, G = np.empty(R), np.empty(R)
+    G = np.empty(R)
 
     status = 1
     it = 0
@@ -269,11 +267,10 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
         for i in range(R):
             Sa, Sb, Sc = za[i] / sa[i], zb[i] / sb[i], zc[i] / u[i]
             Huu = Sa + Sb + Sc
-            D[i] = ((Sa + Sb) * Sc + 4.0 * Sa * Sb) / Huu
+            Di = ((Sa + Sb) * Sc + 4.0 * Sa * Sb) / Huu
             gu = w[i] - mu * (1.0 / sa[i] + 1.0 / sb[i] + 1.0 / u[i])
             G[i] = gu
             coefx = -(mu / sa[i] - mu / sb[i]) + (Sb - Sa) * gu / Huu
-            Di = D[i]
             for a in range(L):
                 Ja = J[i, a]
                 rhs[a] += coefx * Ja
@@ -332,7 +329,6 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
             for k in range(L):
                 xt[k] = x[k] + alpha * dx[k]
             _evaluate(xt, qs, qg, Z, phi, C, M, nt, W, prm, amom, coef)
-            evals += 1
             for i in range(R):
                 # ψ is convex in each u_i: raising a slack to its barrier optimum can only lower ψ,
                 # and it keeps every trial point strictly feasible
@@ -359,7 +355,6 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
         gphi_old[:] = gphi
         J_old[:, :] = J
         ph = residual_jacobian(x, qs, qg, prm, W0, W1, W2, c, gphi, J, Qs, Ts)
-        evals += 1
         _slacks(c, u, lim, sa, sb)
         _clamp_duals(za, sa, mu)
         _clamp_duals(zb, sb, mu)
@@ -411,4 +406,4 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
     obj = ph
     for i in range(R):
         obj += w[i] * u[i]
-    return status, it, evals, obj
+    return status, it, obj

@@ -38,7 +38,7 @@ class ResidualData:
     residuals' weights w_i and limits L_i.
     """
 
-    __slots__ = ("prm", "amom", "coef", "w", "lim", "n_torque", "n_rows", "spec", "W0", "W1", "W2")
+    __slots__ = ("prm", "amom", "coef", "w", "lim", "n_rows", "spec", "W0", "W1", "W2")
 
     def __init__(self, arm: Arm, spec: FitnessSpec) -> None:
         kd = kernel_data(arm, spec)
@@ -47,7 +47,7 @@ class ResidualData:
         K = n * (S + 1) + 1 if spec.torque_term == "dense" else spec.m
         w_t = spec.beta[5] / (S + 1) if spec.torque_term == "dense" else spec.beta[5]
         n_e = 2 * n if spec.criterion == "energy" else 0
-        self.n_torque, self.n_rows = 2 * K, 2 * K + n_e
+        self.n_rows = 2 * K + n_e
         self.w = np.concatenate([np.full(2 * K, w_t), np.full(n_e, spec.beta[0])])
         self.lim = np.concatenate([np.tile(np.asarray(arm.tau_max, dtype=float), K), np.zeros(n_e)])
         _, W0, W1, W2 = spline_stencil(n, S)  # the dense points' maps from knots (their order is the kernel's)
@@ -226,6 +226,7 @@ def residual_jacobian(x, qs, qg, prm, W0, W1, W2, C, gphi, J, Q, T):
     b1, b2, b3, b4, b5 = prm[7], prm[8], prm[9], prm[10], prm[11]
     energy = prm[13] != 0.0
     dense = prm[14] != 0.0
+    node_rows = energy or not dense
     dt = x[0]
     iv = 1.0 / dt
     iv2 = iv * iv
@@ -262,9 +263,10 @@ def residual_jacobian(x, qs, qg, prm, W0, W1, W2, C, gphi, J, Q, T):
         a1, a2 = (vo1 - vi1) * iv, (vo2 - vi2) * iv
         s1, c1 = sincos(q1)
         s2, c2 = sincos(q2)
-        r = _torque_partials(l1, l2, m1, m2, g, s1, c1, s2, c2, w1, w2, a1, a2)
-        for p in range(14):
-            T[j, p] = r[p]
+        if node_rows:  # the node torques enter only the paper's f_ot and E_a, never Φ
+            r = _torque_partials(l1, l2, m1, m2, g, s1, c1, s2, c2, w1, w2, a1, a2)
+            for p in range(14):
+                T[j, p] = r[p]
         # q̇ = Σ|v_in|², q̈ = Σ|a|²: gradients in the knots (fixed ends drop out below)
         qd += vi1 * vi1 + vi2 * vi2
         qdd += a1 * a1 + a2 * a2

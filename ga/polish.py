@@ -433,10 +433,9 @@ class Polisher(PolisherBase):
 
         lbz = np.zeros(lay.size)
         ubz = np.full(lay.size, np.inf)
-        lbz[lay.x] = [lo] + [-np.pi] * (nx - 1)
-        ubz[lay.x] = [hi] + [np.pi] * (nx - 1)
+        self._x_lo, self._x_hi = self._box()
+        lbz[lay.x], ubz[lay.x] = self._x_lo, self._x_hi
         self._lbz, self._ubz = lbz, ubz
-        self._x_lo, self._x_hi = lbz[lay.x].copy(), ubz[lay.x].copy()
 
         nlp = {"x": z, "p": p, "f": obj, "g": _vec(ca, *g)}
         opts = {"ipopt": settings.options(), "print_time": False, "error_on_fail": False}

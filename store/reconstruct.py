@@ -171,7 +171,6 @@ def feasibility_scale(
     arm: Arm,
     dense_dt: float = DEFAULT_DENSE_DT,
     tol: float = FEASIBILITY_TOL,
-    max_raises: int = 40,
     knots: int = 9,
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that the smoothed reconstruction run k times slower passes the dense check.
@@ -181,14 +180,12 @@ def feasibility_scale(
     times slower (equal to the curve through the knots a query returns, up to round-off) is then
     checked densely at the same points of the path as the unscaled check (the step k·dense_dt of
     :func:`r2opt.dense_figures` on :meth:`r2opt.Trajectory.time_scaled`), and k raised by 0.5 %
-    while that check fails on torque. Returns ``(k, feasible)``; ``feasible`` is
-    False only where no time scaling can help (the joint range is broken, or the check still fails
-    after ``max_raises`` raises).
+    while that check fails on torque (:func:`scale_to_feasible`). Returns ``(k, feasible)``;
+    ``feasible`` is False only where no time scaling can help (the joint range is broken, or the
+    check still fails after the raises). It is the uniform answer of :func:`retime_knots`.
     """
-    _, _, base, _ = _unscaled_curve(path, configs, sample_period, knots)
-    if len(path.cells) < 2:
-        return 1.0, dense_figures_fast(base, arm, dense_dt, tol).feasible
-    return scale_to_feasible(base, arm, dense_dt, tol, max_raises)
+    _, k, ok = retime_knots(path, configs, sample_period, arm, dense_dt, tol, knots, iterations=0)
+    return k, ok
 
 
 def _unscaled_curve(path: CellPath, configs: np.ndarray, sample_period: float, knots: int):
@@ -212,7 +209,7 @@ def retime_knots(
 ) -> tuple[np.ndarray, float, bool]:
     """Per-interval time-scaling factors f (K − 1,) of the smoothed reconstruction, the uniform k, and feasibility.
 
-    The uniform answer first (:func:`feasibility_scale`: all f_j = k); then, for a curve that is
+    The uniform answer first (all f_j = k: :func:`scale_to_feasible` on the unscaled curve); then, for a curve that is
     the clamped spline, the per-interval retiming of :mod:`store._retime` (``iterations`` > 0, its
     bounds on ``points`` instants of each candidate). Its
     candidate is checked densely on the very curve a query builds (:func:`smooth_curve` through
@@ -223,7 +220,7 @@ def retime_knots(
     t0, q0, base, is_spline = _unscaled_curve(path, configs, sample_period, knots)
     if len(path.cells) < 2:
         return np.ones(knots - 1), 1.0, dense_figures_fast(base, arm, dense_dt, tol).feasible
-    k, ok = scale_to_feasible(base, arm, dense_dt, tol)  # the uniform answer (feasibility_scale)
+    k, ok = scale_to_feasible(base, arm, dense_dt, tol)  # the uniform answer
     uniform = np.full(knots - 1, k)
     if iterations <= 0 or not ok or not is_spline:  # the shape-preserving curve keeps its uniform factor
         return uniform, k, ok

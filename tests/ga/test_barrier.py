@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from ga import GASettings, solve
+from ga.settings import POLISHERS
 from ga._barrier import _slack_floor
 from ga._barrier_kernel import penalised_f, residual_columns, residual_data, residual_jacobian
 from ga.barrier import BarrierPolisher, BarrierSettings
@@ -107,6 +108,7 @@ def test_settings_are_checked_and_pick_the_solver():
         GASettings(polisher="newton")
     with pytest.raises(ValueError, match="unknown polisher"):
         polisher_settings("newton")
+    assert {type(polisher_settings(name)) for name in POLISHERS} == {BarrierSettings, PolishSettings}
     spec = FitnessSpec()
     assert isinstance(get_polisher(ARM, spec), BarrierPolisher)  # the default
     assert isinstance(get_polisher(ARM, spec, settings=PolishSettings()), Polisher)
