@@ -30,6 +30,11 @@ rows on the paper query and the first ``DETAIL_PAIRS`` (4) pairs. For each crite
   ``solver`` says who solved it (``sqp+ipopt`` = a failed SQP continued by IPOPT), ``stages`` every
   stage's status and iterations, ``qp_solves`` the SQP's QPs;
 
+* start gap (full bench only, :func:`start_gap_study`, IPOPT): for the tree answers of a 16-cell and a
+  256-cell store and for the GA's own answers between the same ends, how far each start is from the
+  cold optimum (duration ratio, and the same after TOPP-RA along its path) and what a warm start from it
+  gives (rows ``start-gap``, ``warm_from`` ``<start>@<n>cells``; also ``baselines_start_gap.csv``);
+
 * multistart: :meth:`Collocation.solve_best` over cold guesses of durations 1, 2, 4, 8 s; the gap of
   its objective to the single cold solve's shows how much the local optima differ (its time is the
   total of the four solves).
@@ -57,8 +62,8 @@ import pandas as pd
 from baselines import Collocation, CollocationSettings, RetimeSettings, retime, straight_line
 from r2opt import Arm, Trajectory, forward, inverse, reachable
 
-__all__ = ["run", "cell_pairs", "warm_starts", "tree_answers", "nearby_goal", "warm_solver_study", "WARM_VARIANTS",
-           "PAPER_QUERY"]
+__all__ = ["run", "cell_pairs", "warm_starts", "tree_answers", "ga_answer", "nearby_goal", "warm_solver_study",
+           "start_gap_study", "WARM_VARIANTS", "PAPER_QUERY"]
 
 PAPER_QUERY = (np.array([-1.00, -0.20]), np.array([1.40, 1.40]))
 #: cold-guess durations of the multi-start rows [s]
@@ -73,6 +78,10 @@ NEARBY_SHIFT = 0.05
 #: seeded cell pairs of the full bench (tree-answer rows on all of them) and how many carry the other rows
 TREE_PAIRS = 8
 DETAIL_PAIRS = 4
+#: grids of the tree answers in :func:`start_gap_study`: the bench's 16 cells and the paper's 256
+GAP_CELLS = (16, 256)
+#: time scalings of the cold optimum's 9-configuration string whose GA fitness :func:`start_gap_study` reports
+STRING_SCALES = (1.0, 1.1, 1.2, 1.3, 1.5, 2.0)
 #: warm solvers of :func:`warm_solver_study`: name → (``warm_solver``, its options on top of the defaults)
 WARM_VARIANTS: dict[str, tuple[str, dict]] = {
     "sqp": ("sqp", {}),
@@ -116,8 +125,9 @@ def _fmt(p: np.ndarray) -> str:
     return f"({p[0]:+.2f},{p[1]:+.2f})"
 
 
-def tree_answers(arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, Trajectory]:
-    """The smoothed tree answers of a 16-cell store of ``criterion`` for the queries (by name).
+def tree_answers(arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, np.ndarray]],
+                 n_cells: int = 16) -> dict[str, Trajectory]:
+    """The smoothed tree answers of an ``n_cells`` store (16 by default) of ``criterion`` for the queries (by name).
 
     The store is :func:`store.cache.cached_store` of ``TREE_GA`` (r2opt's default GA), seed
     ``TREE_SEED``, r2opt's default build (answers slowed to meet the limits where the GA's break
@@ -129,12 +139,23 @@ def tree_answers(arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, 
 
     from .paper import build_settings_for, ga_settings_for
 
-    grid = Grid(16, arm)
+    grid = Grid(n_cells, arm)
     goals = sorted({grid.cell_of(b) for _, _, b in queries})
-    st = cached_store(16, criterion, ga_settings_for(TREE_GA), TREE_SEED, arm, goals=goals, workers=0,
+    st = cached_store(n_cells, criterion, ga_settings_for(TREE_GA), TREE_SEED, arm, goals=goals, workers=0,
                       settings=build_settings_for(TREE_GA))
     planner = st.planner()
     return {name: planner.query(a, b, smooth=True).trajectory for name, a, b in queries}
+
+
+def ga_answer(q_start: np.ndarray, q_goal: np.ndarray, criterion: str, arm: Arm):
+    """The GA's own answer (``TREE_GA`` settings, seed ``TREE_SEED``) between two configurations: a fresh
+    run of the GA a store of those settings runs on every pair (the store draws its own per-pair seeds), before
+    any reconstruction."""
+    import ga
+
+    from .paper import ga_settings_for
+
+    return ga.solve(q_start, q_goal, criterion, ga_settings_for(TREE_GA), seed=TREE_SEED, arm=arm, configurations=True)
 
 
 def nearby_goal(arm: Arm, q_goal: np.ndarray, shift: float = NEARBY_SHIFT) -> np.ndarray:
@@ -174,7 +195,7 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     queries = _queries(arm, 1 if quick else TREE_PAIRS)
     detail = {name for name, _, _ in queries[: 1 + DETAIL_PAIRS]}
     grids = (100, 200) if quick else (100, 200, 400)
-    total = 2 * len(queries) + len(detail)
+    total = 2 * len(queries) + len(detail) + (0 if quick else len(GAP_CELLS) * len(queries))
     done = 0
     rows: list[dict] = []
 
@@ -315,6 +336,14 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
         if progress:
             progress(done, total)
 
+    if not quick:  # how far the planner's warm starts are from the optimum (IPOPT only: the SQP rows take minutes)
+        base_done = done
+        gap = start_gap_study(out_dir, TREE_PAIRS, GAP_CELLS,
+                              progress=(lambda d, t: progress(base_done + d, total)) if progress else None)
+        gap = gap.assign(method="collocation", criterion="time", row="start-gap",
+                         warm_from=gap["warm_from"] + "@" + gap["n_cells"].astype(str) + "cells",
+                         solve_time_median=gap["solve_time"])
+        rows += gap.drop(columns=["solve_time"]).to_dict("records")
     df = pd.DataFrame(rows)
     df.to_csv(out_dir / "baselines.csv", index=False)
     summary = summarise(df)
@@ -385,6 +414,82 @@ def warm_solver_study(
     return df
 
 
+def start_gap_study(
+    out_dir: pathlib.Path,
+    n_pairs: int = TREE_PAIRS,
+    cells: tuple[int, ...] = GAP_CELLS,
+    sqp: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+) -> pd.DataFrame:
+    """How far the warm starts a planner gives are from the optimum they are meant to start (minimum time).
+
+    For each tree grid in ``cells`` and each query of :func:`run` (the paper query and ``n_pairs`` seeded cell
+    pairs), the problem between the tree answer's own ends is solved cold by IPOPT and warm from four starts:
+    ``tree-smoothed`` (the store's answer), ``tree-retimed`` (its path retimed by TOPP-RA: the fastest motion
+    along the tree's path), ``ga-answer`` (:func:`ga_answer`: the GA's own answer for the same ends, before the
+    store's reconstruction) and ``ga-retimed`` (its path retimed). With ``sqp`` every start is also solved by the
+    SQP warm solver (no IPOPT continuation). Per row: the start's duration ``start_T`` and its ratio to the cold
+    optimum ``start_T_ratio``; the iterations and ``iteration_ratio`` (cold/warm); the objective reached and its
+    ``objective_gap`` to the cold one (another local optimum when it is not ~0). Per query (repeated on its rows):
+    the GA answer's fitness ``ga_f`` and ``optimum_string_f``, the GA fitness of the cold optimum's own
+    9-configuration string at the best of the time scalings ``STRING_SCALES`` (``optimum_string_scale``): the
+    GA's objective at a point of its own search space near the continuous optimum. Writes
+    ``baselines_start_gap.csv`` into ``out_dir`` and returns the rows.
+    """
+    from r2opt import evaluate_strings
+
+    from .paper import ga_settings_for
+
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    arm = Arm()
+    spec = ga_settings_for(TREE_GA).spec("time")
+    queries = _queries(arm, n_pairs)
+    cold_c = Collocation(arm, "time", CollocationSettings())
+    solvers = {"ipopt": cold_c}
+    if sqp:
+        solvers["sqp"] = Collocation(arm, "time", CollocationSettings(warm_solver="sqp", sqp_fallback=False))
+    rows: list[dict] = []
+    total, done = len(cells) * len(queries), 0
+    for n_cells in cells:
+        trees = tree_answers(arm, "time", queries, n_cells=n_cells)
+        for name, _, _ in queries:
+            tree = trees[name]
+            cold = cold_c.solve(tree.start, tree.end)
+            g = ga_answer(tree.start, tree.end, "time", arm)
+            sources = tree_sources(tree, "time", arm)
+            sources["ga-answer"] = g.trajectory
+            ga_rt = retime(g.trajectory, arm)
+            if ga_rt.trajectory is not None:
+                sources["ga-retimed"] = ga_rt.trajectory
+            f_best, scale_best = np.nan, np.nan
+            if cold.trajectory is not None:  # a failed cold solve keeps its row, with its status in the cold columns
+                x, qs, qg = cold.trajectory.string(spec.m)
+                scaled = np.repeat(x[None, :], len(STRING_SCALES), axis=0)
+                scaled[:, 0] *= np.asarray(STRING_SCALES)
+                f_opt = np.ravel(evaluate_strings(scaled, qs, qg, arm, spec).f)
+                f_best, scale_best = float(f_opt.min()), STRING_SCALES[int(np.argmin(f_opt))]
+            per_query = {"n_cells": n_cells, "query": f"{name}/cells", "status_cold": cold.status,
+                         "iterations_cold": cold.iterations, "objective_cold": cold.objective, "ga_f": g.f,
+                         "optimum_string_f": f_best, "optimum_string_scale": scale_best}
+            for source, traj in sources.items():
+                for kind, colloc in solvers.items():
+                    w = colloc.solve(tree.start, tree.end, warm_start=traj)
+                    rows.append({
+                        **per_query, "warm_from": source, "solver": w.solver, "status": w.status, "success": w.success,
+                        "start_T": traj.duration, "start_T_ratio": traj.duration / cold.objective,
+                        "iterations": w.iterations, "iteration_ratio": cold.iterations / max(w.iterations, 1),
+                        "objective": w.objective, "objective_gap": w.objective / cold.objective - 1.0,
+                        "solve_time": w.solve_time,
+                    })  # fmt: skip
+            done += 1
+            if progress:
+                progress(done, total)
+    df = pd.DataFrame(rows)
+    df.to_csv(out_dir / "baselines_start_gap.csv", index=False)
+    return df
+
+
 def summarise(df: pd.DataFrame) -> pd.DataFrame:
     """Medians per (method, criterion, row, warm source / path kind, grid)."""
     solved = df[df["row"] != "build"].copy()
@@ -392,6 +497,8 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
     if "solver" not in solved:
         solved["solver"] = ""
     solved["solver"] = solved["solver"].fillna("")
+    if "start_T_ratio" not in solved:  # the start-gap rows (full bench only)
+        solved["start_T_ratio"] = np.nan
     solved["solver_used"] = solved["solver"].where(solved["row"] != "warm", solved["solver"].str.split("+").str[0])
     groups = solved.groupby(["method", "criterion", "row", "warm_from", "solver_used", "grid_points"], dropna=False)
     out = groups.agg(
@@ -401,6 +508,7 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
         iteration_ratio_median=("iteration_ratio", "median"),
         iteration_ratio_min=("iteration_ratio", "min"),
         objective_gap_median=("objective_gap", "median"),
+        start_T_ratio_median=("start_T_ratio", "median"),
         peak_ratio_max=("peak_ratio", "max"),
         solve_time_median=("solve_time_median", "median"),
         solver_time_median=("solver_time_median", "median"),

@@ -76,3 +76,44 @@ def test_quick_bench_writes_its_csvs(tmp_path, monkeypatch):
     assert (tp.loc[~line, "peak_ratio"] <= 1.01).all()
     summary = pd.read_csv(tmp_path / "baselines_summary.csv")
     assert len(summary) == len(summarise(df))
+
+
+@pytest.mark.slow
+def test_start_gap_study_measures_the_starts_against_the_cold_optimum(tmp_path, monkeypatch):
+    import pandas as pd
+
+    from r2opt import evaluate_strings
+    from studies.bench_baselines import STRING_SCALES, ga_answer, start_gap_study
+
+    monkeypatch.setenv("R2OPT_CACHE", str(tmp_path / "stores"))
+    seen = []
+    df = start_gap_study(tmp_path, n_pairs=0, cells=(16,), progress=lambda d, t: seen.append((d, t)))
+    assert seen == [(1, 1)]
+    assert (tmp_path / "baselines_start_gap.csv").exists()
+    assert len(pd.read_csv(tmp_path / "baselines_start_gap.csv")) == len(df)
+    assert list(df["warm_from"]) == ["tree-smoothed", "tree-retimed", "ga-answer", "ga-retimed"]
+    assert (df["solver"] == "ipopt").all() and df["success"].all()
+    assert df["query"].eq("paper/cells").all() and df["n_cells"].eq(16).all()
+    np.testing.assert_allclose(df["start_T_ratio"], df["start_T"] / df["objective_cold"])
+    np.testing.assert_allclose(df["iteration_ratio"], df["iterations_cold"] / df["iterations"])
+    np.testing.assert_allclose(df["objective_gap"], df["objective"] / df["objective_cold"] - 1.0)
+    # TOPP-RA along a path is never slower than the motion that path came with (the path-optimal time)
+    by = df.set_index("warm_from")["start_T"]
+    assert by["tree-retimed"] <= by["tree-smoothed"] and by["ga-retimed"] <= by["ga-answer"]
+    # the GA columns: the GA's own answer and the GA fitness of the optimum's string at its best scaling
+    from baselines import Collocation
+    from studies.bench_baselines import PAPER_QUERY, tree_answers
+    from studies.paper import ga_settings_for
+
+    arm = Arm()
+    tree = tree_answers(arm, "time", [("paper", *PAPER_QUERY)], n_cells=16)["paper"]
+    row = df.iloc[0]
+    assert row["ga_f"] == ga_answer(tree.start, tree.end, "time", arm).f
+    x, qs, qg = Collocation(arm, "time").solve(tree.start, tree.end).trajectory.string(7)
+    assert row["optimum_string_scale"] in STRING_SCALES
+    x[0] *= row["optimum_string_scale"]
+    spec = ga_settings_for("default").spec("time")
+    assert float(np.ravel(evaluate_strings(x[None], qs, qg, arm, spec).f)[0]) == pytest.approx(row["optimum_string_f"])
+    scales = np.repeat(x[None] / np.array([[row["optimum_string_scale"]] + [1.0] * 14]), len(STRING_SCALES), 0)
+    scales[:, 0] *= STRING_SCALES
+    assert row["optimum_string_f"] == pytest.approx(np.ravel(evaluate_strings(scales, qs, qg, arm, spec).f).min())
