@@ -6,6 +6,6 @@
 
 from .result import GABatch, GAResult
 from .settings import GASettings
-from .solver import solve, solve_many
+from .solver import LINE_DTS, line_starts, solve, solve_many
 
-__all__ = ["GABatch", "GAResult", "GASettings", "solve", "solve_many"]
+__all__ = ["GABatch", "GAResult", "GASettings", "solve", "solve_many", "line_starts", "LINE_DTS"]

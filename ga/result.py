@@ -38,6 +38,11 @@ class GAResult:
     wall_time : float
         Seconds; in a batch, the batch's time divided by its size.
     polish : PolishResult or None
+        The polish of the GA's best string.
+    line_polish : PolishResult or None
+        The polish of the joint-line start (``settings.line_start``).
+    from_line : bool
+        Whether ``x`` is the joint line's polished string (strictly better f than the GA's polished one).
     """
 
     x: np.ndarray
@@ -53,6 +58,8 @@ class GAResult:
     evaluations: int
     wall_time: float
     polish: Any = None
+    line_polish: Any = None
+    from_line: bool = False
     trajectory: r2opt.Trajectory = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -89,6 +96,8 @@ class GABatch:
     evaluations: np.ndarray                         # (P,) int
     wall_time: float                                # seconds for the whole batch
     polish: list | None = None
+    line_polish: list | None = None                 # the polish from the joint line (``line_start``)
+    from_line: np.ndarray | None = None             # (P,) bool: the answer is the joint line's polish
 
     @property
     def f(self) -> np.ndarray:
@@ -118,6 +127,8 @@ class GABatch:
             evaluations=int(self.evaluations[i]),
             wall_time=self.wall_time / max(n, 1),
             polish=None if self.polish is None else self.polish[i],
+            line_polish=None if self.line_polish is None else self.line_polish[i],
+            from_line=False if self.from_line is None else bool(self.from_line[i]),
         )
 
     def __iter__(self) -> Iterator[GAResult]:

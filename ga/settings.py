@@ -53,6 +53,13 @@ class GASettings:
         β of eq. (2); None takes :meth:`r2opt.Weights.default` of the criterion.
     polish : bool
         Polish each final best string locally (a local NLP solver on the same string problem).
+    line_start : bool
+        With the polish, also polish the straight joint line q^j = q^0 + j (q^{m+1} − q^0)/(m + 1) (at the best of
+        ``LINE_DTS`` Δt values, geometric on ``dt_bounds``) and answer the better of the two polished strings
+        (:func:`ga.solver.line_starts`). The GA alone, from random strings, often ends in a basin of f far from
+        the one around the continuous optimum (minimum time: 1.1–5× the collocation optimum's T); from the joint
+        line the polish finds that basin (docs/ga.md). Without the polish it does nothing. Off by default in the
+        class, on in :meth:`default`.
     polisher : "barrier" | "ipopt"
         The polish's solver: the compiled barrier method (:mod:`ga.barrier`, the default, a few ms)
         or IPOPT through CasADi (:mod:`ga.polish`, ~40 ms); both reach the same f in the median.
@@ -74,6 +81,7 @@ class GASettings:
     polish: bool = True
     backend: str = "fast"
     polisher: str = "barrier"
+    line_start: bool = False
 
     def __post_init__(self) -> None:
         if not (_is_int(self.population) and self.population >= 2):
@@ -107,6 +115,8 @@ class GASettings:
             raise ValueError(f"weights must be an r2opt.Weights or None, got {self.weights!r}")
         if not isinstance(self.polish, bool):
             raise ValueError(f"polish must be True or False, got {self.polish!r}")
+        if not isinstance(self.line_start, bool):
+            raise ValueError(f"line_start must be True or False, got {self.line_start!r}")
         if self.polisher not in POLISHERS:
             raise ValueError(f"polisher must be one of {POLISHERS}, got {self.polisher!r}")
         if self.backend not in BACKENDS:
@@ -121,17 +131,20 @@ class GASettings:
 
     @classmethod
     def default(cls, **kw) -> "GASettings":
-        """r2opt's defaults: the paper's operators, the dense-aware f_ot, 100 generations and the polish.
+        """r2opt's defaults: the paper's operators, the dense-aware f_ot, 100 generations, the polish, and the
+        joint line as a second start of the polish.
 
         100 instead of the paper's 300 generations: once polished, the answers are as good (the
         polished f has median ratio 1.000 to the one after 300 generations under both criteria,
         ``studies/bench_build.py`` → ``polish_cost.csv``) at a third of the GA's time, which is
         what lets the default 256-cell build fit in 4 minutes. Without the polish the paper's count
-        is kept (``default(polish=False)`` runs 300 generations).
+        is kept (``default(polish=False)`` runs 300 generations). With the polish, the polish also
+        starts from the straight joint line (``line_start``) and the better answer is kept.
         """
         kw.setdefault("torque_term", "dense")
         kw.setdefault("polish", True)
         kw.setdefault("generations", 100 if kw["polish"] else 300)
+        kw.setdefault("line_start", kw["polish"])
         return cls(**kw)
 
     def spec(self, criterion: str) -> r2opt.FitnessSpec:

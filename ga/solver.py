@@ -14,9 +14,36 @@ from . import streams as S
 from .result import GABatch, GAResult
 from .settings import GASettings
 
-__all__ = ["solve", "solve_many"]
+__all__ = ["solve", "solve_many", "line_starts", "LINE_DTS"]
 
 log = logging.getLogger(__name__)
+
+#: how many Δt values (geometric on ``dt_bounds``, both bounds included) :func:`line_starts` scores
+LINE_DTS = 16
+
+
+def line_starts(q_start: np.ndarray, q_goal: np.ndarray, settings: GASettings, arm: r2opt.Arm,
+                spec: r2opt.FitnessSpec) -> np.ndarray:
+    r"""The joint-line strings of P problems (P, 1 + 2m): the second start of the polish (``line_start``).
+
+    The configurations are the straight joint line, q^j = q^0 + j (q^{m+1} − q^0)/(m + 1), j = 1 … m (inside the
+    string's bounds whenever both ends are); Δt is the one of ``LINE_DTS`` values
+    Δt_k = lo (hi/lo)^{k/(K−1)}, k = 0 … K − 1, on ``settings.dt_bounds`` = (lo, hi) with the lowest f (``spec``),
+    the first such on ties. Deterministic: no random stream is drawn.
+    """
+    qs = np.asarray(q_start, dtype=float).reshape(-1, 2)
+    qg = np.asarray(q_goal, dtype=float).reshape(-1, 2)
+    P, m, K = qs.shape[0], settings.m, LINE_DTS
+    lo, hi = settings.dt_bounds
+    dts = lo * (hi / lo) ** (np.arange(K) / (K - 1)) if hi > lo else np.full(K, lo)
+    frac = np.arange(1, m + 1) / (m + 1)
+    line = (qs[:, None, :] + frac[None, :, None] * (qg - qs)[:, None, :]).reshape(P, 2 * m)
+    X = np.empty((P, K, 1 + 2 * m))
+    X[:, :, 0] = dts[None, :]
+    X[:, :, 1:] = line[:, None, :]
+    f = np.asarray(r2opt.evaluate_strings(X.reshape(P * K, -1), np.repeat(qs, K, 0), np.repeat(qg, K, 0), arm,
+                                          spec).f).reshape(P, K)
+    return X[np.arange(P), np.argmin(f, axis=1)]
 
 
 def _configurations(q: np.ndarray, what: str, n: int | None = None) -> np.ndarray:
@@ -128,7 +155,7 @@ def solve_many(
 
         x_ga, _, hb, hm = evolve_fast(states, qs, qg, arm, spec, settings, progress)
     before = r2opt.evaluate_strings(x_ga, qs, qg, arm, spec)
-    x, after, pol = x_ga, before, None
+    x, after, pol, line_pol, from_line = x_ga, before, None, None, None
     if settings.polish and P:
         try:
             from .polish import get_polisher, polisher_settings
@@ -145,7 +172,17 @@ def solve_many(
             log.warning("polish ended worse than it started on %d problem(s); keeping the GA's strings", worse.sum())
             x = np.where(worse[:, None], x_ga, x)
             after = r2opt.evaluate_strings(x, qs, qg, arm, spec)
+        if settings.line_start:
+            line_pol = list(polisher.polish_many(line_starts(qs, qg, settings, arm, spec), qs, qg))
+            x_line = np.stack([np.asarray(r.x, dtype=float) for r in line_pol])
+            f_line = r2opt.evaluate_strings(x_line, qs, qg, arm, spec).f
+            from_line = f_line < after.f  # strictly better, so a tie keeps the GA's answer
+            if from_line.any():
+                x = np.where(from_line[:, None], x_line, x)
+                after = r2opt.evaluate_strings(x, qs, qg, arm, spec)
     wall = time.perf_counter() - t0
+    if line_pol is None:
+        from_line = np.zeros(P, dtype=bool)
     return GABatch(
         x=x,
         q_start=qs,
@@ -160,4 +197,6 @@ def solve_many(
         evaluations=np.full(P, settings.evaluations(), dtype=np.int64),
         wall_time=wall,
         polish=pol,
+        line_polish=line_pol,
+        from_line=from_line,
     )
