@@ -30,7 +30,7 @@ rows on the paper query and the first ``DETAIL_PAIRS`` (4) pairs. For each crite
   ``solver`` says who solved it (``sqp+ipopt`` = a failed SQP continued by IPOPT), ``stages`` every
   stage's status and iterations, ``qp_solves`` the SQP's QPs;
 
-* start gap (full bench only, :func:`start_gap_study`, IPOPT): for the tree answers of a 16-cell and a
+* start gap (full bench only, :func:`start_gap_study`, IPOPT and the SQP): for the tree answers of a 16-cell and a
   256-cell store and for the GA's own answers between the same ends, how far each start is from the
   cold optimum (duration ratio, and the same after TOPP-RA along its path) and what a warm start from it
   gives (rows ``start-gap``, ``warm_from`` ``<start>@<n>cells``; also ``baselines_start_gap.csv``);
@@ -171,6 +171,13 @@ def _figure_cols(r) -> dict:
     f = r.figures
     return {"T": f.T if f else np.nan, "E_a": f.E_a if f else np.nan, "node_energy": r.node_energy,
             "peak_ratio": f.peak_ratio if f else np.nan}
+
+
+def _warm_cols(w, cold) -> dict:
+    """The columns of a warm solve ``w`` against the cold solve ``cold`` of the same problem."""
+    return {"solver": w.solver, "status": w.status, "success": w.success, "iterations": w.iterations,
+            "iteration_ratio": cold.iterations / max(w.iterations, 1), "objective": w.objective,
+            "objective_gap": w.objective / cold.objective - 1.0, "solve_time": w.solve_time}
 
 
 def tree_sources(tree, criterion: str, arm) -> dict:
@@ -336,9 +343,9 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
         if progress:
             progress(done, total)
 
-    if not quick:  # how far the planner's warm starts are from the optimum (IPOPT only: the SQP rows take minutes)
+    if not quick:  # how far the planner's warm starts are from the optimum, and what IPOPT and the SQP make of them
         base_done = done
-        gap = start_gap_study(out_dir, TREE_PAIRS, GAP_CELLS,
+        gap = start_gap_study(out_dir, TREE_PAIRS, GAP_CELLS, sqp=True,
                               progress=(lambda d, t: progress(base_done + d, total)) if progress else None)
         gap = gap.assign(method="collocation", criterion="time", row="start-gap",
                          warm_from=gap["warm_from"] + "@" + gap["n_cells"].astype(str) + "cells",
@@ -397,14 +404,10 @@ def warm_solver_study(
                     w = colloc.solve(tree.start, tree.end, warm_start=traj)
                     rows.append({
                         "criterion": criterion, "query": f"{name}/cells", "warm_from": source, "variant": v,
-                        "solver": w.solver, "status": w.status, "success": w.success, "iterations": w.iterations,
-                        "qp_solves": w.qp_solves, "iterations_cold": cold.iterations,
-                        "iteration_ratio": cold.iterations / max(w.iterations, 1),
-                        "objective": w.objective, "objective_cold": cold.objective,
-                        "objective_gap": w.objective / cold.objective - 1.0,
+                        **_warm_cols(w, cold), "qp_solves": w.qp_solves, "iterations_cold": cold.iterations,
+                        "objective_cold": cold.objective,
                         "peak_ratio": w.figures.peak_ratio if w.figures else np.nan,
-                        "solve_time": w.solve_time, "solve_time_cold": cold.solve_time,
-                        "warm_duration": traj.duration,
+                        "solve_time_cold": cold.solve_time, "warm_duration": traj.duration,
                     })  # fmt: skip
             done += 1
             if progress:
@@ -476,11 +479,8 @@ def start_gap_study(
                 for kind, colloc in solvers.items():
                     w = colloc.solve(tree.start, tree.end, warm_start=traj)
                     rows.append({
-                        **per_query, "warm_from": source, "solver": w.solver, "status": w.status, "success": w.success,
+                        **per_query, "warm_from": source, **_warm_cols(w, cold),
                         "start_T": traj.duration, "start_T_ratio": traj.duration / cold.objective,
-                        "iterations": w.iterations, "iteration_ratio": cold.iterations / max(w.iterations, 1),
-                        "objective": w.objective, "objective_gap": w.objective / cold.objective - 1.0,
-                        "solve_time": w.solve_time,
                     })  # fmt: skip
             done += 1
             if progress:

@@ -1,6 +1,6 @@
 """Benchmark of the GA: fitness and GA throughput (reference vs fast, same run), convergence curve.
 
-``run(out_dir, quick)`` writes ``ga_throughput.csv`` (evaluations per second, wall and CPU clock,
+``run(out_dir, quick)`` writes ``ga_line_start.csv`` (:func:`line_start_gain`), ``ga_throughput.csv`` (evaluations per second, wall and CPU clock,
 medians of repeats, and fast/reference ratios measured in the same run, for the paper's and the
 dense torque term) and ``ga_convergence.csv`` (median over a seeded set of 16-cell pairs of the
 best f per generation and of its gap to the best f at the last generation, both criteria, both
@@ -25,7 +25,7 @@ from ga.fast import evolve_fast
 from ga.reference import evolve_reference
 from r2opt import kernel as K
 
-__all__ = ["run", "cells16", "convergence_problems"]
+__all__ = ["run", "cells16", "convergence_problems", "line_start_gain"]
 
 log = logging.getLogger(__name__)
 ARM = r2opt.Arm()
@@ -135,12 +135,19 @@ def throughput(quick: bool = False, progress=None) -> pd.DataFrame:
     return df
 
 
-def polish_time(quick: bool = False) -> pd.DataFrame:
-    """Time per problem of each polisher (barrier, IPOPT) on the default GA's best strings."""
+def _has_polish(what: str) -> bool:
+    """Whether ga.polish (CasADi) imports; logs that the ``what`` figures are left out if not."""
     try:
         import ga.polish  # noqa: F401
     except ImportError:
-        log.info("ga.polish is not available: no polish figures")
+        log.info("ga.polish is not available: no %s figures", what)
+        return False
+    return True
+
+
+def polish_time(quick: bool = False) -> pd.DataFrame:
+    """Time per problem of each polisher (barrier, IPOPT) on the default GA's best strings."""
+    if not _has_polish("polish"):
         return pd.DataFrame()
     P = 8 if quick else 32
     qs, qg = convergence_problems(P, seed=7)
@@ -151,6 +158,37 @@ def polish_time(quick: bool = False) -> pd.DataFrame:
             for r in b.polish:
                 rows.append(dict(polisher=polisher, criterion=criterion, f_before=r.f_before, f_after=r.f_after,
                                  time=r.time, iterations=r.iterations, status=r.status, success=r.success))  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def line_start_gain(quick: bool = False) -> pd.DataFrame:
+    """What the joint-line start of the polish (``GASettings.line_start``) gives and costs, per problem.
+
+    The default GA with and without it on the same problems and seeds (``convergence_problems``, 8 or 120
+    ordered pairs of 16-cell representatives), both criteria. Per problem: f of the GA's polished best
+    (``f_ga``), f of the answer (``f``), their ratio, ``from_line``, T and E_a of both; per criterion the batch's
+    wall time with and without the line start (``wall_line``, ``wall_without``: one run each after a warm-up,
+    the same run).
+    """
+    if not _has_polish("line-start"):
+        return pd.DataFrame()
+    P = 8 if quick else 120
+    qs, qg = convergence_problems(P, seed=11)
+    rows = []
+    for criterion in ("time", "energy"):
+        with_line, without = GASettings.default(), GASettings.default(line_start=False)
+        solve_many(qs[:1], qg[:1], criterion, with_line, [0])  # warm-up (compilation, polisher build)
+        t0 = time.perf_counter()
+        b = solve_many(qs, qg, criterion, with_line, list(range(P)))
+        wall_line = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        b0 = solve_many(qs, qg, criterion, without, list(range(P)))
+        wall_without = time.perf_counter() - t0
+        for p in range(P):
+            rows.append(dict(criterion=criterion, problem=p, f=float(b.breakdown.f[p]), f_ga=float(b0.breakdown.f[p]),
+                             f_ratio=float(b.breakdown.f[p] / b0.breakdown.f[p]), from_line=bool(b.from_line[p]),
+                             T=float(b.breakdown.T[p]), T_ga=float(b0.breakdown.T[p]), E_a=float(b.breakdown.E_a[p]),
+                             E_a_ga=float(b0.breakdown.E_a[p]), wall_line=wall_line, wall_without=wall_without))  # fmt: skip
     return pd.DataFrame(rows)
 
 
@@ -187,4 +225,7 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     pol = polish_time(quick)
     if len(pol):
         pol.to_csv(out_dir / "ga_polish.csv", index=False)
+    line = line_start_gain(quick)
+    if len(line):
+        line.to_csv(out_dir / "ga_line_start.csv", index=False)
     return tp

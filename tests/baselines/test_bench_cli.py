@@ -117,3 +117,23 @@ def test_start_gap_study_measures_the_starts_against_the_cold_optimum(tmp_path, 
     scales = np.repeat(x[None] / np.array([[row["optimum_string_scale"]] + [1.0] * 14]), len(STRING_SCALES), 0)
     scales[:, 0] *= STRING_SCALES
     assert row["optimum_string_f"] == pytest.approx(np.ravel(evaluate_strings(scales, qs, qg, arm, spec).f).min())
+
+
+@pytest.mark.slow
+def test_the_sqp_warm_started_from_the_tree_answer_takes_3x_fewer_iterations_on_the_paper_query(tmp_path, monkeypatch):
+    """The issue's warm-start target on the paper query (the 9-query medians are in docs/baselines.md): the tree
+    answer of a 16-cell store of the default GA and build, retimed along its path and as it is, warm-starts the
+    SQP to the cold IPOPT optimum in at least 3× fewer iterations (measured: 27 cold, 7 and 8 warm)."""
+    from baselines import Collocation, CollocationSettings
+    from studies.bench_baselines import PAPER_QUERY, tree_answers, tree_sources
+
+    monkeypatch.setenv("R2OPT_CACHE", str(tmp_path / "stores"))
+    arm = Arm()
+    tree = tree_answers(arm, "time", [("paper", *PAPER_QUERY)], n_cells=16)["paper"]
+    cold = Collocation(arm, "time").solve(tree.start, tree.end)
+    sqp = Collocation(arm, "time", CollocationSettings(warm_solver="sqp", sqp_fallback=False))
+    for source, start in tree_sources(tree, "time", arm).items():
+        warm = sqp.solve(tree.start, tree.end, warm_start=start)
+        assert warm.success and warm.solver == "sqp", source
+        assert warm.objective == pytest.approx(cold.objective, rel=1e-6), source
+        assert cold.iterations >= 3 * warm.iterations, (source, cold.iterations, warm.iterations)
