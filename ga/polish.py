@@ -549,9 +549,9 @@ def multistart_strings(
     """
     if n_random < 0 or n_lines < 0 or n_random + n_lines == 0:
         raise ValueError(f"need at least one start string, got n_random={n_random}, n_lines={n_lines}")
-    qs, qg = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
-    lam = np.arange(1, m + 1)[:, None] / (m + 1)
-    inner = (qs + lam * (qg - qs)).ravel()
+    from .solver import joint_line
+
+    inner = joint_line(q_start, q_goal, m)
     lines = [np.r_[dt, inner] for dt in np.geomspace(dt_bounds[0], dt_bounds[1], n_lines)] if n_lines else []
     rand = np.concatenate(
         [rng.uniform(dt_bounds[0], dt_bounds[1], (n_random, 1)), rng.uniform(-np.pi, np.pi, (n_random, 2 * m))], axis=1

@@ -42,7 +42,8 @@ class GAResult:
     line_polish : PolishResult or None
         The polish of the joint-line start (``settings.line_start``).
     from_line : bool
-        Whether ``x`` is the joint line's polished string (strictly better f than the GA's polished one).
+        Whether ``x`` is the joint line's polished string (strictly lower f than the GA's answer after its own
+        polish, or than the GA's string where that polish ended worse).
     """
 
     x: np.ndarray

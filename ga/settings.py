@@ -57,9 +57,9 @@ class GASettings:
         With the polish, also polish the straight joint line q^j = q^0 + j (q^{m+1} − q^0)/(m + 1) (at the best of
         ``LINE_DTS`` Δt values, geometric on ``dt_bounds``) and answer the better of the two polished strings
         (:func:`ga.solver.line_starts`). The GA alone, from random strings, often ends in a basin of f far from
-        the one around the continuous optimum (minimum time: 1.1–5× the collocation optimum's T); from the joint
-        line the polish finds that basin (docs/ga.md). Without the polish it does nothing. Off by default in the
-        class, on in :meth:`default`.
+        the one around the continuous optimum (minimum time: 1.05–6.1× the collocation optimum's T, median 2.1×, on
+        18 bench problems); from the joint line the polish finds that basin (1.01–1.29× on the same problems;
+        docs/ga.md). Without the polish it does nothing. Off by default in the class, on in :meth:`default`.
     polisher : "barrier" | "ipopt"
         The polish's solver: the compiled barrier method (:mod:`ga.barrier`, the default, a few ms)
         or IPOPT through CasADi (:mod:`ga.polish`, ~40 ms); both reach the same f in the median.

@@ -14,7 +14,7 @@ from . import streams as S
 from .result import GABatch, GAResult
 from .settings import GASettings
 
-__all__ = ["solve", "solve_many", "line_starts", "LINE_DTS"]
+__all__ = ["solve", "solve_many", "line_starts", "joint_line", "LINE_DTS"]
 
 log = logging.getLogger(__name__)
 
@@ -22,27 +22,35 @@ log = logging.getLogger(__name__)
 LINE_DTS = 16
 
 
+def joint_line(q_start: np.ndarray, q_goal: np.ndarray, m: int) -> np.ndarray:
+    """The straight joint line's m inner configurations q^j = q^0 + j (q^{m+1} − q^0)/(m + 1), j = 1 … m, of P
+    problems: shape (P, 2m) for (P, 2) ends, (2m,) for (2,) ends (inside the string's bounds whenever both ends are)."""
+    qs, qg = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
+    frac = np.arange(1, m + 1)[:, None] / (m + 1)
+    line = qs[..., None, :] + frac * (qg - qs)[..., None, :]
+    return line.reshape(*qs.shape[:-1], 2 * m)
+
+
 def line_starts(q_start: np.ndarray, q_goal: np.ndarray, settings: GASettings, arm: r2opt.Arm,
                 spec: r2opt.FitnessSpec) -> np.ndarray:
     r"""The joint-line strings of P problems (P, 1 + 2m): the second start of the polish (``line_start``).
 
-    The configurations are the straight joint line, q^j = q^0 + j (q^{m+1} − q^0)/(m + 1), j = 1 … m (inside the
-    string's bounds whenever both ends are); Δt is the one of ``LINE_DTS`` values
-    Δt_k = lo (hi/lo)^{k/(K−1)}, k = 0 … K − 1, on ``settings.dt_bounds`` = (lo, hi) with the lowest f (``spec``),
-    the first such on ties. Deterministic: no random stream is drawn.
+    The configurations are :func:`joint_line`; Δt is the one of ``LINE_DTS`` values
+    Δt_k = lo (hi/lo)^{k/(K−1)}, k = 0 … K − 1 (``numpy.geomspace`` on ``settings.dt_bounds`` = (lo, hi)) with the
+    lowest f (``spec``; a non-finite f counts as +inf), the first such on ties. Deterministic: no random stream is
+    drawn.
     """
     qs = np.asarray(q_start, dtype=float).reshape(-1, 2)
     qg = np.asarray(q_goal, dtype=float).reshape(-1, 2)
     P, m, K = qs.shape[0], settings.m, LINE_DTS
-    lo, hi = settings.dt_bounds
-    dts = lo * (hi / lo) ** (np.arange(K) / (K - 1)) if hi > lo else np.full(K, lo)
-    frac = np.arange(1, m + 1) / (m + 1)
-    line = (qs[:, None, :] + frac[None, :, None] * (qg - qs)[:, None, :]).reshape(P, 2 * m)
     X = np.empty((P, K, 1 + 2 * m))
-    X[:, :, 0] = dts[None, :]
-    X[:, :, 1:] = line[:, None, :]
-    f = np.asarray(r2opt.evaluate_strings(X.reshape(P * K, -1), np.repeat(qs, K, 0), np.repeat(qg, K, 0), arm,
-                                          spec).f).reshape(P, K)
+    if P == 0:
+        return X[:, 0]
+    X[:, :, 0] = np.geomspace(*settings.dt_bounds, K)[None, :]
+    X[:, :, 1:] = joint_line(qs, qg, m)[:, None, :]
+    f = np.asarray(r2opt.evaluate_strings(X.reshape(P * K, 1 + 2 * m), np.repeat(qs, K, 0), np.repeat(qg, K, 0), arm,
+                                          spec).f, dtype=float).reshape(P, K)
+    f = np.where(np.isfinite(f), f, np.inf)
     return X[np.arange(P), np.argmin(f, axis=1)]
 
 

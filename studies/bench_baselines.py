@@ -175,8 +175,9 @@ def _figure_cols(r) -> dict:
 
 def _warm_cols(w, cold) -> dict:
     """The columns of a warm solve ``w`` against the cold solve ``cold`` of the same problem."""
+    ratio = cold.iterations / max(w.iterations, 1)
     return {"solver": w.solver, "status": w.status, "success": w.success, "iterations": w.iterations,
-            "iteration_ratio": cold.iterations / max(w.iterations, 1), "objective": w.objective,
+            "iteration_ratio": ratio, "iteration_ratio_fail0": ratio if w.success else 0.0, "objective": w.objective,
             "objective_gap": w.objective / cold.objective - 1.0, "solve_time": w.solve_time}
 
 
@@ -347,10 +348,7 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
         base_done = done
         gap = start_gap_study(out_dir, TREE_PAIRS, GAP_CELLS, sqp=True,
                               progress=(lambda d, t: progress(base_done + d, total)) if progress else None)
-        gap = gap.assign(method="collocation", criterion="time", row="start-gap",
-                         warm_from=gap["warm_from"] + "@" + gap["n_cells"].astype(str) + "cells",
-                         solve_time_median=gap["solve_time"])
-        rows += gap.drop(columns=["solve_time"]).to_dict("records")
+        rows += gap_rows(gap)
     df = pd.DataFrame(rows)
     df.to_csv(out_dir / "baselines.csv", index=False)
     summary = summarise(df)
@@ -417,6 +415,17 @@ def warm_solver_study(
     return df
 
 
+def gap_rows(gap: pd.DataFrame) -> list[dict]:
+    """:func:`start_gap_study`'s rows as rows of :func:`run`: row ``start-gap``, ``warm_from`` ``<start>@<n>cells``,
+    the one solve's time as ``solve_time_median``."""
+    if gap.empty:
+        return []
+    gap = gap.assign(method="collocation", criterion="time", row="start-gap",
+                     warm_from=gap["warm_from"] + "@" + gap["n_cells"].astype(str) + "cells",
+                     solve_time_median=gap["solve_time"])
+    return gap.drop(columns=["solve_time"]).to_dict("records")
+
+
 def start_gap_study(
     out_dir: pathlib.Path,
     n_pairs: int = TREE_PAIRS,
@@ -432,7 +441,8 @@ def start_gap_study(
     along the tree's path), ``ga-answer`` (:func:`ga_answer`: the GA's own answer for the same ends, before the
     store's reconstruction) and ``ga-retimed`` (its path retimed). With ``sqp`` every start is also solved by the
     SQP warm solver (no IPOPT continuation). Per row: the start's duration ``start_T`` and its ratio to the cold
-    optimum ``start_T_ratio``; the iterations and ``iteration_ratio`` (cold/warm); the objective reached and its
+    optimum ``start_T_ratio``; the iterations and ``iteration_ratio`` (cold/warm; ``iteration_ratio_fail0`` is 0 for a
+    solve that failed: the warm-start target's median is of that column); the objective reached and its
     ``objective_gap`` to the cold one (another local optimum when it is not ~0). Per query (repeated on its rows):
     the GA answer's fitness ``ga_f`` and ``optimum_string_f``, the GA fitness of the cold optimum's own
     9-configuration string at the best of the time scalings ``STRING_SCALES`` (``optimum_string_scale``): the
@@ -497,8 +507,12 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
     if "solver" not in solved:
         solved["solver"] = ""
     solved["solver"] = solved["solver"].fillna("")
-    if "start_T_ratio" not in solved:  # the start-gap rows (full bench only)
-        solved["start_T_ratio"] = np.nan
+    for col in ("start_T_ratio", "objective_gap", "peak_ratio", "solve_time_median", "solver_time_median",
+                "overhead_ratio"):  # columns some row kinds lack (start_T_ratio: the full bench's start-gap rows)
+        if col not in solved:
+            solved[col] = np.nan
+    # a solve that did not succeed counts as no speed-up (the warm-start target's median)
+    solved["iteration_ratio_fail0"] = solved["iteration_ratio"].where(solved["success"].eq(True), 0.0)
     solved["solver_used"] = solved["solver"].where(solved["row"] != "warm", solved["solver"].str.split("+").str[0])
     groups = solved.groupby(["method", "criterion", "row", "warm_from", "solver_used", "grid_points"], dropna=False)
     out = groups.agg(
@@ -506,6 +520,7 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
         success=("success", "mean"),
         iterations_median=("iterations", "median"),
         iteration_ratio_median=("iteration_ratio", "median"),
+        iteration_ratio_fail0_median=("iteration_ratio_fail0", "median"),
         iteration_ratio_min=("iteration_ratio", "min"),
         objective_gap_median=("objective_gap", "median"),
         start_T_ratio_median=("start_T_ratio", "median"),

@@ -1,8 +1,8 @@
 """Benchmark of the GA: fitness and GA throughput (reference vs fast, same run), convergence curve.
 
-``run(out_dir, quick)`` writes ``ga_line_start.csv`` (:func:`line_start_gain`), ``ga_throughput.csv`` (evaluations per second, wall and CPU clock,
+``run(out_dir, quick)`` writes ``ga_throughput.csv`` (evaluations per second, wall and CPU clock,
 medians of repeats, and fast/reference ratios measured in the same run, for the paper's and the
-dense torque term) and ``ga_convergence.csv`` (median over a seeded set of 16-cell pairs of the
+dense torque term), ``ga_line_start.csv`` (:func:`line_start_gain`) and ``ga_convergence.csv`` (median over a seeded set of 16-cell pairs of the
 best f per generation and of its gap to the best f at the last generation, both criteria, both
 torque terms). ``quick=True`` shrinks repeats, problems and generations to run in seconds.
 """
@@ -167,8 +167,8 @@ def line_start_gain(quick: bool = False) -> pd.DataFrame:
     The default GA with and without it on the same problems and seeds (``convergence_problems``, 8 or 120
     ordered pairs of 16-cell representatives), both criteria. Per problem: f of the GA's polished best
     (``f_ga``), f of the answer (``f``), their ratio, ``from_line``, T and E_a of both; per criterion the batch's
-    wall time with and without the line start (``wall_line``, ``wall_without``: one run each after a warm-up,
-    the same run).
+    wall time with and without the line start (``wall_line``, ``wall_without``: medians of 3 alternating runs
+    after a warm-up, 1 with ``quick``).
     """
     if not _has_polish("line-start"):
         return pd.DataFrame()
@@ -178,12 +178,17 @@ def line_start_gain(quick: bool = False) -> pd.DataFrame:
     for criterion in ("time", "energy"):
         with_line, without = GASettings.default(), GASettings.default(line_start=False)
         solve_many(qs[:1], qg[:1], criterion, with_line, [0])  # warm-up (compilation, polisher build)
-        t0 = time.perf_counter()
-        b = solve_many(qs, qg, criterion, with_line, list(range(P)))
-        wall_line = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        b0 = solve_many(qs, qg, criterion, without, list(range(P)))
-        wall_without = time.perf_counter() - t0
+        walls: dict[bool, list[float]] = {True: [], False: []}
+        for rep in range(1 if quick else 3):  # alternating, so drifts of a shared machine hit both alike
+            for line in ((True, False) if rep % 2 == 0 else (False, True)):
+                t0 = time.perf_counter()
+                batch = solve_many(qs, qg, criterion, with_line if line else without, list(range(P)))
+                walls[line].append(time.perf_counter() - t0)
+                if line:
+                    b = batch
+                else:
+                    b0 = batch
+        wall_line, wall_without = float(np.median(walls[True])), float(np.median(walls[False]))
         for p in range(P):
             rows.append(dict(criterion=criterion, problem=p, f=float(b.breakdown.f[p]), f_ga=float(b0.breakdown.f[p]),
                              f_ratio=float(b.breakdown.f[p] / b0.breakdown.f[p]), from_line=bool(b.from_line[p]),

@@ -137,3 +137,27 @@ def test_the_sqp_warm_started_from_the_tree_answer_takes_3x_fewer_iterations_on_
         assert warm.success and warm.solver == "sqp", source
         assert warm.objective == pytest.approx(cold.objective, rel=1e-6), source
         assert cold.iterations >= 3 * warm.iterations, (source, cold.iterations, warm.iterations)
+
+
+def test_start_gap_rows_join_the_bench_and_its_summary_counts_failures_as_no_speed_up():
+    import pandas as pd
+
+    from studies.bench_baselines import gap_rows
+
+    gap = pd.DataFrame({
+        "n_cells": [16, 16, 16, 256], "query": ["paper/cells", "cells-0/cells", "cells-1/cells", "paper/cells"],
+        "warm_from": ["tree-retimed"] * 4, "solver": ["sqp"] * 4, "status": ["Solve_Succeeded"] * 4,
+        "success": [True, False, True, True], "iterations": [5, 4, 9, 6], "iterations_cold": [20, 20, 27, 24],
+        "iteration_ratio": [4.0, 5.0, 3.0, 4.0], "objective": [1.0] * 4, "objective_gap": [0.0] * 4,
+        "start_T_ratio": [1.5, 2.0, 1.2, 1.3], "solve_time": [1.0, 2.0, 3.0, 4.0],
+    })  # fmt: skip
+    rows = gap_rows(gap)
+    assert {r["warm_from"] for r in rows} == {"tree-retimed@16cells", "tree-retimed@256cells"}
+    assert all(r["row"] == "start-gap" and r["method"] == "collocation" and "solve_time" not in r for r in rows)
+    assert [r["solve_time_median"] for r in rows] == [1.0, 2.0, 3.0, 4.0]
+    assert gap_rows(gap.iloc[:0]) == []
+    summary = summarise(pd.DataFrame(rows)).set_index("warm_from")
+    s16 = summary.loc["tree-retimed@16cells"]
+    assert s16["queries"] == 3 and s16["iteration_ratio_median"] == 4.0
+    assert s16["iteration_ratio_fail0_median"] == 3.0  # 4, 0 (failed), 3
+    assert s16["start_T_ratio_median"] == 1.5

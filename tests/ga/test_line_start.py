@@ -18,7 +18,8 @@ def test_line_starts_lie_on_the_joint_line_at_the_best_grid_dt():
     X = line_starts(QS, QG, s, ARM, spec)
     assert X.shape == (4, 15)
     lo, hi = s.dt_bounds
-    grid = lo * (hi / lo) ** (np.arange(LINE_DTS) / (LINE_DTS - 1))
+    grid = np.geomspace(lo, hi, LINE_DTS)
+    np.testing.assert_allclose(grid, lo * (hi / lo) ** (np.arange(LINE_DTS) / (LINE_DTS - 1)), rtol=1e-15)
     for p in range(4):
         q = X[p, 1:].reshape(7, 2)
         np.testing.assert_allclose(q, QS[p] + np.arange(1, 8)[:, None] / 8 * (QG[p] - QS[p]), rtol=0, atol=1e-15)
@@ -26,6 +27,19 @@ def test_line_starts_lie_on_the_joint_line_at_the_best_grid_dt():
         f = np.ravel(r2opt.evaluate_strings(cand, QS[p], QG[p], ARM, spec).f)
         assert X[p, 0] == grid[np.argmin(f)]  # the lowest f of the grid, the first one on ties
     np.testing.assert_array_equal(line_starts(QS, QG, s, ARM, spec), X)  # no random stream: the same every call
+    np.testing.assert_array_equal(line_starts(QS[2:3], QG[2:3], s, ARM, spec), X[2:3])  # per problem, any batch
+    assert line_starts(QS[:0], QG[:0], s, ARM, spec).shape == (0, 15)
+
+
+def test_joint_line_is_the_one_rule_of_the_line_and_of_the_multistart():
+    from ga.polish import multistart_strings
+    from ga.solver import joint_line
+
+    q = joint_line(QS, QG, 7)
+    assert q.shape == (4, 14)
+    np.testing.assert_array_equal(joint_line(QS[1], QG[1], 7), q[1])
+    starts = multistart_strings(np.random.default_rng(0), 0, QS[1], QG[1], n_lines=3)
+    np.testing.assert_array_equal(starts[:, 1:], np.repeat(q[1][None], 3, 0))
 
 
 @pytest.mark.parametrize("criterion", ["time", "energy"])
@@ -36,22 +50,29 @@ def test_the_answer_is_the_better_polish_and_never_worse_than_without(criterion)
     # the GA itself is untouched: same strings before the polish, same polish of them
     np.testing.assert_array_equal(with_line.breakdown_before_polish.f, without.breakdown_before_polish.f)
     assert np.all(with_line.breakdown.f <= without.breakdown.f)
+    spec = GASettings.default().spec(criterion)
     for r, r0 in zip(with_line, without):
+        np.testing.assert_array_equal(r.polish.x, r0.polish.x)
         assert r.line_polish is not None and r0.line_polish is None and not r0.from_line
+        f_line = float(np.ravel(r2opt.evaluate_strings(r.line_polish.x[None], r.q_start, r.q_goal, ARM, spec).f)[0])
         if r.from_line:
             np.testing.assert_array_equal(r.x, r.line_polish.x)
-            assert r.f < r0.f
+            assert r.f == f_line < r0.f
         else:
             np.testing.assert_array_equal(r.x, r0.x)
-            assert r.line_polish.f_after >= r0.f
+            assert f_line >= r0.f
+    assert with_line.from_line.any()
 
 
-def test_solve_equals_solve_many_with_the_line_start():
-    batch = solve_many(QS, QG, "time", GASettings.default(**SMALL), [1, 2, 3, 4], ARM)
+@pytest.mark.parametrize("criterion", ["time", "energy"])  # energy: the GA's answer is kept on 3 of the 4
+def test_solve_equals_solve_many_with_the_line_start(criterion):
+    batch = solve_many(QS, QG, criterion, GASettings.default(**SMALL), [1, 2, 3, 4], ARM)
     for p in range(4):
-        r = solve(QS[p], QG[p], "time", GASettings.default(**SMALL), seed=p + 1, arm=ARM, configurations=True)
+        r = solve(QS[p], QG[p], criterion, GASettings.default(**SMALL), seed=p + 1, arm=ARM, configurations=True)
         np.testing.assert_array_equal(r.x, batch.x[p])
         assert r.from_line == bool(batch.from_line[p])
+    if criterion == "energy":
+        assert not batch.from_line.all()
 
 
 def test_the_default_ga_comes_close_to_the_collocation_minimum_time_on_the_paper_query():
