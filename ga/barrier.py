@@ -94,6 +94,8 @@ class BarrierPolisher(PolisherBase):
     settings : BarrierSettings
     """
 
+    fixed_dt_ok = False  # the barrier needs a box of some width in Δt
+
     def __init__(
         self,
         arm: Arm = Arm(),
@@ -103,13 +105,9 @@ class BarrierPolisher(PolisherBase):
     ) -> None:
         from ._barrier_kernel import residual_data
 
-        lo, hi = (float(b) for b in dt_bounds)
-        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 < lo < hi):
-            raise ValueError(f"dt_bounds must be finite with 0 < lo < hi, got {dt_bounds!r}")
         if not isinstance(settings, BarrierSettings):
             raise ValueError(f"settings must be a BarrierSettings, got {type(settings).__name__}")
-        self.arm, self.spec, self.dt_bounds, self.settings = arm, spec, (lo, hi), settings
-        self._x_lo, self._x_hi = self._box()
+        self._setup(arm, spec, dt_bounds, settings)
         self._data = residual_data(arm, spec)
         self._opt = settings.array()
 

@@ -238,8 +238,8 @@ def fitness_function(arm: Arm, spec: FitnessSpec):
 
 class PolisherBase:
     """What every polisher shares: input checks, the score by :func:`r2opt.evaluate_strings`, the
-    "never worse than the start" rule and the batch form. A subclass sets ``arm``, ``spec``,
-    ``dt_bounds``, ``settings``, ``_x_lo``, ``_x_hi`` and implements :meth:`_solve`.
+    "never worse than the start" rule and the batch form. A subclass calls :meth:`_setup` and implements
+    :meth:`_solve`.
     """
 
     arm: Arm
@@ -247,6 +247,17 @@ class PolisherBase:
     dt_bounds: tuple[float, float]
     _x_lo: np.ndarray
     _x_hi: np.ndarray
+    #: whether lo == hi (a fixed Δt) is allowed; an interior-point box needs a width
+    fixed_dt_ok: bool = True
+
+    def _setup(self, arm: Arm, spec: FitnessSpec, dt_bounds: tuple[float, float], settings) -> None:
+        """Check ``dt_bounds`` and set ``arm``, ``spec``, ``dt_bounds``, ``settings`` and the string's box."""
+        lo, hi = (float(b) for b in dt_bounds)
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 < lo and (lo <= hi if self.fixed_dt_ok else lo < hi)):
+            rule = "0 < lo <= hi" if self.fixed_dt_ok else "0 < lo < hi"
+            raise ValueError(f"dt_bounds must be finite with {rule}, got {dt_bounds!r}")
+        self.arm, self.spec, self.dt_bounds, self.settings = arm, spec, (lo, hi), settings
+        self._x_lo, self._x_hi = self._box()
 
     def _solve(self, x: np.ndarray, p: np.ndarray) -> tuple[str, int, np.ndarray | None, float]:
         """Run the solver from string ``x`` with ends ``p`` = [q_start, q_goal]:
@@ -384,10 +395,7 @@ class Polisher(PolisherBase):
     ) -> None:
         import casadi as ca
 
-        lo, hi = (float(b) for b in dt_bounds)
-        if not (np.isfinite(lo) and np.isfinite(hi) and 0.0 < lo <= hi):
-            raise ValueError(f"dt_bounds must be finite with 0 < lo <= hi, got {dt_bounds!r}")
-        self.arm, self.spec, self.dt_bounds, self.settings = arm, spec, (lo, hi), settings
+        self._setup(arm, spec, dt_bounds, settings)
         beta = spec.beta
         nx = spec.string_length
 
@@ -433,7 +441,6 @@ class Polisher(PolisherBase):
 
         lbz = np.zeros(lay.size)
         ubz = np.full(lay.size, np.inf)
-        self._x_lo, self._x_hi = self._box()
         lbz[lay.x], ubz[lay.x] = self._x_lo, self._x_hi
         self._lbz, self._ubz = lbz, ubz
 

@@ -119,6 +119,9 @@ class GASettings:
             raise ValueError(f"line_start must be True or False, got {self.line_start!r}")
         if self.polisher not in POLISHERS:
             raise ValueError(f"polisher must be one of {POLISHERS}, got {self.polisher!r}")
+        if self.polish and self.polisher == "barrier" and lo == hi:
+            raise ValueError(f"dt_bounds {self.dt_bounds!r} fix Δt: the barrier polish needs lo < hi "
+                             "(use polisher='ipopt' or polish=False)")
         if self.backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
 

@@ -163,7 +163,8 @@ def solve_many(
 
         x_ga, _, hb, hm = evolve_fast(states, qs, qg, arm, spec, settings, progress)
     before = r2opt.evaluate_strings(x_ga, qs, qg, arm, spec)
-    x, after, pol, line_pol, from_line = x_ga, before, None, None, None
+    x, after, pol, line_pol = x_ga, before, None, None
+    from_line = np.zeros(P, dtype=bool)
     if settings.polish and P:
         try:
             from .polish import get_polisher, polisher_settings
@@ -189,8 +190,6 @@ def solve_many(
                 x = np.where(from_line[:, None], x_line, x)
                 after = r2opt.evaluate_strings(x, qs, qg, arm, spec)
     wall = time.perf_counter() - t0
-    if line_pol is None:
-        from_line = np.zeros(P, dtype=bool)
     return GABatch(
         x=x,
         q_start=qs,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ga import GASettings, solve
@@ -76,11 +76,17 @@ def test_exact_derivatives_match_central_differences(spec):
 
 @settings(max_examples=200, deadline=None)
 @given(c=st.floats(-50, 50), lim=st.sampled_from([0.0, 5.0, 16.0]), w=st.floats(0.1, 10), mu=st.floats(1e-9, 1.0))
+@example(c=5.0, lim=5.0, w=1.0, mu=1e-9)
+@example(c=-16.0, lim=16.0, w=0.1, mu=1e-9)
 def test_slack_floor_is_the_barrier_minimiser(c, lim, w, mu):
     u = _slack_floor(c, lim, w, mu)
-    assert u > max(c - lim, -c - lim, 0.0)  # strictly feasible
-    grad = w - mu * (1.0 / (u - c + lim) + 1.0 / (u + c + lim) + 1.0 / u)
-    curv = mu * (1.0 / (u - c + lim) ** 2 + 1.0 / (u + c + lim) ** 2 + 1.0 / u**2)
+    a1, a2 = c - lim, -c - lim
+    assert u > max(a1, a2, 0.0)  # strictly feasible
+    # the slacks as u − a_k: (u − c) + lim cancels when |c| = lim and u ~ μ (found by hypothesis: c = lim = 5,
+    # μ = 1e-9 gave a relative error of 4e-8 in the test's own gradient, not in the floor)
+    t1, t2 = u - a1, u - a2
+    grad = w - mu * (1.0 / t1 + 1.0 / t2 + 1.0 / u)
+    curv = mu * (1.0 / t1**2 + 1.0 / t2**2 + 1.0 / u**2)
     assert abs(grad) <= 1e-9 * max(w, curv * u)
 
 

@@ -40,6 +40,7 @@ def test_evaluation_count():
         (dict(sigma=-1.0), "sigma"),
         (dict(dt_bounds=(0.5, 0.1)), "dt_bounds"),
         (dict(dt_bounds=(0.0, 1.0)), "dt_bounds"),
+        (dict(dt_bounds=(0.5, 0.5)), "dt_bounds"),  # a fixed Δt and the barrier polish (the default polisher)
         (dict(generations=-1), "generations"),
         (dict(generations=2.5), "generations"),
         (dict(m=0), "m"),
@@ -51,3 +52,8 @@ def test_evaluation_count():
 def test_bad_settings_raise(kw, word):
     with pytest.raises(ValueError, match=word):
         GASettings(**kw)
+
+
+def test_a_fixed_dt_is_allowed_where_no_barrier_polish_needs_a_box():
+    assert GASettings(dt_bounds=(0.5, 0.5), polish=False).dt_bounds == (0.5, 0.5)
+    assert GASettings(dt_bounds=(0.5, 0.5), polisher="ipopt").dt_bounds == (0.5, 0.5)
