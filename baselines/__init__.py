@@ -2,7 +2,9 @@
 
 * :func:`collocate` / :class:`Collocation` — locally optimal continuous motions (minimum time or
   minimum energy) by direct collocation, built once per (arm, criterion, settings), warm-startable
-  from any :class:`r2opt.Trajectory`;
+  from any :class:`r2opt.Trajectory`, and verified on the dense grid by default (:mod:`baselines.verify`);
+* :func:`reference` — the best verified collocation answer found by a documented multistart,
+  polished on a finer transcription: the optimum every gap in r2opt is measured against;
 * :func:`retime` — time-optimal retiming of any path under the torque limits (TOPP-RA);
 * :func:`straight_line` — the joint line between two configurations, a path to retime.
 
@@ -14,8 +16,12 @@ from __future__ import annotations
 
 import logging
 
-from .collocation import Collocation, CollocationResult, CollocationSettings, SolveStage, cold_guess, collocate
+from .collocation import Collocation, CollocationSettings, cold_guess, collocate
+from .layout import NLPLayout
+from .result import CollocationResult, SolveResult, SolveStage, VerifyRound
+from .verify import VerifySettings, interval_peaks
 from .paths import straight_line
+from .reference import ReferenceResult, ReferenceSettings, StartOutcome, detour_start, reference
 from .retiming import RetimeResult, RetimeSettings, retime
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
@@ -24,11 +30,21 @@ __all__ = [
     "Collocation",
     "CollocationResult",
     "CollocationSettings",
+    "ReferenceResult",
+    "ReferenceSettings",
     "RetimeResult",
     "RetimeSettings",
+    "NLPLayout",
+    "SolveResult",
     "SolveStage",
+    "StartOutcome",
+    "VerifyRound",
+    "VerifySettings",
+    "interval_peaks",
     "cold_guess",
     "collocate",
+    "detour_start",
+    "reference",
     "retime",
     "straight_line",
 ]

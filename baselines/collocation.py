@@ -39,13 +39,18 @@ from typing import Any, Literal, Mapping, Sequence
 
 import numpy as np
 
-from r2opt import Arm, DenseFigures, Trajectory, dense_figures, inverse, potential_energy, torque_from_trig
+from r2opt import Arm, Trajectory, dense_figures, inverse, potential_energy, torque_from_trig
+from r2opt.dense import RANGE_SLACK
 from r2opt.kinematics import check_point
 
 from . import solvers as sv
 from . import transcription as tr
+from .layout import NLPLayout
+from .result import CollocationResult, SolveStage, VerifyRound
+from .verify import QUADRATURE_STATUS, ROUND_LIMIT_STATUS, VerifySettings, interval_peaks
+from .warm import Bounds, RunOutput, run_chain
 
-__all__ = ["CollocationSettings", "Collocation", "CollocationResult", "SolveStage", "collocate", "cold_guess"]
+__all__ = ["CollocationSettings", "Collocation", "collocate", "cold_guess"]
 
 logger = logging.getLogger(__name__)
 
@@ -130,6 +135,11 @@ class CollocationSettings:
         working set, also across solves, so without this a solve's outcome depends on the solve
         before it (measured: the same start converging after one history and diverging after
         another); with it, a result depends on its inputs only.
+    verify : bool
+        Check every converged answer on the 1 ms dense grid and refine the transcription until it
+        passes (:mod:`baselines.verify`); on by default. ``False`` returns IPOPT's answer as it is.
+    verify_settings : VerifySettings
+        Round limit, tolerance and margin of the verification.
     """
 
     intervals: int = 40
@@ -148,6 +158,8 @@ class CollocationSettings:
     dual_ipopt: Any = None
     blocksqp: Any = field(default_factory=tuple)
     sqp_fresh: bool = True
+    verify: bool = True
+    verify_settings: VerifySettings = VerifySettings()
 
     def __post_init__(self) -> None:
         if not (isinstance(self.intervals, int) and self.intervals >= 2):
@@ -171,6 +183,10 @@ class CollocationSettings:
             raise ValueError(f"sqp_fallback must be True or False, got {self.sqp_fallback!r}")
         if not isinstance(self.sqp_fresh, bool):
             raise ValueError(f"sqp_fresh must be True or False, got {self.sqp_fresh!r}")
+        if not isinstance(self.verify, bool):
+            raise ValueError(f"verify must be True or False, got {self.verify!r}")
+        if not isinstance(self.verify_settings, VerifySettings):
+            raise ValueError(f"verify_settings must be a VerifySettings, got {type(self.verify_settings).__name__}")
         sqp = sv.freeze(sv.DEFAULT_SQP, "SQP option", nested=True)
         object.__setattr__(self, "sqp", sv.freeze(dict(sqp) | dict(sv.freeze(self.sqp, "SQP option", nested=True)),
                                                   "SQP option", nested=True))
@@ -196,86 +212,6 @@ class CollocationSettings:
         if kind == "blocksqp":
             return sv.thaw(self.blocksqp)
         return self.ipopt_options(warm, duals)
-
-
-@dataclass(frozen=True)
-class CollocationResult:
-    """What one collocation solve gives.
-
-    Attributes
-    ----------
-    trajectory : Trajectory or None
-        The transcription's own cubic (``None`` only if IPOPT returned non-finite values).
-    objective : float
-        IPOPT's objective: T [s] or the Simpson energy E [J].
-    figures : DenseFigures or None
-        :func:`r2opt.dense_figures` of the trajectory (1 ms resampling).
-    status : str
-        IPOPT's return status (``"Solve_Succeeded"``, ``"Infeasible_Problem_Detected"``, …).
-    success : bool
-        IPOPT's own success flag.
-    iterations : int
-    solve_time : float
-        Wall time of :meth:`Collocation.solve` without the dense scoring [s].
-    solver_time : float
-        CasADi/IPOPT's own ``t_wall_total`` [s].
-    node_energy : float
-        Composite-Simpson energy of |τ_i q̇_i| at the quadrature points (both criteria).
-    node_peak_ratio : float
-        max |τ_i|/τ_i,max over the torque check points (what the NLP saw).
-    criterion, warm : str, bool
-    q_start, q_goal : arrays (2,)
-    starts : int
-        Solves behind this result (1, or the number of starts of :meth:`Collocation.solve_best`).
-    total_solve_time : float
-        Wall time of all of them [s] (the ``solve_time`` for a single solve).
-    solver : str
-        Who solved it: ``"ipopt"``, ``"sqp"``, ``"blocksqp"``, or ``"sqp+ipopt"`` /
-        ``"blocksqp+ipopt"`` (a failed SQP continued by IPOPT).
-    stages : tuple of SolveStage
-        Every solver run of this solve, in order, with its own status and iterations;
-        ``status``/``success`` are the last stage's, ``iterations`` and ``solver_time`` their sums.
-    qp_solves : int
-        QPs solved by the SQP stages (one per SQP iteration, plus any the line search needs).
-    lam_x, lam_g : arrays or None
-        The multipliers of the bounds and constraints at the result (to start a nearby solve).
-    """
-
-    trajectory: Trajectory | None
-    objective: float
-    figures: DenseFigures | None
-    status: str
-    success: bool
-    iterations: int
-    solve_time: float
-    solver_time: float
-    node_energy: float
-    node_peak_ratio: float
-    criterion: str
-    warm: bool
-    q_start: np.ndarray
-    q_goal: np.ndarray
-    starts: int = 1
-    total_solve_time: float = float("nan")
-    solver: str = "ipopt"
-    stages: tuple = ()
-    qp_solves: int = 0
-    lam_x: np.ndarray | None = None
-    lam_g: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class SolveStage:
-    """One solver run inside a solve: ``solver`` ("ipopt" | "sqp" | "blocksqp"), its own return status,
-    success flag, iterations (IPOPT's or SQP iterations), CasADi's ``t_wall_total`` [s] and the QPs
-    it solved (SQP only)."""
-
-    solver: str
-    status: str
-    success: bool
-    iterations: int
-    solver_time: float
-    qp_solves: int = 0
 
 
 def _check_configuration(q: Any, what: str, limit: float) -> np.ndarray:
@@ -393,61 +329,73 @@ class Collocation:
         g = ca.vertcat(*g_parts)
 
         self._nlp = {"x": x, "p": p, "f": f, "g": g}
-        self._n_x = x.shape[0]
+        self.layout = NLPLayout(n, s.torque_points, n_pow if energy else 0)
+        lay = self.layout
+        assert lay.size == x.shape[0] and lay.constraints == g.shape[0]
+        self._n_x = lay.size
         # bounds
-        lbx = np.full(self._n_x, -np.inf)
-        ubx = np.full(self._n_x, np.inf)
+        lbx = np.full(lay.size, -np.inf)
+        ubx = np.full(lay.size, np.inf)
         lbx[0], ubx[0] = s.T_min, s.T_max
-        iq = slice(1, 1 + 2 * (n + 1))
-        iv = slice(iq.stop, iq.stop + 2 * (n + 1))
-        lbx[iq], ubx[iq] = -s.joint_limit, s.joint_limit
-        v_idx = np.arange(iv.start, iv.stop)
-        for k in (0, n):  # rest at both ends
-            lbx[v_idx[2 * k: 2 * k + 2]] = 0.0
-            ubx[v_idx[2 * k: 2 * k + 2]] = 0.0
-        if energy:
-            lbx[1 + 6 * (n + 1):] = 0.0
-        self._lbx, self._ubx = lbx, ubx
-        n_eq = g_defect.shape[0] + g_ends.shape[0]
-        n_tq = g_torque.shape[0]
-        self._lbg = np.concatenate([np.zeros(n_eq), -np.ones(n_tq), np.zeros(g.shape[0] - n_eq - n_tq)])
-        self._ubg = np.concatenate([np.zeros(n_eq), np.ones(n_tq), np.zeros(g.shape[0] - n_eq - n_tq)])
+        lbx[lay.q], ubx[lay.q] = -s.joint_limit, s.joint_limit
+        rest = lay.qd_index(np.array([0, 0, n, n]), np.array([0, 1, 0, 1]))  # rest at both ends
+        lbx[rest] = ubx[rest] = 0.0
+        lbx[lay.slacks] = 0.0
+        lbg = np.zeros(lay.constraints)
+        ubg = np.zeros(lay.constraints)
+        lbg[lay.torque], ubg[lay.torque] = -1.0, 1.0
+        self._bounds = Bounds(lbx, ubx, lbg, ubg)
         # numeric helpers, built once
         x_state = ca.vertcat(T, ca.vec(Q), ca.vec(V), ca.vec(A))
         self._figures_fn = ca.Function("nodes", [x_state], [power, node_energy, ca.mmax(ca.fabs(g_torque))])
         self._g_fn = ca.Function("g", [x, p], [g])
-        self._solver("ipopt")
+        self.prepare_solver("ipopt")
 
+    @property
+    def bounds(self) -> Bounds:
+        """A copy of the NLP's bounds (x and g) as built."""
+        return self._bounds.copy()
+
+    # ------------------------------------------------------------------ solvers
     def _solver_key(self, kind: str, warm: bool = False, duals: bool = False) -> tuple:
         # warm and cold share one solver if their options agree
         return (kind, sv.freeze(self.settings.solver_options(kind, warm, duals), "option", nested=True))
 
-    def _solver(self, kind: str, warm: bool = False, duals: bool = False) -> Any:
-        """The CasADi solver ``kind`` for these options, built on first use and kept."""
+    def prepare_solver(self, kind: str = "ipopt", warm: bool = False, duals: bool = False) -> Any:
+        """The CasADi solver ``kind`` of a cold (``warm``, multiplier-started ``duals``) solve.
+
+        Built on first use and kept, so a caller that times solves can build it beforehand.
+        """
         key = self._solver_key(kind, warm, duals)
         if key not in self._solvers:
             name = f"colloc_{self.criterion}_{kind}_{len(self._solvers)}"
             self._solvers[key] = sv.build_solver(kind, name, self._nlp, sv.thaw(key[1]))
         return self._solvers[key]
 
-    def _drop_solver(self, kind: str, warm: bool = False) -> None:
+    def drop_solver(self, kind: str, warm: bool = False) -> None:
         """Forget a solver (rebuilt on next use). After a failed QP, qpOASES keeps the failed QP's
         working set in the solver's memory and hot-starts the next solve's first QP from it, which
         then fails too ("previous QP is not solved"): a failed SQP solve drops its solver."""
         self._solvers.pop(self._solver_key(kind, warm), None)
 
-    def _violation(self, x: np.ndarray, p: np.ndarray) -> float:
+    def constraint_values(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """g(x, p), the NLP's constraint rows in :class:`NLPLayout` order."""
+        return np.asarray(self._g_fn(np.asarray(x, float), np.asarray(p, float))).ravel()
+
+    def violation(self, x: np.ndarray, p: np.ndarray, bounds: Bounds | None = None) -> float:
         """max violation of the bounds and constraints at x (inf if x is not finite)."""
         if not np.isfinite(x).all():
             return math.inf
+        b = self._bounds if bounds is None else bounds
         g = np.asarray(self._g_fn(x, p)).ravel()
-        v = np.concatenate([self._lbg - g, g - self._ubg, self._lbx - x, x - self._ubx, [0.0]])
+        v = np.concatenate([b.lbg - g, g - b.ubg, b.lbx - x, x - b.ubx, [0.0]])
         return float(np.max(v[np.isfinite(v)]))
 
-    def _run(self, kind: str, warm: bool, x0: np.ndarray, p: np.ndarray, duals: tuple | None = None):
-        """One solver run: (x, f, lam_x, lam_g, SolveStage). A CasADi error is a failed stage."""
-        solver = self._solver(kind, warm, duals is not None)
-        args = dict(x0=x0, p=p, lbx=self._lbx, ubx=self._ubx, lbg=self._lbg, ubg=self._ubg)
+    def run(self, kind: str, warm: bool, x0: np.ndarray, p: np.ndarray, bounds: Bounds,
+            duals: tuple | None = None) -> RunOutput:
+        """One solver run from x0 within ``bounds``. A CasADi error is a failed stage, never raised."""
+        solver = self.prepare_solver(kind, warm, duals is not None)
+        args = dict(x0=x0, p=p, lbx=bounds.lbx, ubx=bounds.ubx, lbg=bounds.lbg, ubg=bounds.ubg)
         if duals is not None:
             args.update(lam_x0=duals[0], lam_g0=duals[1])
         try:
@@ -455,16 +403,18 @@ class Collocation:
         except RuntimeError as exc:  # the QP solver raised despite error_on_fail=False
             msg = str(exc).strip().splitlines()[-1] if str(exc).strip() else "unknown"
             stage = SolveStage(kind, f"Solver_Error ({msg})", False, 0, float("nan"))
-            return x0, float("nan"), None, None, stage
+            return RunOutput(x0, float("nan"), None, None, stage)
         st = sv.run_stats(solver)
         stage = SolveStage(kind, st["status"], st["success"], st["iterations"], st["solver_time"], st["qp_solves"])
         x = np.asarray(sol["x"]).ravel()
-        return x, float(sol["f"]), np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel(), stage
+        return RunOutput(x, float(sol["f"]), np.asarray(sol["lam_x"]).ravel(), np.asarray(sol["lam_g"]).ravel(), stage)
 
     # ------------------------------------------------------------------ initial points
-    def _initial_point(
-        self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None, T_guess: float | None = None
+    def initial_point(
+        self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None = None,
+        T_guess: float | None = None,
     ) -> np.ndarray:
+        """The NLP's x for the cold guess (of duration ``T_guess``) or sampled from ``warm_start``."""
         s = self.settings
         n = s.intervals
         if warm_start is None:
@@ -480,11 +430,86 @@ class Collocation:
             qd = warm_start.qd(t) * scale
             qdd = warm_start.qdd(t) * scale**2
             q = np.clip(q, -s.joint_limit, s.joint_limit)
-        state = np.concatenate([[T], q.ravel(), qd.ravel(), qdd.ravel()])
+        state = self.layout.pack_state(T, q, qd, qdd)
         if self.criterion == "energy":
             power = np.asarray(self._figures_fn(state)[0]).ravel()
             state = np.concatenate([state, np.maximum(power, 0.0), np.maximum(-power, 0.0)])
         return state
+
+    def trajectory(self, x: np.ndarray) -> Trajectory | None:
+        """The transcription's cubic of x (None if x is not finite or T ≤ 0)."""
+        T, q, qd, qdd = self.layout.unpack(x)
+        if not (np.isfinite(x).all() and T > 0):
+            return None
+        return Trajectory.from_ppoly(tr.to_ppoly(T, q, qd, qdd), f"collocation-{self.criterion}")
+
+    # ------------------------------------------------------------------ verification
+    def _verify(self, out: RunOutput, stages: list, p: np.ndarray, bounds: Bounds, verify: VerifySettings):
+        """Check ``out`` densely and refine until it passes (:mod:`baselines.verify`).
+
+        Returns (output, verified, rounds, status): the last run's output, whether its answer
+        passed, every check, and the status to report.
+        """
+        lay, arm = self.layout, self.arm
+        rounds: list[VerifyRound] = []
+        energy = self.criterion == "energy"
+        for r in range(verify.rounds + 1):
+            t0 = time.perf_counter()
+            if not out.stage.success:
+                return out, False, rounds, out.stage.status
+            traj = self.trajectory(out.x)
+            if traj is None:
+                return out, False, rounds, out.stage.status
+            pk = interval_peaks(traj, arm, verify.dt)
+            gap = math.nan
+            if energy:
+                e_nodes = float(self._figures_fn(out.x[: lay.state_size])[1])
+                gap = abs(pk.energy - e_nodes) / max(pk.energy, 1e-12)
+            torque_ok = pk.peak_ratio <= 1.0 + verify.tol
+            range_ok = pk.range_ok()
+            quad_ok = not energy or gap <= verify.quadrature_tol
+            if torque_ok and range_ok:
+                rounds.append(VerifyRound(pk.peak_ratio, range_ok, gap, quad_ok, 0, 0, time.perf_counter() - t0))
+                return out, quad_ok, rounds, (out.stage.status if quad_ok else QUADRATURE_STATUS)
+            if r == verify.rounds:
+                rounds.append(VerifyRound(pk.peak_ratio, range_ok, gap, False, 0, 0, time.perf_counter() - t0))
+                return out, False, rounds, ROUND_LIMIT_STATUS
+            tightened = self._tighten(bounds, pk, out.x, verify)
+            duals = (out.lam_x, out.lam_g) if out.lam_x is not None else None
+            nxt = self.run("ipopt", True, out.x, p, bounds, duals)
+            stages.append(nxt.stage)
+            if not nxt.stage.success and duals is not None:  # a multiplier start can stall: try primal only
+                nxt = self.run("ipopt", True, out.x, p, bounds)
+                stages.append(nxt.stage)
+            rounds.append(VerifyRound(pk.peak_ratio, range_ok, gap, False, tightened, nxt.stage.iterations,
+                                      time.perf_counter() - t0))
+            out = nxt
+        raise AssertionError("unreachable")  # pragma: no cover
+
+    def _tighten(self, bounds: Bounds, pk, x: np.ndarray, verify: VerifySettings) -> int:
+        """Tighten the bounds of the failing intervals in place (module :mod:`baselines.verify`)."""
+        lay = self.layout
+        n = lay.intervals
+        count = 0
+        for k, i in zip(*np.nonzero(pk.ratio > 1.0 + 0.5 * verify.tol)):
+            rows = lay.torque_rows(int(k), int(i))
+            factor = 1.0 / (pk.ratio[k, i] * (1.0 + verify.margin))
+            bounds.lbg[rows] *= factor
+            bounds.ubg[rows] *= factor
+            count += len(rows)
+        _, q, _, _ = lay.unpack(x)
+        for k, i in zip(*np.nonzero(pk.angle > np.pi + RANGE_SLACK)):
+            step = (pk.angle[k, i] - np.pi) * (1.0 + verify.margin) + 1e-9
+            for node in (int(k), int(k) + 1):
+                if 0 < node < n:  # the end nodes are the requested configurations
+                    j = lay.q_index(node, int(i))
+                    v = q[node, int(i)]  # move the node inward from where it is by the excess
+                    if v >= 0.0:
+                        bounds.ubx[j] = min(bounds.ubx[j], v - step)
+                    else:
+                        bounds.lbx[j] = max(bounds.lbx[j], v + step)
+                    count += 1
+        return count
 
     # ------------------------------------------------------------------ solve
     def solve(
@@ -494,6 +519,7 @@ class Collocation:
         warm_start: Trajectory | None = None,
         T_guess: float | None = None,
         duals: "CollocationResult | tuple[np.ndarray, np.ndarray] | None" = None,
+        verify: bool | None = None,
     ) -> CollocationResult:
         """Solve from ``q_start`` to ``q_goal`` (joint configurations), cold or from ``warm_start``.
 
@@ -502,14 +528,20 @@ class Collocation:
         last iterate if ``settings.sqp_fallback`` (both stages in ``stages``). ``duals`` (a result
         of this NLP, e.g. a nearby query's, or ``(lam_x, lam_g)``) starts IPOPT from those
         multipliers with the ``dual_ipopt`` options; its primal start is ``warm_start``, or the
-        result's own trajectory if none is given. A failed solve is reported in
-        ``status``/``success`` (the last iterate is kept), never raised.
+        result's own trajectory if none is given.
+
+        ``verify`` (default ``settings.verify``) checks the converged answer on the dense grid and
+        refines the transcription until it passes (:mod:`baselines.verify`): ``success`` is then
+        "converged and verified", ``verified`` and ``rounds`` say how, and a solve that still fails
+        after ``settings.verify_settings.rounds`` re-solves has status ``Verify_Round_Limit``.
+        A failed solve is reported in ``status``/``success`` (the last iterate is kept), never raised.
         """
         if T_guess is not None and not (isinstance(T_guess, (int, float)) and math.isfinite(T_guess) and T_guess > 0):
             raise ValueError(f"T_guess must be a positive finite number, got {T_guess!r}")
         lim = self.settings.joint_limit
         q_start = _check_configuration(q_start, "q_start", lim)
         q_goal = _check_configuration(q_goal, "q_goal", lim)
+        verify = self.settings.verify if verify is None else bool(verify)
         lam = None
         if duals is not None:
             if isinstance(duals, CollocationResult):
@@ -517,57 +549,45 @@ class Collocation:
                     warm_start = duals.trajectory
                 duals = (duals.lam_x, duals.lam_g)
             lam = tuple(np.asarray(d, dtype=float).ravel() if d is not None else None for d in duals)
-            if lam[0] is None or lam[1] is None or lam[0].shape != (self._n_x,) or lam[1].shape != self._lbg.shape:
+            if lam[0] is None or lam[1] is None or lam[0].shape != (self._n_x,) or lam[1].shape != self._bounds.lbg.shape:
                 raise ValueError(
-                    f"duals must hold lam_x of size {self._n_x} and lam_g of size {self._lbg.size} "
+                    f"duals must hold lam_x of size {self._n_x} and lam_g of size {self._bounds.lbg.size} "
                     "(a result of this NLP)"
                 )
             if warm_start is None:
                 raise ValueError("duals need a primal start: give warm_start (or a result with a trajectory)")
         warm = warm_start is not None
         t0 = time.perf_counter()
-        x0 = self._initial_point(q_start, q_goal, warm_start, T_guess)
+        x0 = self.initial_point(q_start, q_goal, warm_start, T_guess)
         p = np.concatenate([q_start, q_goal])
-        stages = []
-        kind = self.settings.warm_solver
-        if warm and lam is None and kind != "ipopt":
-            if self.settings.sqp_fresh:
-                self._drop_solver(kind, True)  # no qpOASES working set carried over from an earlier solve
-            x, objective, lam_x, lam_g, stage = self._run(kind, True, x0, p)
-            stages.append(stage)
-            if not stage.success:
-                self._drop_solver(kind, True)
-                logger.info("SQP warm solve (%s) %s -> %s: %s", self.criterion, q_start, q_goal, stage.status)
-                if self.settings.sqp_fallback:
-                    start = x if self._violation(x, p) <= self._violation(x0, p) else x0
-                    x, objective, lam_x, lam_g, stage = self._run("ipopt", True, start, p)
-                    stages.append(stage)
-        else:
-            x, objective, lam_x, lam_g, stage = self._run("ipopt", warm, x0, p, lam)
-            stages.append(stage)
-        n = self.settings.intervals
-        T = float(x[0])
-        nodes = x[1: 1 + 6 * (n + 1)]
-        q, qd, qdd = (nodes[i * 2 * (n + 1): (i + 1) * 2 * (n + 1)].reshape(n + 1, 2) for i in range(3))
-        _, e_nodes, peak = self._figures_fn(x[: 1 + 6 * (n + 1)])
-        traj = None
-        if np.isfinite(x).all() and T > 0:
-            label = f"collocation-{self.criterion}"
-            traj = Trajectory.from_ppoly(tr.to_ppoly(T, q, qd, qdd), label)
+        bounds = self.bounds
+        s = self.settings
+        out, stages = run_chain(self, x0, p, bounds, warm, s.warm_solver, lam, s.sqp_fresh, s.sqp_fallback)
+        chain = "+".join(st.solver for st in stages)
+        verified, rounds, status, verify_time = None, (), out.stage.status, 0.0
+        if verify:
+            tv = time.perf_counter()
+            out, verified, rounds, status = self._verify(out, stages, p, bounds, s.verify_settings)
+            verify_time = time.perf_counter() - tv
+            if len(rounds) > 1:
+                chain += "+verify"
+        x = out.x
+        _, e_nodes, peak = self._figures_fn(x[: self.layout.state_size])
+        traj = self.trajectory(x)
         solve_time = time.perf_counter() - t0
-        last = stages[-1]
-        if not last.success:
-            logger.warning("collocation (%s) %s -> %s: %s", self.criterion, q_start, q_goal, last.status)
+        success = out.stage.success if verified is None else bool(verified)
+        if not success:
+            logger.warning("collocation (%s) %s -> %s: %s", self.criterion, q_start, q_goal, status)
         figures = dense_figures(traj, self.arm) if traj is not None else None
         return CollocationResult(
             trajectory=traj,
-            objective=objective,
+            objective=out.f,
             figures=figures,
-            status=last.status,
-            success=last.success,
-            iterations=int(sum(max(s.iterations, 0) for s in stages)),
+            status=status,
+            success=success,
+            iterations=int(sum(max(st.iterations, 0) for st in stages)),
             solve_time=solve_time,
-            solver_time=float(sum(s.solver_time for s in stages)),
+            solver_time=float(sum(st.solver_time for st in stages)),
             node_energy=float(e_nodes),
             node_peak_ratio=float(peak),
             criterion=self.criterion,
@@ -575,11 +595,15 @@ class Collocation:
             q_start=q_start,
             q_goal=q_goal,
             total_solve_time=solve_time,
-            solver="+".join(s.solver for s in stages),
+            solver=chain,
             stages=tuple(stages),
-            qp_solves=int(sum(s.qp_solves for s in stages)),
-            lam_x=lam_x,
-            lam_g=lam_g,
+            qp_solves=int(sum(st.qp_solves for st in stages)),
+            lam_x=out.lam_x,
+            lam_g=out.lam_g,
+            verified=verified,
+            rounds=tuple(rounds),
+            verify_time=verify_time,
+            converged_status=out.stage.status,
         )
 
     def solve_best(

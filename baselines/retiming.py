@@ -35,6 +35,7 @@ import numpy as np
 from r2opt import Arm, DenseFigures, InverseDynamics, Trajectory, dense_figures
 
 from .paths import TrajectoryPath, compose_time_law, path_grid
+from .result import SolveResult
 
 __all__ = ["RetimeSettings", "RetimeResult", "retime"]
 
@@ -74,8 +75,8 @@ class RetimeSettings:
 
 
 @dataclass(frozen=True)
-class RetimeResult:
-    """What one retiming gives.
+class RetimeResult(SolveResult):
+    """What one retiming gives (the fields of :class:`baselines.SolveResult`, read as follows).
 
     Attributes
     ----------
@@ -83,10 +84,8 @@ class RetimeResult:
         q(s(t)), exactly (None when TOPP-RA fails).
     objective : float
         The retimed duration T [s] (NaN on failure).
-    figures : DenseFigures or None
     status : str
         TOPP-RA's ``ParameterizationReturnCode`` name ("Ok", "FailUncontrollable", …).
-    success : bool
     iterations : int
         Grid stages N processed (TOPP-RA makes one backward and one forward pass over them).
     solve_time : float
@@ -98,15 +97,7 @@ class RetimeResult:
         Points of the grid used (N + 1).
     """
 
-    trajectory: Trajectory | None
-    objective: float
-    figures: DenseFigures | None
-    status: str
-    success: bool
-    iterations: int
-    solve_time: float
-    solver_time: float
-    grid_points: int
+    grid_points: int = 0
 
 
 def _end_velocities(algo, geo: TrajectoryPath, grid: np.ndarray) -> tuple[float, float]:

@@ -255,14 +255,14 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
         rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
                      "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt"})
         t0 = time.perf_counter()
-        colloc._solver("ipopt", warm=True, duals=True)  # the IPOPT of multiplier starts (other options)
+        colloc.prepare_solver("ipopt", warm=True, duals=True)  # the IPOPT of multiplier starts (other options)
         rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
                      "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt-duals"})
         sqp = None
         if criterion in SQP_CRITERIA:
             t0 = time.perf_counter()
             sqp = Collocation(arm, criterion, sqp_settings)
-            sqp._solver("sqp", True)
+            sqp.prepare_solver("sqp", True)
             rows.append({"method": "collocation", "criterion": criterion, "row": "build", "solver": "sqp",
                          "build_time": time.perf_counter() - t0, "intervals": settings.intervals,
                          "torque_points": settings.torque_points})

@@ -79,7 +79,7 @@ def test_ipopt_stays_the_default_warm_solver():
     c = Collocation(ARM, "time", s)
     w = c.solve(QA, QB, warm_start=c.solve(QA, QB).trajectory)
     assert w.solver == "ipopt" and len(w.stages) == 1 and w.qp_solves == 0
-    assert w.lam_x.shape == (c._n_x,) and w.lam_g.shape == c._lbg.shape
+    assert w.lam_x.shape == (c._n_x,) and w.lam_g.shape == c.bounds.lbg.shape
 
 
 def test_duals_of_a_solve_restart_ipopt_at_its_optimum(cold, sqp_time):
