@@ -83,6 +83,9 @@ _DEFAULT_DUAL_IPOPT: dict[str, Any] = {
     "warm_start_mult_bound_push": 1e-9,
 }
 WARM_SOLVERS = tuple(sv.SOLVERS)
+#: the least a node of an interval leaving the joint range moves inward [rad]: above IPOPT's
+#: bound relaxation (bound_relax_factor 1e-8 × |π|), which alone can put a node 3e-8 past π
+_MIN_RANGE_STEP = 1e-6
 
 
 def _freeze(options: Mapping[str, Any] | tuple | None) -> tuple[tuple[str, Any], ...]:
@@ -499,7 +502,7 @@ class Collocation:
             count += len(rows)
         _, q, _, _ = lay.unpack(x)
         for k, i in zip(*np.nonzero(pk.angle > np.pi + RANGE_SLACK)):
-            step = (pk.angle[k, i] - np.pi) * (1.0 + verify.margin) + 1e-9
+            step = max((pk.angle[k, i] - np.pi) * (1.0 + verify.margin), _MIN_RANGE_STEP)
             for node in (int(k), int(k) + 1):
                 if 0 < node < n:  # the end nodes are the requested configurations
                     j = lay.q_index(node, int(i))
