@@ -98,12 +98,12 @@ class BenchSettings:
     """``r2opt study bench``: every benchmark of the project in one run."""
 
     seed: int = 0
-    components: tuple[str, ...] = ("ga", "polish", "store", "build", "baselines")
+    components: tuple[str, ...] = ("ga", "polish", "store", "build", "baselines", "reference")
     quick_components: bool = False
 
     def __post_init__(self) -> None:
         for c in self.components:
-            if c not in ("ga", "polish", "store", "build", "baselines"):
+            if c not in ("ga", "polish", "store", "build", "baselines", "reference"):
                 raise ValueError(f"components: unknown benchmark {c!r}")
 
     @classmethod
