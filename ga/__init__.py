@@ -1,11 +1,12 @@
-"""ga: the paper's genetic algorithm (section 4), batched over many problems, and its IPOPT polish.
+"""ga: the paper's genetic algorithm (section 4), batched over many problems, and its polish (:mod:`ga.polish`).
 
 >>> from ga import GASettings, solve
 >>> r = solve((-1.0, -0.2), (1.4, 1.4), "time", GASettings.paper(generations=50), seed=1)
 """
 
+from .lines import LINE_DTS, joint_line, line_starts
 from .result import GABatch, GAResult
 from .settings import GASettings
-from .solver import LINE_DTS, line_starts, solve, solve_many
+from .solver import solve, solve_many
 
-__all__ = ["GABatch", "GAResult", "GASettings", "solve", "solve_many", "line_starts", "LINE_DTS"]
+__all__ = ["GABatch", "GAResult", "GASettings", "solve", "solve_many", "joint_line", "line_starts", "LINE_DTS"]

@@ -7,13 +7,12 @@ from dataclasses import dataclass, replace
 
 import r2opt
 
+from .polish import DEFAULT_POLISHER, POLISHERS
+
 __all__ = ["GASettings", "BACKENDS", "POLISHERS"]
 
 #: the two implementations of the same algorithm and random streams
 BACKENDS: tuple[str, ...] = ("fast", "reference")
-
-#: the local solvers of the polish: the compiled barrier method (:mod:`ga.barrier`) and IPOPT (:mod:`ga.polish`)
-POLISHERS: tuple[str, ...] = ("barrier", "ipopt")
 
 
 def _is_int(v: object) -> bool:
@@ -56,13 +55,14 @@ class GASettings:
     line_start : bool
         With the polish, also polish the straight joint line q^j = q^0 + j (q^{m+1} − q^0)/(m + 1) (at the best of
         ``LINE_DTS`` Δt values, geometric on ``dt_bounds``) and answer the better of the two polished strings
-        (:func:`ga.solver.line_starts`). The GA alone, from random strings, often ends in a basin of f far from
+        (:func:`ga.lines.line_starts`). The GA alone, from random strings, often ends in a basin of f far from
         the one around the continuous optimum (minimum time: 1.05–6.1× the collocation optimum's T, median 2.1×, on
         18 bench problems); from the joint line the polish finds that basin (1.01–1.29× on the same problems;
         docs/ga.md). Without the polish it does nothing. Off by default in the class, on in :meth:`default`.
     polisher : "barrier" | "ipopt"
-        The polish's solver: the compiled barrier method (:mod:`ga.barrier`, the default, a few ms)
-        or IPOPT through CasADi (:mod:`ga.polish`, ~40 ms); both reach the same f in the median.
+        The polish's solver, a name of :data:`ga.polish.POLISHERS`: the compiled barrier method
+        (:mod:`ga.polish.barrier`, the default, a few ms) or IPOPT through CasADi (:mod:`ga.polish.ipopt`, ~40 ms);
+        both reach the same f in the median.
     backend : "fast" | "reference"
         The compiled path (numba) or the numpy reference; both implement the same algorithm on the
         same random streams.
@@ -80,7 +80,7 @@ class GASettings:
     weights: r2opt.Weights | None = None
     polish: bool = True
     backend: str = "fast"
-    polisher: str = "barrier"
+    polisher: str = DEFAULT_POLISHER
     line_start: bool = False
 
     def __post_init__(self) -> None:
@@ -118,10 +118,11 @@ class GASettings:
         if not isinstance(self.line_start, bool):
             raise ValueError(f"line_start must be True or False, got {self.line_start!r}")
         if self.polisher not in POLISHERS:
-            raise ValueError(f"polisher must be one of {POLISHERS}, got {self.polisher!r}")
-        if self.polish and self.polisher == "barrier" and lo == hi:
-            raise ValueError(f"dt_bounds {self.dt_bounds!r} fix Δt: the barrier polish needs lo < hi "
-                             "(use polisher='ipopt' or polish=False)")
+            raise ValueError(f"polisher must be one of {tuple(POLISHERS)}, got {self.polisher!r}")
+        if self.polish and lo == hi and not POLISHERS[self.polisher].polisher.fixed_dt_ok:
+            fixed_ok = " or ".join(f"polisher={n!r}" for n, e in POLISHERS.items() if e.polisher.fixed_dt_ok)
+            raise ValueError(f"dt_bounds {self.dt_bounds!r} fix Δt: the {self.polisher} polish needs lo < hi "
+                             f"(use {fixed_ok} or polish=False)")
         if self.backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
 

@@ -11,47 +11,16 @@ import numpy as np
 import r2opt
 
 from . import streams as S
+from .fast import evolve_fast
+from .lines import line_starts
+from .polish import get_polisher, polisher_settings
+from .reference import evolve_reference
 from .result import GABatch, GAResult
 from .settings import GASettings
 
-__all__ = ["solve", "solve_many", "line_starts", "joint_line", "LINE_DTS"]
+__all__ = ["solve", "solve_many"]
 
 log = logging.getLogger(__name__)
-
-#: how many Δt values (geometric on ``dt_bounds``, both bounds included) :func:`line_starts` scores
-LINE_DTS = 16
-
-
-def joint_line(q_start: np.ndarray, q_goal: np.ndarray, m: int) -> np.ndarray:
-    """The straight joint line's m inner configurations q^j = q^0 + j (q^{m+1} − q^0)/(m + 1), j = 1 … m, of P
-    problems: shape (P, 2m) for (P, 2) ends, (2m,) for (2,) ends (inside the string's bounds whenever both ends are)."""
-    qs, qg = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
-    frac = np.arange(1, m + 1)[:, None] / (m + 1)
-    line = qs[..., None, :] + frac * (qg - qs)[..., None, :]
-    return line.reshape(*qs.shape[:-1], 2 * m)
-
-
-def line_starts(q_start: np.ndarray, q_goal: np.ndarray, settings: GASettings, arm: r2opt.Arm,
-                spec: r2opt.FitnessSpec) -> np.ndarray:
-    r"""The joint-line strings of P problems (P, 1 + 2m): the second start of the polish (``line_start``).
-
-    The configurations are :func:`joint_line`; Δt is the one of ``LINE_DTS`` values
-    Δt_k = lo (hi/lo)^{k/(K−1)}, k = 0 … K − 1 (``numpy.geomspace`` on ``settings.dt_bounds`` = (lo, hi)) with the
-    lowest f (``spec``; a non-finite f counts as +inf), the first such on ties. Deterministic: no random stream is
-    drawn.
-    """
-    qs = np.asarray(q_start, dtype=float).reshape(-1, 2)
-    qg = np.asarray(q_goal, dtype=float).reshape(-1, 2)
-    P, m, K = qs.shape[0], settings.m, LINE_DTS
-    X = np.empty((P, K, 1 + 2 * m))
-    if P == 0:
-        return X[:, 0]
-    X[:, :, 0] = np.geomspace(*settings.dt_bounds, K)[None, :]
-    X[:, :, 1:] = joint_line(qs, qg, m)[:, None, :]
-    f = np.asarray(r2opt.evaluate_strings(X.reshape(P * K, 1 + 2 * m), np.repeat(qs, K, 0), np.repeat(qg, K, 0), arm,
-                                          spec).f, dtype=float).reshape(P, K)
-    f = np.where(np.isfinite(f), f, np.inf)
-    return X[np.arange(P), np.argmin(f, axis=1)]
 
 
 def _configurations(q: np.ndarray, what: str, n: int | None = None) -> np.ndarray:
@@ -153,25 +122,15 @@ def solve_many(
     spec = settings.spec(criterion)
     t0 = time.perf_counter()
     if settings.backend == "reference":
-        from .reference import evolve_reference
-
         x_ga, _, hb, hm = evolve_reference(states, qs, qg, arm, spec, settings)
         if progress is not None:
             progress(P, P)
     else:
-        from .fast import evolve_fast
-
         x_ga, _, hb, hm = evolve_fast(states, qs, qg, arm, spec, settings, progress)
     before = r2opt.evaluate_strings(x_ga, qs, qg, arm, spec)
     x, after, pol, line_pol = x_ga, before, None, None
     from_line = np.zeros(P, dtype=bool)
     if settings.polish and P:
-        try:
-            from .polish import get_polisher, polisher_settings
-        except ImportError as exc:  # ga/polish.py (CasADi/IPOPT) is a separate module
-            msg = f"settings.polish=True needs ga.polish ({exc}); use polish=False for the plain GA"
-            raise ImportError(msg) from exc
-
         polisher = get_polisher(arm, spec, dt_bounds=settings.dt_bounds, settings=polisher_settings(settings.polisher))
         pol = list(polisher.polish_many(x_ga, qs, qg))
         x = np.stack([np.asarray(r.x, dtype=float) for r in pol])

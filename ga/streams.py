@@ -26,7 +26,7 @@ import math
 import numba as nb
 import numpy as np
 
-from r2opt._kernel_ops import sincos
+from r2opt.kernel_ops import sincos
 
 __all__ = ["stream_state", "stream_states", "uniform_block", "below_block", "pair_draws", "mutation_draws"]
 

@@ -9,19 +9,25 @@ import math
 
 import numba as nb
 
-from r2opt._kernel_ops import sincos, torque
+from r2opt.kernel_ops import sincos, torque
+from r2opt.kernel_params import (
+    PRM_BETA1, PRM_BETA2, PRM_BETA3, PRM_BETA4, PRM_BETA5, PRM_BETA6, PRM_DENSE, PRM_ENERGY, PRM_G, PRM_L1, PRM_L2,
+    PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX,
+)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def base_n8(Z, i0, i1, prm, out):
     """f of the strings in columns i0 … i1−1 of Z (19, N) into out[i0:i1].
 
-    With the dense torque term (prm[14] != 0) f_ot is left out here (r2opt.kernel.dense_excess
+    With the dense torque term (prm[PRM_DENSE] != 0) f_ot is left out here (r2opt.kernel.dense_excess
     adds it); otherwise the paper's f_ot is included."""
-    l1, l2, m1, m2, g, t1m, t2m = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
-    b1, b2, b3, b4, b5 = prm[7], prm[8], prm[9], prm[10], prm[11]
-    b6p = 0.0 if prm[14] != 0.0 else prm[12]
-    energy = prm[13] != 0.0
+    l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
+    t1m, t2m = prm[PRM_TAU1_MAX], prm[PRM_TAU2_MAX]
+    b1, b2, b3 = prm[PRM_BETA1], prm[PRM_BETA2], prm[PRM_BETA3]
+    b4, b5 = prm[PRM_BETA4], prm[PRM_BETA5]
+    b6p = 0.0 if prm[PRM_DENSE] != 0.0 else prm[PRM_BETA6]
+    energy = prm[PRM_ENERGY] != 0.0
     s1a, c1a = sincos(Z[1, i0])
     s2a, c2a = sincos(Z[2, i0])
     s1b, c1b = sincos(Z[17, i0])

@@ -25,44 +25,17 @@ import math
 import numba as nb
 import numpy as np
 
-from ._kernel_ops import sincos, torque
 from .arm import Arm
 from .dense import FEASIBILITY_TOL, RANGE_SLACK, DenseFigures
+from .kernel_ops import eval_piece, sincos, torque
+from .kernel_params import PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX, arm_params
 from .trajectory import DEFAULT_DENSE_DT, Trajectory
 
-__all__ = ["dense_figures_fast", "min_time_scale", "FIG_ROWS"]
+__all__ = ["dense_figures_fast", "min_time_scale", "piece_bounds", "FIG_ROWS"]
 
 #: entries of the compiled scan's output vector, in order
 FIG_ROWS = ("E_a", "peak_ratio1", "peak_ratio2", "tau1_peak", "tau2_peak", "t_peak1", "t_peak2",
             "excess_integral", "excess_max", "joint_range_ok", "u_bound")
-
-
-
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def _eval_piece(c, i, tau, out):
-    """q, q', q'' of piece i at local time tau into out (6,): Horner on the coefficient table."""
-    k = c.shape[0]
-    if k == 4:  # cubic pieces (splines, collocation): the common case, unrolled
-        for j in range(2):
-            a0 = c[0, i, j]
-            a1 = c[1, i, j]
-            a2 = c[2, i, j]
-            out[j] = ((a0 * tau + a1) * tau + a2) * tau + c[3, i, j]
-            out[2 + j] = (3.0 * a0 * tau + 2.0 * a1) * tau + a2
-            out[4 + j] = 6.0 * a0 * tau + 2.0 * a1
-        return
-    for j in range(2):
-        p0 = 0.0
-        p1 = 0.0
-        p2 = 0.0
-        for r in range(k):
-            a = c[r, i, j]
-            p2 = p2 * tau + p1
-            p1 = p1 * tau + p0
-            p0 = p0 * tau + a
-        out[j] = p0
-        out[2 + j] = p1
-        out[4 + j] = 2.0 * p2
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -100,7 +73,7 @@ def _points(x, c, dt, k):
         t = min(max(t, 0.0), T)
         while piece < last and x[piece + 1] <= t:
             piece += 1
-        _eval_piece(c, piece, t - x[piece], v)
+        eval_piece(c, piece, t - x[piece], v)
         t_out[npts] = t * k
         pieces[npts] = piece
         V[0, npts] = v[0]
@@ -118,7 +91,7 @@ def _points(x, c, dt, k):
 @nb.njit(cache=True, error_model="numpy")
 def _torques(prm, V, gravity_too):
     """τ (2, N) along V, and G (2, N) = τ(q, 0, 0) if asked: one branch-free loop (it vectorises)."""
-    l1, l2, m1, m2, g = prm[0], prm[1], prm[2], prm[3], prm[4]
+    l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
     N = V.shape[1]
     tau = np.empty((2, N))
     G = np.empty((2, N if gravity_too else 0))
@@ -152,7 +125,7 @@ def _left_limits(x, c, prm, k):
     W = np.empty((6, max(nk - 2, 0)))
     v = np.empty(6)
     for j in range(1, nk - 1):
-        _eval_piece(c, j - 1, x[j] - x[j - 1], v)
+        eval_piece(c, j - 1, x[j] - x[j - 1], v)
         W[0, j - 1] = v[0]
         W[1, j - 1] = v[1]
         W[2, j - 1] = v[2] / k
@@ -167,7 +140,7 @@ def piece_bounds(x, c, prm, dt, margin):
     """Per piece j the largest u with |G_i + (τ_i − G_i) u| ≤ τ_i,max (1 − margin) at its dense points
     and its left limit (module docstring; +inf where nothing binds, −1 where gravity alone breaks a
     limit). Running piece j alone u^(−1/2) times slower (faster where u > 1) meets the limits there."""
-    tm1, tm2 = prm[5], prm[6]
+    tm1, tm2 = prm[PRM_TAU1_MAX], prm[PRM_TAU2_MAX]
     lim1 = tm1 * (1.0 - margin)
     lim2 = tm2 * (1.0 - margin)
     t, V, piece = _points(x, c, dt, 1.0)
@@ -186,9 +159,9 @@ def piece_bounds(x, c, prm, dt, margin):
 def _scan(x, c, prm, dt, k, want_bound, margin, res):
     """Figures of the piecewise polynomial (x, c) run k times slower (module docstring) into res.
 
-    prm = (l1, l2, m1, m2, g, τ1max, τ2max). Returns the number of points.
+    ``prm``: :func:`r2opt.kernel_params.arm_params`. Returns the number of points.
     """
-    tm1, tm2 = prm[5], prm[6]
+    tm1, tm2 = prm[PRM_TAU1_MAX], prm[PRM_TAU2_MAX]
     t, V, _ = _points(x, c, dt, k)
     tau, G = _torques(prm, V, want_bound)
     N = t.shape[0]
@@ -269,10 +242,6 @@ def _bound(g1, g2, t1, t2, lim1, lim2, u):
     return u
 
 
-def _arm_params(arm: Arm) -> np.ndarray:
-    return np.array([arm.l1, arm.l2, arm.m1, arm.m2, arm.g, arm.tau_max[0], arm.tau_max[1]], dtype=float)
-
-
 def _run(traj: Trajectory, arm: Arm, dt: float, k: float, bound: bool, margin: float) -> np.ndarray:
     if not (dt > 0 and np.isfinite(dt)):
         raise ValueError(f"dt must be positive and finite, got {dt!r}")
@@ -281,7 +250,7 @@ def _run(traj: Trajectory, arm: Arm, dt: float, k: float, bound: bool, margin: f
     res = np.empty(len(FIG_ROWS))
     x = np.ascontiguousarray(traj.poly.x, dtype=float)
     c = np.ascontiguousarray(traj.poly.c, dtype=float)
-    _scan(x, c, _arm_params(arm), float(dt), float(k), bound, float(margin), res)
+    _scan(x, c, arm_params(arm), float(dt), float(k), bound, float(margin), res)
     return res
 
 

@@ -9,7 +9,7 @@ stated there), equal to it to round-off on the same strings (tested), arranged f
   columns with straight-line arithmetic, so LLVM vectorises them across strings.
 * **Angle-sum identities.** Per configuration only sin/cos of q1 and q2 are evaluated;
   cos(q1+q2) = c1 c2 − s1 s2 and sin(q1+q2) = s1 c2 + c1 s2 (kinematics and torques).
-* **A vectorisable sin/cos** (:func:`r2opt._kernel_ops.sincos`): Cody–Waite reduction by π/2 and
+* **A vectorisable sin/cos** (:func:`r2opt.kernel_ops.sincos`): Cody–Waite reduction by π/2 and
   the fdlibm minimax polynomials on [−π/4, π/4], branch-free quadrant selection (≤ 2.3e-16 off
   libm on [−30, 30], tested).
 * **Unrolled for m = 7.** :func:`r2opt._kernel_n8.base_n8` is generated source
@@ -38,9 +38,28 @@ import numba as nb
 import numpy as np
 
 from ._kernel_n8 import base_n8, moments_n8
-from ._kernel_ops import sincos, spline_point, torque
 from .arm import Arm
 from .fitness import FitnessBreakdown, FitnessSpec, spline_stencil
+from .kernel_ops import sincos, spline_point, torque
+from .kernel_params import (
+    PRM_BETA1,
+    PRM_BETA2,
+    PRM_BETA3,
+    PRM_BETA4,
+    PRM_BETA5,
+    PRM_BETA6,
+    PRM_DENSE,
+    PRM_ENERGY,
+    PRM_G,
+    PRM_L1,
+    PRM_L2,
+    PRM_M1,
+    PRM_M2,
+    PRM_POINTS,
+    PRM_TAU1_MAX,
+    PRM_TAU2_MAX,
+    kernel_params,
+)
 
 __all__ = [
     "OUT_ROWS",
@@ -82,7 +101,8 @@ def dense_weights(S: int) -> np.ndarray:
 class KernelData:
     """Everything the kernel needs besides the strings: packed parameters and spline tables.
 
-    ``prm`` = [l1, l2, m1, m2, g, τ1max, τ2max, β1 … β6, energy?, dense?, S];
+    ``prm`` = [l1, l2, m1, m2, g, τ1max, τ2max, β1 … β6, energy?, dense?, S]
+    (:func:`r2opt.kernel_params.kernel_params`; the kernels read it by the names of that module);
     ``amom`` (n+1, n+1) maps knot values to spline moments M = A Q (in units of Δt);
     ``coef`` (6, S+2): per dense point θ_t = t/(S+1), t = 0 … S, and θ = 1 (the end point), the
     weights (1−θ, θ, ((1−θ)³−(1−θ))/6, (θ³−θ)/6, −(3(1−θ)²−1)/6, (3θ²−1)/6).
@@ -93,10 +113,7 @@ class KernelData:
     def __init__(self, arm: Arm, spec: FitnessSpec) -> None:
         n, S = spec.n, spec.points_per_interval
         self.n, self.spec = n, spec
-        self.prm = np.array(
-            [arm.l1, arm.l2, arm.m1, arm.m2, arm.g, arm.tau1_max, arm.tau2_max, *spec.beta,
-             1.0 if spec.criterion == "energy" else 0.0, 1.0 if spec.torque_term == "dense" else 0.0, float(S)]
-        )  # fmt: skip
+        self.prm = kernel_params(arm, spec)
         self.amom = moment_matrix(n, S)
         self.coef = dense_weights(S)
 
@@ -127,10 +144,11 @@ def fitness_loops(Z, i0, i1, prm, amom, coef, out, work):
     """
     n = (Z.shape[0] - 1) // 2 - 1
     m = n - 1
-    l1, l2, m1, m2, g, t1m, t2m = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
-    energy = prm[13] != 0.0
-    dense = prm[14] != 0.0
-    S = int(prm[15])
+    l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
+    t1m, t2m = prm[PRM_TAU1_MAX], prm[PRM_TAU2_MAX]
+    energy = prm[PRM_ENERGY] != 0.0
+    dense = prm[PRM_DENSE] != 0.0
+    S = int(prm[PRM_POINTS])
     inv = work[0]
     aE, aqd, aqdd, apd, apdd, aot = work[1], work[2], work[3], work[4], work[5], work[6]
     pt1, pt2, ppx, ppy, pdist = work[7], work[8], work[9], work[10], work[11]
@@ -246,7 +264,8 @@ def fitness_loops(Z, i0, i1, prm, amom, coef, out, work):
         for i in range(i0, i1):
             aot[i] *= sc
 
-    b1, b2, b3, b4, b5, b6 = prm[7], prm[8], prm[9], prm[10], prm[11], prm[12]
+    b1, b2, b3 = prm[PRM_BETA1], prm[PRM_BETA2], prm[PRM_BETA3]
+    b4, b5, b6 = prm[PRM_BETA4], prm[PRM_BETA5], prm[PRM_BETA6]
     for i in range(i0, i1):
         T = n * Z[0, i]
         fmc = aE[i] if energy else T
@@ -289,9 +308,9 @@ def dense_excess(Z, i0, i1, prm, amom, coef, M, E, out):
     instead does not vectorise), then the rows are summed per string.
     """
     n = (Z.shape[0] - 1) // 2 - 1
-    t1m, t2m = prm[5], prm[6]
-    l1, l2, m1, m2, g = prm[0], prm[1], prm[2], prm[3], prm[4]
-    S = int(prm[15])
+    t1m, t2m = prm[PRM_TAU1_MAX], prm[PRM_TAU2_MAX]
+    l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
+    S = int(prm[PRM_POINTS])
     spline_moments(Z, i0, i1, amom, M)
     p = 0
     for j in range(n + 1):
@@ -312,7 +331,7 @@ def dense_excess(Z, i0, i1, prm, amom, coef, M, E, out):
                 t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, qd1, qd2, qdd1, qdd2)
                 E[p, i] = max(abs(t1) - t1m, 0.0) + max(abs(t2) - t2m, 0.0)
             p += 1
-    sc = prm[12] / (S + 1)
+    sc = prm[PRM_BETA6] / (S + 1)
     for i in range(i0, i1):
         acc = 0.0
         for k in range(p):
@@ -342,7 +361,7 @@ def fitness_f(Z, i0, i1, prm, amom, coef, out, M, E, parts, work):
     n = (Z.shape[0] - 1) // 2 - 1
     if n == 8:
         base_n8(Z, i0, i1, prm, out)
-        if prm[14] != 0.0:
+        if prm[PRM_DENSE] != 0.0:
             dense_excess(Z, i0, i1, prm, amom, coef, M, E, out)
     else:
         fitness_loops(Z, i0, i1, prm, amom, coef, parts, work)

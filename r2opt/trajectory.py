@@ -16,7 +16,7 @@ from functools import cached_property
 import numpy as np
 from scipy.interpolate import PPoly
 
-from ._spline import clamped_spline
+from .spline import clamped_spline
 from .arm import Arm
 from .dynamics import inverse_dynamics
 from .kinematics import forward

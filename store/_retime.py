@@ -29,8 +29,9 @@ import math
 import numba as nb
 import numpy as np
 
-from r2opt._spline import _clamped
-from r2opt.dense_fast import _eval_piece, piece_bounds
+from r2opt.dense_fast import piece_bounds
+from r2opt.kernel_ops import eval_piece
+from r2opt.spline import clamped_coefficients
 
 __all__ = ["retime_loop", "knot_times", "fill_knot_times"]
 
@@ -62,7 +63,7 @@ def _in_range(x, c):
     for j in range(x.shape[0] - 1):
         h = x[j + 1] - x[j]
         for r in range(_RANGE_POINTS + 1):
-            _eval_piece(c, j, h * (r / _RANGE_POINTS), v)
+            eval_piece(c, j, h * (r / _RANGE_POINTS), v)
             if abs(v[0]) > lim or abs(v[1]) > lim:
                 return False
     return True
@@ -83,7 +84,7 @@ def retime_loop(q, step, k0, prm, points, margin, iterations):
     t = np.empty(K)
     for _ in range(iterations):
         fill_knot_times(1.0, h, t)
-        _clamped(t, q, c)
+        clamped_coefficients(t, q, c)
         u = piece_bounds(t, c, prm, t[K - 1] / points, margin)
         umin = np.inf
         for j in range(K - 1):

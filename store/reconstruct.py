@@ -47,18 +47,22 @@ import numpy as np
 
 from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory
 from r2opt.dense_fast import dense_figures_fast, min_time_scale
+from r2opt.kernel_params import arm_params
 
-from ._retime import _RANGE_MARGIN, _RANGE_POINTS
+from ._retime import _RANGE_MARGIN, _RANGE_POINTS, knot_times, retime_loop
 from .paths import CellPath
+from .walk import resample_knots
 
 __all__ = ["hold_samples", "smooth_knots", "smooth_curve", "hold_trajectory", "smooth_trajectory",
-           "feasibility_scale", "retime_knots", "scale_to_feasible"]
+           "feasibility_scale", "retime_knots", "scale_to_feasible", "path_configs", "pchip_curve"]
 
 #: the time-scaling factor aims this far (relative) inside the torque limits
 SCALE_MARGIN = 5e-4
 
 
-def _path_configs(path: CellPath, configs: np.ndarray) -> np.ndarray:
+def path_configs(path: CellPath, configs: np.ndarray) -> np.ndarray:
+    """The configurations (L, 2) of a cell path's cells: each cell's configuration on the path's elbow branch,
+    q1 shifted by the path's 2π turns (clipped to [−π, π])."""
     q = configs[path.cells, np.where(path.branches > 0, 0, 1)].copy()
     q[:, 0] = np.minimum(np.maximum(q[:, 0] + path.turns * (2.0 * np.pi), -np.pi), np.pi)
     return q
@@ -66,7 +70,7 @@ def _path_configs(path: CellPath, configs: np.ndarray) -> np.ndarray:
 
 def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> tuple[np.ndarray, np.ndarray]:
     """(t (N,), q (N, 2)) of the paper's hold reconstruction (module docstring)."""
-    q = np.repeat(_path_configs(path, configs), path.counts, axis=0)
+    q = np.repeat(path_configs(path, configs), path.counts, axis=0)
     return np.arange(len(q)) * sample_period, q
 
 
@@ -79,16 +83,13 @@ def smooth_knots(
     ``scale``: one uniform factor k; ``factors`` (K − 1,): one per knot interval instead (the
     store's answer, :func:`retime_knots`), t_{j+1} = t_j + f_j s on the unscaled knot step s.
     """
-    from ._retime import knot_times
-    from .walk import resample_knots
-
     counts = path.counts.astype(np.int64)
     start = np.concatenate([[0], np.cumsum(counts)[:-1]])
     step = (1.0 if factors is not None else scale) * sample_period
     t = (start + 0.5 * (counts - 1)) * step
     t[0] = 0.0
     t[-1] = (counts.sum() - 1) * step
-    ck = np.concatenate([t[:, None], _path_configs(path, configs)], axis=1)
+    ck = np.concatenate([t[:, None], path_configs(path, configs)], axis=1)
     out = resample_knots(ck, knots)
     if factors is not None and len(out) >= 2:
         f = np.ascontiguousarray(factors, dtype=float)
@@ -102,7 +103,7 @@ def hold_trajectory(path: CellPath, configs: np.ndarray, sample_period: float, l
     return Trajectory.from_samples(*hold_samples(path, configs, sample_period), label=label)
 
 
-def _pchip_curve(t: np.ndarray, q: np.ndarray, label: str) -> Trajectory:
+def pchip_curve(t: np.ndarray, q: np.ndarray, label: str) -> Trajectory:
     """Cubic Hermite through knots (t_i, q_i) with PCHIP slopes and q̇ = 0 at both ends.
 
     Interior slopes (per joint), h_i = t_{i+1} − t_i, d_i = (q_{i+1} − q_i)/h_i:
@@ -154,7 +155,7 @@ def _smooth_curve_and_kind(t: np.ndarray, q: np.ndarray, label: str = "smooth") 
     spline = Trajectory.from_samples(t, q, label=label)
     if len(t) < 3 or not _leaves_range(spline):
         return spline, True
-    return _pchip_curve(t, q, label), False
+    return pchip_curve(t, q, label), False
 
 
 def smooth_trajectory(
@@ -224,12 +225,8 @@ def retime_knots(
     uniform = np.full(knots - 1, k)
     if iterations <= 0 or not ok or not is_spline:  # the shape-preserving curve keeps its uniform factor
         return uniform, k, ok
-    from r2opt.dense_fast import _arm_params
-
-    from ._retime import retime_loop
-
     step = t0[-1] / (knots - 1)
-    f = retime_loop(np.ascontiguousarray(q0), step, k, _arm_params(arm), float(points), SCALE_MARGIN, iterations)
+    f = retime_loop(np.ascontiguousarray(q0), step, k, arm_params(arm), float(points), SCALE_MARGIN, iterations)
     if not np.all(np.isfinite(f)) or f.sum() >= uniform.sum() * (1.0 - 1e-9):
         return uniform, k, ok
     curve = smooth_curve(*smooth_knots(path, configs, sample_period, knots=knots, factors=f))

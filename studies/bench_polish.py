@@ -96,7 +96,7 @@ def _near_starts(rng: np.random.Generator, x: np.ndarray, k: int, sigma: float, 
     X = np.repeat(x[None, :], k, axis=0)
     X[:, 1:] += rng.normal(0.0, sigma, (k, x.size - 1))
     X[:, 0] *= np.exp(rng.normal(0.0, sigma, k))
-    return np.clip(X, polisher._x_lo, polisher._x_hi)
+    return np.clip(X, *polisher.box)
 
 
 def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:

@@ -288,7 +288,7 @@ def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
     from r2opt import Trajectory, string_trajectory
 
     from r2opt.dense_fast import min_time_scale
-    from store.reconstruct import SCALE_MARGIN, _path_configs, _pchip_curve, smooth_knots
+    from store.reconstruct import SCALE_MARGIN, path_configs, pchip_curve, smooth_knots
 
     g = store.grid
     t = store.table
@@ -306,7 +306,7 @@ def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
         start = np.concatenate([[0], np.cumsum(counts)[:-1]])
         tk = (start + 0.5 * (counts - 1)) * store.sample_period
         tk[0], tk[-1] = 0.0, (counts.sum() - 1) * store.sample_period
-        qk = _path_configs(p, g.configs)
+        qk = path_configs(p, g.configs)
         add("knot_per_cell_spline", Trajectory.from_samples(tk, qk))
         q4 = qk.copy()
         for _ in range(4):
@@ -315,7 +315,7 @@ def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
         add("knot_per_cell_spline_4_passes", Trajectory.from_samples(tk, q4))
         for k in (9, 5):
             add(f"resampled_{k}_spline", Trajectory.from_samples(*smooth_knots(p, g.configs, store.sample_period, 1.0, k)))
-        add("resampled_9_hermite", _pchip_curve(*smooth_knots(p, g.configs, store.sample_period, 1.0, 9), "h"))
+        add("resampled_9_hermite", pchip_curve(*smooth_knots(p, g.configs, store.sample_period, 1.0, 9), "h"))
     return {f"median_scale_{k}": float(np.median(v)) for k, v in res.items()}
 
 

@@ -9,10 +9,9 @@ from hypothesis import strategies as st
 
 from ga import GASettings, solve
 from ga.settings import POLISHERS
-from ga._barrier import _slack_floor
-from ga._barrier_kernel import penalised_f, residual_columns, residual_data, residual_jacobian
-from ga.barrier import BarrierPolisher, BarrierSettings
-from ga.polish import PolishSettings, Polisher, get_polisher, polisher_settings
+from ga.polish import BarrierPolisher, BarrierSettings, PolishSettings, Polisher, get_polisher, polisher_settings
+from ga.polish.barrier_method import slack_floor
+from ga.polish.residuals import penalised_f, residual_columns, residual_data, residual_jacobian
 from r2opt import Arm, FitnessSpec, evaluate_strings, inverse
 
 ARM = Arm()
@@ -79,7 +78,7 @@ def test_exact_derivatives_match_central_differences(spec):
 @example(c=5.0, lim=5.0, w=1.0, mu=1e-9)
 @example(c=-16.0, lim=16.0, w=0.1, mu=1e-9)
 def test_slack_floor_is_the_barrier_minimiser(c, lim, w, mu):
-    u = _slack_floor(c, lim, w, mu)
+    u = slack_floor(c, lim, w, mu)
     a1, a2 = c - lim, -c - lim
     assert u > max(a1, a2, 0.0)  # strictly feasible
     # the slacks as u − a_k: (u − c) + lim cancels when |c| = lim and u ~ μ (found by hypothesis: c = lim = 5,

@@ -33,7 +33,7 @@ def test_line_starts_lie_on_the_joint_line_at_the_best_grid_dt():
 
 def test_joint_line_is_the_one_rule_of_the_line_and_of_the_multistart():
     from ga.polish import multistart_strings
-    from ga.solver import joint_line
+    from ga.lines import joint_line
 
     q = joint_line(QS, QG, 7)
     assert q.shape == (4, 14)

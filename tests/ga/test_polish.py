@@ -6,9 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ga.barrier import BarrierPolisher, BarrierSettings
 from ga.polish import (
     SUCCESS_STATUS,
+    BarrierPolisher,
+    BarrierSettings,
     PolishResult,
     PolishSettings,
     Polisher,

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly
 
 from r2opt import Arm, Trajectory, dense_figures, gravity, inverse_dynamics, string_trajectory
-from r2opt._spline import clamped_spline
+from r2opt.spline import clamped_spline
 from r2opt.dense_fast import dense_figures_fast, min_time_scale
 
 ARM = Arm()

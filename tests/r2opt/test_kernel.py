@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 import r2opt
 from r2opt import kernel as K
-from r2opt._kernel_ops import sincos
+from r2opt.kernel_ops import sincos
 from r2opt._kernel_source import GENERATED, kernel_source, module_path
 
 ARM = r2opt.Arm()

@@ -1,4 +1,13 @@
-"""Compiled primitives of the fitness kernels: eq. (9) from its one source, and a vectorisable sin/cos."""
+"""Compiled building blocks of r2opt's kernels, for any numba code that needs them.
+
+* :func:`torque` — eq. (9) compiled from its one source, :func:`r2opt.dynamics.torque_from_trig`;
+* :func:`sincos` — a branch-free (vectorisable) sin/cos;
+* :func:`spline_point` — q, q̇, q̈ at one point of a clamped-spline interval from its knots and moments;
+* :func:`eval_piece` — q, q', q'' of one piece of a piecewise polynomial's coefficient table.
+
+Each is ``inline="always"``: a caller compiles it into its own loop. The packed parameter vector
+the kernels take is :mod:`r2opt.kernel_params`.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +17,7 @@ import numba as nb
 
 from .dynamics import torque_from_trig
 
-__all__ = ["sincos", "torque", "spline_point"]
+__all__ = ["sincos", "torque", "spline_point", "eval_piece"]
 
 #: eq. (9) compiled from the one source, :func:`r2opt.dynamics.torque_from_trig`
 torque = nb.njit(inline="always")(torque_from_trig)
@@ -54,3 +63,34 @@ def spline_point(u, th, qa, qb, da, db, Qa1, Qa2, Qb1, Qb2, Ma1, Ma2, Mb1, Mb2, 
     qdd1 = (u * Ma1 + th * Mb1) * (iv * iv)
     qdd2 = (u * Ma2 + th * Mb2) * (iv * iv)
     return q1, q2, qd1, qd2, qdd1, qdd2
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def eval_piece(c, i, tau, out):
+    """q, q', q'' of piece i at local time tau into out (6,): Horner on the coefficient table.
+
+    ``c`` is a :class:`scipy.interpolate.PPoly` coefficient table (k, pieces, 2), highest power
+    first: q(τ) = Σ_r c[r, i] τ^(k−1−r); out = (q1, q2, q1', q2', q1'', q2'').
+    """
+    k = c.shape[0]
+    if k == 4:  # cubic pieces (splines, collocation): the common case, unrolled
+        for j in range(2):
+            a0 = c[0, i, j]
+            a1 = c[1, i, j]
+            a2 = c[2, i, j]
+            out[j] = ((a0 * tau + a1) * tau + a2) * tau + c[3, i, j]
+            out[2 + j] = (3.0 * a0 * tau + 2.0 * a1) * tau + a2
+            out[4 + j] = 6.0 * a0 * tau + 2.0 * a1
+        return
+    for j in range(2):
+        p0 = 0.0
+        p1 = 0.0
+        p2 = 0.0
+        for r in range(k):
+            a = c[r, i, j]
+            p2 = p2 * tau + p1
+            p1 = p1 * tau + p0
+            p0 = p0 * tau + a
+        out[j] = p0
+        out[2 + j] = p1
+        out[4 + j] = 2.0 * p2

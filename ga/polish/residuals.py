@@ -23,10 +23,24 @@ from functools import lru_cache
 import numba as nb
 import numpy as np
 
-from r2opt._kernel_ops import sincos, spline_point, torque
-from r2opt.arm import Arm
-from r2opt.fitness import FitnessSpec, spline_stencil
-from r2opt.kernel import kernel_data
+from r2opt import Arm, FitnessSpec, spline_stencil
+from r2opt.kernel import columns_from_strings, kernel_data
+from r2opt.kernel_ops import sincos, spline_point, torque
+from r2opt.kernel_params import (
+    PRM_BETA1,
+    PRM_BETA2,
+    PRM_BETA3,
+    PRM_BETA4,
+    PRM_BETA5,
+    PRM_DENSE,
+    PRM_ENERGY,
+    PRM_G,
+    PRM_L1,
+    PRM_L2,
+    PRM_M1,
+    PRM_M2,
+    PRM_POINTS,
+)
 
 __all__ = ["ResidualData", "residual_data", "residual_columns", "residual_jacobian", "penalised_f"]
 
@@ -34,8 +48,8 @@ __all__ = ["ResidualData", "residual_data", "residual_columns", "residual_jacobi
 class ResidualData:
     """Packed constants of :func:`residual_columns` for one (arm, spec).
 
-    ``prm``, ``amom``, ``coef`` are :class:`r2opt.kernel.KernelData`'s; ``w`` and ``lim`` (R,) the
-    residuals' weights w_i and limits L_i.
+    ``prm`` (:mod:`r2opt.kernel_params`), ``amom``, ``coef`` are :class:`r2opt.kernel.KernelData`'s;
+    ``w`` and ``lim`` (R,) the residuals' weights w_i and limits L_i.
     """
 
     __slots__ = ("prm", "amom", "coef", "w", "lim", "n_rows", "spec", "W0", "W1", "W2")
@@ -69,11 +83,11 @@ def residual_columns(Z, N, prm, amom, coef, phi, C, M, nt, W):
     runs over the columns with straight-line arithmetic, so that it vectorises.
     """
     n = (Z.shape[0] - 1) // 2 - 1
-    l1, l2, m1, m2, g = prm[0], prm[1], prm[2], prm[3], prm[4]
-    b1, b2, b3, b4, b5 = prm[7], prm[8], prm[9], prm[10], prm[11]
-    energy = prm[13] != 0.0
-    dense = prm[14] != 0.0
-    S = int(prm[15])
+    l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
+    b1, b2, b3, b4, b5 = prm[PRM_BETA1], prm[PRM_BETA2], prm[PRM_BETA3], prm[PRM_BETA4], prm[PRM_BETA5]
+    energy = prm[PRM_ENERGY] != 0.0
+    dense = prm[PRM_DENSE] != 0.0
+    S = int(prm[PRM_POINTS])
     inv, aqd, aqdd, apd, apdd, pxp, pyp, dprev = W[0], W[1], W[2], W[3], W[4], W[5], W[6], W[7]
     for i in range(N):
         inv[i] = 1.0 / Z[0, i]
@@ -222,10 +236,10 @@ def residual_jacobian(x, qs, qg, prm, W0, W1, W2, C, gphi, J, Q, T):
     """
     L = x.size
     n = (L - 1) // 2 + 1
-    l1, l2, m1, m2, g = prm[0], prm[1], prm[2], prm[3], prm[4]
-    b1, b2, b3, b4, b5 = prm[7], prm[8], prm[9], prm[10], prm[11]
-    energy = prm[13] != 0.0
-    dense = prm[14] != 0.0
+    l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
+    b1, b2, b3, b4, b5 = prm[PRM_BETA1], prm[PRM_BETA2], prm[PRM_BETA3], prm[PRM_BETA4], prm[PRM_BETA5]
+    energy = prm[PRM_ENERGY] != 0.0
+    dense = prm[PRM_DENSE] != 0.0
     node_rows = energy or not dense
     dt = x[0]
     iv = 1.0 / dt
@@ -421,8 +435,6 @@ def _node_torque_row(J, row, T, j, jt, n, Q, iv, scale):
 
 def penalised_f(x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray, rd: ResidualData) -> float:
     """f(x) = Φ + Σ w_i max(0, |c_i| − L_i) of one string (for the tests: equals evaluate_strings' f)."""
-    from r2opt.kernel import columns_from_strings
-
     Z = columns_from_strings(np.asarray(x, dtype=float)[None], q_start, q_goal)
     n = rd.spec.n
     phi, C = np.empty(1), np.empty((rd.n_rows, 1))

@@ -1,6 +1,6 @@
 r"""A compiled primal–dual barrier method for the polish (the string problem's own small NLP).
 
-The problem (:mod:`ga._barrier_kernel`): over the string x (box lo ≤ x ≤ hi) and one slack u_i per
+The problem (:mod:`ga.polish.residuals`): over the string x (box lo ≤ x ≤ hi) and one slack u_i per
 residual,
 
     min  Φ(x) + Σ_i w_i u_i
@@ -27,7 +27,7 @@ Method (feasible interior point, a small cousin of IPOPT's):
   is never infeasible: a torque sample that moves by more than its slack's linear prediction no
   longer cuts the step); duals kept within [μ/(κ s), κ μ/s], κ = 10¹⁰;
 * μ ← max(tol/10, min(0.2 μ, μ^1.5)) when the barrier error is below 10 μ (IPOPT's monotone rule);
-* exact first derivatives of Φ and c (:func:`ga._barrier_kernel.residual_jacobian`).
+* exact first derivatives of Φ and c (:func:`ga.polish.residuals.residual_jacobian`).
 
 Status codes: 0 converged (error ≤ tol), 1 iteration limit, 2 line search failed, 3 non-finite values.
 """
@@ -39,9 +39,12 @@ import math
 import numba as nb
 import numpy as np
 
-from ._barrier_kernel import residual_columns, residual_jacobian
+from .residuals import residual_columns, residual_jacobian
 
-__all__ = ["barrier_solve", "STATUS", "OPTION_ROWS"]
+__all__ = [
+    "barrier_solve", "slack_floor", "STATUS", "OPTION_ROWS",
+    "OPT_MAX_ITER", "OPT_TOL", "OPT_MU_INIT", "OPT_BOUND_PUSH", "OPT_MAX_STEP",
+]  # fmt: skip
 
 #: status code → name (IPOPT's names where they mean the same)
 STATUS: dict[int, str] = {
@@ -51,8 +54,13 @@ STATUS: dict[int, str] = {
     3: "Invalid_Number_Detected",
 }
 
-#: the rows of the ``opt`` array of :func:`barrier_solve`
+#: the entries of the ``opt`` vector of :func:`barrier_solve`, in order (the fields of :class:`ga.polish.BarrierSettings`)
 OPTION_ROWS: tuple[str, ...] = ("max_iter", "tol", "mu_init", "bound_push", "max_step")
+OPT_MAX_ITER = 0  #: iteration limit (a float holding an integer)
+OPT_TOL = 1  #: tolerance of the dual infeasibility and the complementarity
+OPT_MU_INIT = 2  #: initial barrier parameter μ
+OPT_BOUND_PUSH = 3  #: relative push of the start inside its box (IPOPT's κ1)
+OPT_MAX_STEP = 4  #: largest step in x per iteration (∞-norm)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -69,7 +77,7 @@ def _evaluate(x, qs, qg, Z, phi, C, M, nt, W, prm, amom, coef):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _slack_floor(c, lim, w, mu):
+def slack_floor(c, lim, w, mu):
     """argmin_u  w u − μ [ln(u − c + L) + ln(u + c + L) + ln u]: the slack's barrier optimum at x.
 
     φ'(u) = w − μ Σ_k 1/(u − a_k) is increasing and concave, so Newton from the left of the root
@@ -197,7 +205,8 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
     L = x0.size
     n = (L - 1) // 2 + 1
     R = w.size
-    max_iter, tol, mu, push, max_step = int(opt[0]), opt[1], opt[2], opt[3], opt[4]
+    max_iter, tol, mu = int(opt[OPT_MAX_ITER]), opt[OPT_TOL], opt[OPT_MU_INIT]
+    push, max_step = opt[OPT_BOUND_PUSH], opt[OPT_MAX_STEP]
     Z = np.empty((1 + 2 * (n + 1), 1))
     phi = np.empty(1)
     C = np.empty((R, 1))
@@ -218,7 +227,7 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
     ph = residual_jacobian(x, qs, qg, prm, W0, W1, W2, c, gphi, J, Qs, Ts)
     u = np.empty(R)
     for i in range(R):
-        u[i] = _slack_floor(c[i], lim[i], w[i], mu)
+        u[i] = slack_floor(c[i], lim[i], w[i], mu)
     sa, sb = np.empty(R), np.empty(R)
     _slacks(c, u, lim, sa, sb)
     za, zb, zc = np.empty(R), np.empty(R), np.empty(R)
@@ -332,7 +341,7 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
             for i in range(R):
                 # ψ is convex in each u_i: raising a slack to its barrier optimum can only lower ψ,
                 # and it keeps every trial point strictly feasible
-                ut[i] = max(u[i] + alpha * du[i], _slack_floor(C[i, 0], lim[i], w[i], mu))
+                ut[i] = max(u[i] + alpha * du[i], slack_floor(C[i, 0], lim[i], w[i], mu))
             _slacks(C[:, 0], ut, lim, sat, sbt)
             psi1 = _psi(phi[0], ut, w, sat, sbt, xt, lo, hi, mu)
             if psi1 <= psi0 + 1e-4 * alpha * slope or (abs(psi1 - psi0) <= 1e-15 * max(1.0, abs(psi0)) and psi1 < np.inf):

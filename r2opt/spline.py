@@ -18,12 +18,15 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-__all__ = ["clamped_spline"]
+__all__ = ["clamped_spline", "clamped_coefficients"]
 
 
 @nb.njit(cache=True)
-def _clamped(t, y, c):
-    """Coefficients (4, n−1, 2) of the clamped spline (zero end slopes) through (t, y), as scipy."""
+def clamped_coefficients(t, y, c):
+    """Fill ``c`` (4, n−1, 2) with the coefficients of the clamped spline (zero end slopes) through (t, y), as scipy.
+
+    The compiled core of :func:`clamped_spline`, callable from numba code (no checks, no allocation of ``c``).
+    """
     n = t.shape[0]
     dx = np.empty(n - 1)
     for i in range(n - 1):
@@ -72,5 +75,5 @@ def clamped_spline(t: np.ndarray, q: np.ndarray) -> np.ndarray:
     if t.ndim != 1 or q.shape != (len(t), 2) or len(t) < 2:
         raise ValueError(f"clamped_spline needs t (N,) and q (N, 2) with N >= 2, got {t.shape}, {q.shape}")
     c = np.empty((4, len(t) - 1, 2))
-    _clamped(t, q, c)
+    clamped_coefficients(t, q, c)
     return c
