@@ -1,11 +1,12 @@
-r"""The offline build: every ordered pair of reachable cells solved by the batched GA.
+r"""The offline build: every ordered pair of reachable cells solved by a batch solver (the GA by default).
 
 Work is cut into batches (one start cell, up to ``batch_size`` goal cells) and handed to any
 :class:`concurrent.futures.Executor`: a local :class:`~concurrent.futures.ProcessPoolExecutor` by
 default, a Dask cluster when a scheduler address is given (``Client(scheduler).get_executor()``),
 or the caller's own. In each batch the worker
 
-1. runs :func:`ga.solve_many` with one random stream per pair,
+1. runs the batch solver (:class:`store.solver.BatchSolver`; :class:`store.solver.GASolver`, i.e.
+   :func:`ga.solve_many`, for a :class:`ga.GASettings`) with one random stream per pair,
    ``numpy.random.SeedSequence(seed, spawn_key=(start, goal))``;
 2. checks the GA's answer densely (:func:`r2opt.dense_fast.dense_figures_fast`, the compiled
    :func:`r2opt.dense_figures`, of its trajectory, the clamped
@@ -18,10 +19,11 @@ or the caller's own. In each batch the worker
    uniform one (:func:`store.reconstruct.feasibility_scale`) and, with
    ``BuildSettings.retime_iterations`` > 0, one per knot interval (:func:`store.reconstruct.retime_knots`).
 
-Every pair's result depends on the pair alone, so the store is the same bit for bit whatever the
-executor, the worker count, the batch size or the order in which batches finish. Finished batches
-go into the SQLite journal (one transaction each, :mod:`store.journal`); a build started again
-with the same arguments and journal skips them. The pair of a cell with itself is the trivial
+The pair's result is one record of :mod:`store.records` (the schema of the journal, the table and
+the file). Every pair's result depends on the pair alone, so the store is the same bit for bit
+whatever the executor, the worker count, the batch size or the order in which batches finish.
+Finished batches go into the SQLite journal (one transaction each, :mod:`store.journal`); a build
+started again with the same arguments and journal skips them. The pair of a cell with itself is the trivial
 motion (zero duration, the cell's one sample) and needs no GA.
 """
 
@@ -38,6 +40,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ga import GASettings
 from r2opt import FEASIBILITY_TOL, Arm, evaluate_strings, gravity, string_trajectory
 from r2opt.dense_fast import dense_figures_fast
 
@@ -45,15 +48,14 @@ from .grid import Grid
 from .journal import Journal
 from .paths import CellPath, cell_path
 from .reconstruct import retime_knots, scale_to_feasible
+from .records import empty_records, record_dtype, record_layout, table_from_records
+from .solver import BatchSolver, batch_solver
 from .store import FORMAT_VERSION, Store
 from .trie import Reductions
 
 __all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "BatchTask"]
 
 log = logging.getLogger(__name__)
-
-#: number of floats after the string in a journal record (then the K − 1 interval factors)
-_REC_TAIL = 9
 
 
 @dataclass(frozen=True)
@@ -142,7 +144,7 @@ class BatchTask:
     n_cells: int
     arm: Arm
     criterion: str
-    ga_settings: object
+    solver: BatchSolver
     seed: int
     start: int
     goals: tuple[int, ...]
@@ -153,34 +155,18 @@ class BatchTask:
     retime_iterations: int = 0
 
 
-def _jsonable(obj):
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        d = {f.name: _jsonable(getattr(obj, f.name)) for f in dataclasses.fields(obj)}
-        d["__class__"] = type(obj).__name__
-        return d
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (np.floating,)):
-        return float(obj)
-    if obj is None or isinstance(obj, (bool, int, float, str)):
-        return obj
-    return repr(obj)
-
-
-def build_identity(n_cells: int, criterion: str, ga_settings, seed: int, arm: Arm, settings: BuildSettings) -> dict:
+def build_identity(n_cells: int, criterion: str, solver: BatchSolver, seed: int, arm: Arm,
+                   settings: BuildSettings) -> dict:
     """Everything that decides a pair's record: the journal's identity (and, with the goals, the cache key)."""
     return {
         "arm": arm.to_dict(),
         "n_cells": int(n_cells),
         "criterion": criterion,
-        "ga_settings": _jsonable(ga_settings),
+        "ga_settings": solver.identity,
         "seed": int(seed),
         "build": settings.to_dict(),
-        "record": {"format_version": FORMAT_VERSION, "tail": _REC_TAIL},  # a journal of another layout is refused
+        # a journal of another record layout is refused
+        "record": {"format_version": FORMAT_VERSION, "columns": record_layout()},
     }
 
 
@@ -189,21 +175,21 @@ def _grid(n_cells: int, arm: Arm) -> Grid:
     return Grid(n_cells, arm)
 
 
-def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]]:
-    """Solve one batch (module docstring, steps 1–4): rows (start, goal, rec, path (3, L))."""
-    from ga import solve_many
-
+def solve_batch(task: BatchTask) -> list[tuple[int, int, np.void, np.ndarray]]:
+    """Solve one batch (module docstring, steps 1–4): rows (start, goal, record, path (4, L))."""
     grid = _grid(task.n_cells, task.arm)
     arm = task.arm
+    spec = task.solver.spec(task.criterion)
     s = int(task.start)
     goals = np.asarray(task.goals, dtype=np.int64)
     P = len(goals)
     qs = np.repeat(grid.configs[s, 0][None, :], P, axis=0)
     qg = grid.configs[goals, 0].copy()
     seeds = [np.random.SeedSequence(task.seed, spawn_key=(s, int(g))) for g in goals]
-    batch = solve_many(qs, qg, task.criterion, task.ga_settings, seeds, arm=arm)
-    X = np.asarray(batch.x, dtype=float)
-    f = np.asarray(batch.f, dtype=float)
+    X, f = task.solver(qs, qg, task.criterion, seeds, arm)
+    X = np.asarray(X, dtype=float)
+    f = np.asarray(f, dtype=float)
+    recs = empty_records(P, spec.string_length, task.knots)
     rows = []
     scaled = []  # (row, string) of the answers run answer_scale times slower
     for i, g in enumerate(goals.tolist()):
@@ -217,36 +203,39 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.ndarray, np.ndarray]
                 xk[0] *= k
                 figs = dense_figures_fast(string_trajectory(xk, qs[i], qg[i]), arm, task.dense_dt)
                 k_ans = k
-                if hasattr(task.ga_settings, "spec"):
-                    scaled.append((len(rows), xk))  # its f: one vectorised evaluate_strings call below
+                scaled.append((i, xk))  # its f: one vectorised evaluate_strings call below
         path = cell_path(traj, grid, task.sample_period)
         if path.cells[0] != s or path.cells[-1] != g:
-            raise RuntimeError(f"pair ({s}, {g}): the GA trajectory runs {path.cells[0]} -> {path.cells[-1]}")
+            raise RuntimeError(f"pair ({s}, {g}): the solver's trajectory runs {path.cells[0]} -> {path.cells[-1]}")
         # per-interval timing shortens the motion: for minimum-time stores only (a faster motion costs energy)
         iterations = task.retime_iterations if task.criterion == "time" else 0
         factors, k, ok = retime_knots(path, grid.configs, task.sample_period, arm, task.dense_dt, knots=task.knots,
                                       iterations=iterations)  # fmt: skip
-        rec = np.concatenate([X[i], [f_ans, figs.T, figs.E_a, figs.peak_ratio1, figs.peak_ratio2,
-                                     float(figs.feasible), k, float(ok), k_ans], factors])  # fmt: skip
-        rows.append((s, g, rec, np.stack([path.cells, path.counts, path.branches, path.turns])))
+        r = recs[i]
+        r["x"], r["f"], r["T"], r["E_a"] = X[i], f_ans, figs.T, figs.E_a
+        r["peak_ratio_1"], r["peak_ratio_2"], r["feasible"] = figs.peak_ratio1, figs.peak_ratio2, figs.feasible
+        r["scale"], r["smooth_feasible"], r["answer_scale"], r["knot_scale"] = k, ok, k_ans, factors
+        rows.append((s, g, r, np.stack([path.cells, path.counts, path.branches, path.turns])))
     if scaled:
-        idx = [r for r, _ in scaled]
+        idx = [i for i, _ in scaled]
         xs = np.stack([xk for _, xk in scaled])
-        f_scaled = evaluate_strings(xs, qs[idx], qg[idx], arm, task.ga_settings.spec(task.criterion)).f
-        for r, fk in zip(idx, np.atleast_1d(f_scaled)):
-            rows[r][2][X.shape[1]] = float(fk)  # rec = [x, f, ...]
+        f_scaled = evaluate_strings(xs, qs[idx], qg[idx], arm, spec).f
+        for i, fk in zip(idx, np.atleast_1d(f_scaled)):
+            recs[i]["f"] = float(fk)
     return rows
 
 
-def _trivial_row(grid: Grid, c: int, string_length: int, knots: int) -> tuple[np.ndarray, np.ndarray]:
+def _trivial_row(grid: Grid, c: int, string_length: int, knots: int) -> tuple[np.void, np.ndarray]:
     """The pair of a cell with itself: held at the cell's configuration for zero time."""
     q = grid.configs[c, 0]
     m = (string_length - 1) // 2
-    x = np.concatenate([[0.0], np.tile(q, m)])
     ratio = np.abs(gravity(grid.arm, q)) / np.array(grid.arm.tau_max)
-    rec = np.concatenate([x, [0.0, 0.0, 0.0, ratio[0], ratio[1], float(np.all(ratio <= 1.0)), 1.0, 1.0, 1.0],
-                          np.ones(knots - 1)])  # fmt: skip
-    return rec, np.array([[c], [1], [1], [0]], dtype=np.int64)
+    r = empty_records(1, string_length, knots)[0]
+    r["x"] = np.concatenate([[0.0], np.tile(q, m)])
+    r["f"], r["T"], r["E_a"] = 0.0, 0.0, 0.0
+    r["peak_ratio_1"], r["peak_ratio_2"], r["feasible"] = ratio[0], ratio[1], np.all(ratio <= 1.0)
+    r["scale"], r["smooth_feasible"], r["answer_scale"], r["knot_scale"] = 1.0, True, 1.0, np.ones(knots - 1)
+    return r, np.array([[c], [1], [1], [0]], dtype=np.int64)
 
 
 def pair_batches(
@@ -265,7 +254,7 @@ def pair_batches(
 def build_store(
     n_cells: int,
     criterion: str,
-    ga_settings,
+    solver: BatchSolver | GASettings,
     seed: int = 0,
     arm: Arm = Arm(),
     *,
@@ -284,9 +273,11 @@ def build_store(
     n_cells : int
         Grid size, a power of 4.
     criterion : "time" | "energy"
-    ga_settings : ga.GASettings
-        The GA's settings (``GASettings.default()``: dense torque term and polish;
-        ``GASettings.paper()``: the paper's plain GA). The store records them.
+    solver : ga.GASettings or store.BatchSolver
+        What answers the pairs: the GA with these settings (``GASettings.default()``: dense torque
+        term and polish; ``GASettings.paper()``: the paper's plain GA), i.e.
+        :class:`store.solver.GASolver`, or any :class:`store.solver.BatchSolver`. The store records
+        its identity.
     seed : int
         Root of the per-pair seeds ``SeedSequence(seed, spawn_key=(start, goal))``.
     arm : Arm
@@ -327,12 +318,13 @@ def build_store(
         bad = [g for g in goal_list if not (0 <= g < grid.n_cells and grid.is_reachable(g))]
         if bad or not goal_list:
             raise ValueError(f"goals must be reachable cells of the {grid.n_cells}-cell grid, got {bad or 'none'}")
-    string_length = int(ga_settings.string_length) if hasattr(ga_settings, "string_length") else 15
-    identity = build_identity(grid.n_cells, criterion, ga_settings, seed, arm, settings)
+    solver = batch_solver(solver)
+    string_length = solver.spec(criterion).string_length
+    identity = build_identity(grid.n_cells, criterion, solver, seed, arm, settings)
     goal_set = set(grid.cells.tolist()) if goal_list is None else set(goal_list)
     wanted = {(s, g) for s in grid.cells.tolist() for g in goal_set if s != g}
-    results: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]] = {}
-    jr = Journal(journal, identity) if journal is not None else None
+    results: dict[tuple[int, int], tuple[np.void, np.ndarray]] = {}
+    jr = Journal(journal, identity, record_dtype(string_length, settings.knots)) if journal is not None else None
     try:
         done = jr.done() & wanted if jr is not None else set()
         total = len(wanted)
@@ -343,7 +335,7 @@ def build_store(
         log.info("build %d cells, %s: %d pairs, %d done, %d batches", grid.n_cells, criterion, total, n_done,
                  len(batches))
         tasks = [
-            BatchTask(grid.n_cells, arm, criterion, ga_settings, seed, s, gs, settings.sample_period,
+            BatchTask(grid.n_cells, arm, criterion, solver, seed, s, gs, settings.sample_period,
                       settings.dense_dt, settings.knots, settings.scale_answers, settings.retime_iterations)
             for s, gs in batches
         ]  # fmt: skip
@@ -387,47 +379,31 @@ def build_store(
     for c in grid.cells.tolist():
         if goal_list is None or c in goal_set:
             results[(c, c)] = _trivial_row(grid, c, string_length, settings.knots)
-    return assemble_store(grid, results, criterion, ga_settings, seed, settings, goal_list)
+    return assemble_store(grid, results, criterion, solver, seed, settings, goal_list)
 
 
 def assemble_store(
     grid: Grid,
-    results: dict[tuple[int, int], tuple[np.ndarray, np.ndarray]],
+    results: dict[tuple[int, int], tuple[np.void, np.ndarray]],
     criterion: str,
-    ga_settings,
+    solver: BatchSolver,
     seed: int,
     settings: BuildSettings,
     goals: list[int] | None,
 ) -> Store:
-    """The canonical store of per-pair records (sorted by pair; no timings)."""
+    """The canonical store of per-pair (record, path) results (sorted by pair; no timings)."""
     keys = sorted(results)
-    P = len(keys)
-    nf = settings.knots - 1
-    recs = np.stack([np.asarray(results[k][0], dtype=float) for k in keys]) if P else np.zeros((0, 15 + _REC_TAIL + nf))
-    S = recs.shape[1] - _REC_TAIL - nf
-    tail = recs[:, S : S + _REC_TAIL]
-    table = {
-        "start": np.array([k[0] for k in keys], dtype=np.int32),
-        "goal": np.array([k[1] for k in keys], dtype=np.int32),
-        "x": np.ascontiguousarray(recs[:, :S]),
-        "f": tail[:, 0].copy(),
-        "T": tail[:, 1].copy(),
-        "E_a": tail[:, 2].copy(),
-        "peak_ratio_1": tail[:, 3].copy(),
-        "peak_ratio_2": tail[:, 4].copy(),
-        "feasible": tail[:, 5] > 0.5,
-        "scale": tail[:, 6].copy(),
-        "smooth_feasible": tail[:, 7] > 0.5,
-        "answer_scale": tail[:, 8].copy(),
-        "knot_scale": np.ascontiguousarray(recs[:, S + _REC_TAIL :]),
-    }
+    recs = empty_records(len(keys), solver.spec(criterion).string_length, settings.knots)
+    for i, k in enumerate(keys):
+        recs[i] = results[k][0]
+    table = table_from_records(np.array([k[0] for k in keys]), np.array([k[1] for k in keys]), recs)
     paths = []
     for k in keys:
         p = np.asarray(results[k][1], dtype=np.int64)
         paths.append(CellPath(p[0].copy(), p[1].copy(), p[2].copy(), p[3].copy()))
     meta = {
         "criterion": criterion,
-        "ga_settings": _jsonable(ga_settings),
+        "ga_settings": solver.identity,
         "seed": seed,
         "build": settings.to_dict(),
         "goals": goals,

@@ -5,7 +5,8 @@ settings; shipping prebuilt files inside the package would fix all of them at pa
 go stale whenever the GA changes. Instead :func:`cached_store` builds a store the first time it is
 asked for (with the build's progress callback, and a journal so that an interrupted first build
 resumes) and loads the file afterwards. The cache folder is ``$R2OPT_CACHE`` or
-``~/.cache/r2opt/stores``; the file name carries a hash of everything that decides the answers.
+``~/.cache/r2opt/stores``; the file name carries a hash of everything that decides the answers
+(the batch solver's identity among them: :mod:`store.solver`).
 """
 
 from __future__ import annotations
@@ -17,9 +18,11 @@ import os
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
+from ga import GASettings
 from r2opt import Arm
 
 from .build import BuildSettings, build_identity, build_store
+from .solver import BatchSolver, batch_solver
 from .store import Store
 
 __all__ = ["cache_dir", "cached_store", "store_key"]
@@ -33,9 +36,10 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "r2opt" / "stores"
 
 
-def store_key(n_cells: int, criterion: str, ga_settings, seed: int, arm: Arm, goals, settings: BuildSettings) -> str:
+def store_key(n_cells: int, criterion: str, solver: BatchSolver | GASettings, seed: int, arm: Arm, goals,
+              settings: BuildSettings) -> str:
     """A short hash of everything that decides a store's contents."""
-    ident = build_identity(n_cells, criterion, ga_settings, seed, arm, settings)
+    ident = build_identity(n_cells, criterion, batch_solver(solver), seed, arm, settings)
     ident["goals"] = None if goals is None else sorted(int(g) for g in goals)
     return hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -43,7 +47,7 @@ def store_key(n_cells: int, criterion: str, ga_settings, seed: int, arm: Arm, go
 def cached_store(
     n_cells: int,
     criterion: str,
-    ga_settings,
+    solver: BatchSolver | GASettings,
     seed: int = 0,
     arm: Arm = Arm(),
     *,
@@ -53,11 +57,14 @@ def cached_store(
     progress: Callable[[int, int], None] | None = None,
     settings: BuildSettings = BuildSettings(),
 ) -> Store:
-    """Load the store from the cache folder, building (and caching) it on first use."""
+    """Load the store from the cache folder, building (and caching) it on first use.
+
+    ``solver``: a :class:`ga.GASettings` or any :class:`store.BatchSolver`, as for :func:`store.build_store`.
+    """
     goals = None if goals is None else sorted({int(g) for g in goals})
     folder = Path(directory) if directory is not None else cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
-    key = store_key(n_cells, criterion, ga_settings, seed, arm, goals, settings)
+    key = store_key(n_cells, criterion, solver, seed, arm, goals, settings)
     tag = "all" if goals is None else f"g{len(goals)}"
     path = folder / f"store-{n_cells}-{criterion}-{tag}-{key}.npz"
     if path.exists():
@@ -66,7 +73,7 @@ def cached_store(
         except ValueError as exc:
             log.warning("cached store %s refused (%s): building it again", path, exc)
     journal = folder / f"{path.stem}.journal.sqlite"
-    st = build_store(n_cells, criterion, ga_settings, seed, arm, goals=goals, workers=workers, journal=journal,
+    st = build_store(n_cells, criterion, solver, seed, arm, goals=goals, workers=workers, journal=journal,
                      progress=progress, settings=settings)  # fmt: skip
     st.save(path)
     for suffix in ("", "-wal", "-shm"):

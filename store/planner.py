@@ -4,22 +4,47 @@
 them, snaps them to their cells and walks the trees; the answer's times and configurations come
 back as arrays. Everything else an :class:`Answer` offers (the continuous trajectory, the visited
 cells, what the store knows of the pair, the snapping offset) is computed on first access.
+
+A planner reads its store through :class:`PlannerStore` (what :class:`store.Store` offers), so this
+module does not import the store's: :mod:`store.store` imports this one (``Store.planner``).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from r2opt import Trajectory, check_point
 
 from . import walk as W
+from .grid import Grid
+from .reconstruct import smooth_curve
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .store import Store
+__all__ = [
+    "Planner", "PlannerStore", "Answer", "WalkError", "MissingKeyError", "CycleError", "StepLimitError",
+    "PairNotStoredError",
+]  # fmt: skip
 
-__all__ = ["Planner", "Answer", "WalkError", "MissingKeyError", "CycleError", "StepLimitError", "PairNotStoredError"]
+
+class PlannerStore(Protocol):
+    """What a :class:`Planner` reads of its store (a :class:`store.Store` has all of it)."""
+
+    grid: Grid
+    table: dict
+
+    @property
+    def goals(self) -> frozenset | None:
+        """The goal cells of a sub-store, None for all."""
+        ...
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """The two flat arrays of :mod:`store.walk`."""
+        ...
+
+    def stored(self, row: int) -> dict:
+        """The stored figures of the pair in table row ``row``."""
+        ...
 
 
 class WalkError(ValueError):
@@ -103,8 +128,6 @@ class Answer:
             s, g = self.pair
             label = f"store {'smooth' if self.smooth else 'hold'} {s}->{g}"
             if self.smooth:
-                from .reconstruct import smooth_curve
-
                 c["trajectory"] = smooth_curve(self.t, self.q, label=label)
             else:
                 c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
@@ -161,7 +184,7 @@ class Planner:
 
     Parameters
     ----------
-    store : Store
+    store : Store (any :class:`PlannerStore`)
     layout : "flat" | "trie"
         ``"trie"`` walks the trees at every query (the paper's six steps, :mod:`store.walk`);
         ``"flat"`` (default) walks every stored pair once when the planner is made and keeps the
@@ -169,7 +192,7 @@ class Planner:
         Both give identical answers (tested); the benchmark measures both.
     """
 
-    def __init__(self, store: "Store", layout: str = "flat") -> None:
+    def __init__(self, store: PlannerStore, layout: str = "flat") -> None:
         if layout not in ("flat", "trie"):
             raise ValueError(f"layout must be 'flat' or 'trie', got {layout!r}")
         self.store = store

@@ -1,6 +1,7 @@
 """The store: grid, per-pair table and the reduced tries, and its file format.
 
-**Per-pair table** (sorted by start cell, then goal cell): the GA's best string ``x`` (1 + 2m),
+**Per-pair table** (sorted by start cell, then goal cell; the columns of :mod:`store.records`): the
+solver's best string ``x`` (1 + 2m),
 its fitness ``f``, its dense figures ``T``, ``E_a``, ``peak_ratio_1``, ``peak_ratio_2`` and
 ``feasible`` (r2opt's dense check of the GA trajectory), the uniform time-scaling factor ``scale`` of
 the pair's smoothed reconstruction, the per-interval factors ``knot_scale`` (K − 1 per pair) a query
@@ -45,28 +46,16 @@ from r2opt import Arm
 
 from .grid import Grid
 from .paths import CellPath
+from .planner import Planner
+from .records import PAIR_COLUMNS
 from .trie import Reductions, Tries, build_tries, key_tables
+from .walk import pack, walk_cells
 
 __all__ = ["Store", "FORMAT_NAME", "FORMAT_VERSION", "PAIR_COLUMNS"]
 
 FORMAT_NAME = "r2opt-store"
-FORMAT_VERSION = 3
-#: per-pair columns and their dtypes
-PAIR_COLUMNS: dict[str, str] = {
-    "start": "<i4",
-    "goal": "<i4",
-    "x": "<f8",
-    "f": "<f8",
-    "T": "<f8",
-    "E_a": "<f8",
-    "peak_ratio_1": "<f8",
-    "peak_ratio_2": "<f8",
-    "feasible": "|b1",
-    "scale": "<f8",
-    "smooth_feasible": "|b1",
-    "answer_scale": "<f8",
-    "knot_scale": "<f8",
-}
+#: the version of the file layout; a file of another version is refused (an older one with a rebuild hint)
+FORMAT_VERSION = 4
 _TRIE_MEMBERS = ("roots", "child", "leaves")
 
 
@@ -185,8 +174,6 @@ class Store:
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
         """The two flat arrays of :mod:`store.walk`."""
         if "packed" not in self._cache:
-            from .walk import pack
-
             g = self.grid
             self._cache["packed"] = pack(
                 self.tries, self.pair_row(), g.configs, self.table["knot_scale"], self.sample_period,
@@ -194,16 +181,12 @@ class Store:
             )  # fmt: skip
         return self._cache["packed"]
 
-    def planner(self, layout: str = "flat"):
+    def planner(self, layout: str = "flat") -> Planner:
         """A :class:`store.Planner` over this store (``layout``: "flat" or "trie", see there)."""
-        from .planner import Planner
-
         return Planner(self, layout)
 
     def paths(self) -> list[CellPath]:
         """Every stored pair's cell path, in table order, read back from the tries."""
-        from .walk import walk_cells
-
         I, _ = self.packed()
         out = []
         for s, g in zip(self.table["start"].tolist(), self.table["goal"].tolist()):
@@ -337,7 +320,7 @@ class Store:
                 if version < FORMAT_VERSION:
                     raise _RefusedError(
                         f"{name}: store file version {version} is older than this r2opt reads (version "
-                        f"{FORMAT_VERSION}: per-interval time scaling knot_scale added); rebuild it with r2opt build"
+                        f"{FORMAT_VERSION}); rebuild it with r2opt build"
                     )
                 if version > FORMAT_VERSION:
                     raise _RefusedError(

@@ -9,15 +9,11 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from store_helpers import REAL_GA, build_settings, small_settings  # noqa: E402
+from store_helpers import build_settings, small_settings  # noqa: E402
 
 
 @pytest.fixture(scope="session")
 def ga_settings():
-    if not REAL_GA:
-        import store_fake_ga as fake_ga
-
-        fake_ga.install()
     return small_settings()
 
 

@@ -6,12 +6,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from store_helpers import REAL_GA, build_settings, small_settings  # noqa: E402
-
-if not REAL_GA:
-    import store_fake_ga as fake_ga
-
-    fake_ga.install()
+from store_helpers import build_settings, small_settings  # noqa: E402
 
 from store import build_store  # noqa: E402
 

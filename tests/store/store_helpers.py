@@ -2,24 +2,12 @@
 
 from __future__ import annotations
 
-import importlib
 import sys
 from pathlib import Path
 
 HERE = Path(__file__).parent
 if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
-
-
-def real_ga_available() -> bool:
-    try:
-        mod = importlib.import_module("ga")
-    except ImportError:
-        return False
-    return hasattr(mod, "solve_many") and hasattr(mod, "GASettings")
-
-
-REAL_GA = real_ga_available()
 
 #: dense-check step of the test builds: 5 ms instead of 1 ms keeps the 16-cell builds quick
 TEST_DENSE_DT = 5e-3
@@ -34,10 +22,6 @@ def build_settings(**kw):
 
 def small_settings():
     """Small GA settings for tests (few generations, no polish: seconds, not minutes)."""
-    if REAL_GA:
-        from ga import GASettings
+    from ga import GASettings
 
-        return GASettings.default(population=24, generations=20, polish=False)
-    import store_fake_ga as fake_ga
-
-    return fake_ga.FakeSettings()
+    return GASettings.default(population=24, generations=20, polish=False)

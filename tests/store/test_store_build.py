@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from store_helpers import REAL_GA, build_settings
+from store_helpers import build_settings
 from store import BuildSettings, Store, build_store
 
 HERE = Path(__file__).parent
@@ -92,10 +92,6 @@ def test_dask_local_cluster_gives_the_same_store(store16, ga_settings):
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=None
     ) as cluster:
-        if not REAL_GA:
-            with distributed.Client(cluster) as client:
-                client.upload_file(str(HERE / "store_fake_ga.py"))
-                client.run(lambda: __import__("store_fake_ga").install())
         st = build_store(16, "time", ga_settings, seed=3, scheduler=cluster.scheduler_address, goals=[2, 7],
                          settings=build_settings(batch_size=4))  # fmt: skip
     local = build_store(16, "time", ga_settings, seed=3, workers=0, goals=[2, 7], settings=build_settings())
@@ -134,7 +130,6 @@ def test_cached_store_builds_once(store16, ga_settings, tmp_path):
         assert np.array_equal(pl.query_cells(s, 6).q, full.query_cells(s, 6).q)
 
 
-@pytest.mark.skipif(not REAL_GA, reason="needs the real GA")
 def test_scaled_answers_meet_the_limits_and_keep_the_ga_path(tmp_path):
     """BuildSettings.scale_answers: a pair keeps the GA's string and cell path; its stored answer is
     that string run answer_scale times slower, with that answer's figures."""
@@ -170,7 +165,6 @@ def test_scaled_answers_meet_the_limits_and_keep_the_ga_path(tmp_path):
         assert figs.feasible == figs.joint_range_ok
 
 
-@pytest.mark.skipif(not REAL_GA, reason="needs the real GA")
 def test_a_polished_build_is_the_same_inline_and_on_processes():
     """The default build's polish (the compiled barrier method) keeps the store bit for bit equal
     whatever the executor, and every stored string is the polish of the GA's own."""

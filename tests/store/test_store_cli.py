@@ -4,7 +4,6 @@ import json
 import numpy as np
 import pytest
 
-from store_helpers import REAL_GA
 from store import Store
 from studies.commands import store_cli
 
@@ -62,7 +61,6 @@ def test_bad_inputs(store_file, tmp_path):
         run(["info", str(bad)])
 
 
-@pytest.mark.skipif(not REAL_GA, reason="the build verb runs the real GA")
 def test_build_verb(tmp_path, capsys):
     out = tmp_path / "b.npz"
     assert run(["build", "--cells", "4", "--criterion", "energy", "--out", str(out), "--workers", "0",

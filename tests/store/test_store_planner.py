@@ -216,3 +216,19 @@ def test_smooth_curve_stays_in_the_joint_range():
     assert np.allclose(smooth_curve(3.7 * t, q).q(3.7 * t), q)
     inside = q * 0.5
     assert np.array_equal(smooth_curve(t, inside).poly.c, r2opt.Trajectory.from_samples(t, inside).poly.c)
+
+
+def test_the_store_owns_the_planner_import_and_the_planner_imports_no_store_module():
+    import ast
+    from pathlib import Path
+
+    import store.planner
+    import store.store
+
+    def imports(mod, top_only):
+        tree = ast.parse(Path(mod.__file__).read_text())
+        nodes = tree.body if top_only else list(ast.walk(tree))
+        return {(n.level, n.module) for n in nodes if isinstance(n, ast.ImportFrom)}
+
+    assert not {(1, "store"), (0, "store.store"), (0, "store")} & imports(store.planner, top_only=False)
+    assert (1, "planner") in imports(store.store, top_only=True)

@@ -77,9 +77,10 @@ def test_newer_version_is_refused(store16):
         Store.from_bytes(data)
 
 
-def test_older_version_is_refused_with_a_rebuild_hint(store16):
-    data = _rewrite(store16.to_bytes(), lambda h: h.update(version=FORMAT_VERSION - 1))
-    with pytest.raises(ValueError, match="older.*rebuild"):
+@pytest.mark.parametrize("version", [1, 3, FORMAT_VERSION - 1])
+def test_older_version_is_refused_with_a_rebuild_hint(store16, version):
+    data = _rewrite(store16.to_bytes(), lambda h: h.update(version=version))
+    with pytest.raises(ValueError, match=f"version {version} is older.*rebuild it with r2opt build"):
         Store.from_bytes(data)
 
 
