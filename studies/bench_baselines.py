@@ -54,16 +54,21 @@ from __future__ import annotations
 import pathlib
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 
+import ga
 from baselines import Collocation, CollocationSettings, RetimeSettings, retime, straight_line
-from r2opt import Arm, Trajectory, forward, inverse, reachable
+from r2opt import Arm, Trajectory, evaluate_strings, forward, inverse, reachable
+from store import Grid, cached_store
+
+from .methods import CollocationRun, CollocationSolvers, Method, Problem, RetimeRun
+from .settings import build_settings_for, ga_settings_for
 
 __all__ = ["run", "cell_pairs", "warm_starts", "tree_answers", "ga_answer", "nearby_goal", "warm_solver_study",
-           "start_gap_study", "WARM_VARIANTS", "PAPER_QUERY"]
+           "start_gap_study", "cold_row", "warm_row", "warm_solvers", "WarmSolver", "WARM_VARIANTS", "PAPER_QUERY"]
 
 PAPER_QUERY = (np.array([-1.00, -0.20]), np.array([1.40, 1.40]))
 #: cold-guess durations of the multi-start rows [s]
@@ -135,10 +140,6 @@ def tree_answers(arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, 
     A tree answer goes between the representative points of the query's cells, not the query's
     own points.
     """
-    from store import Grid, cached_store
-
-    from .paper import build_settings_for, ga_settings_for
-
     grid = Grid(n_cells, arm)
     goals = sorted({grid.cell_of(b) for _, _, b in queries})
     st = cached_store(n_cells, criterion, ga_settings_for(TREE_GA), TREE_SEED, arm, goals=goals, workers=0,
@@ -151,10 +152,6 @@ def ga_answer(q_start: np.ndarray, q_goal: np.ndarray, criterion: str, arm: Arm)
     """The GA's own answer (``TREE_GA`` settings, seed ``TREE_SEED``) between two configurations: a fresh
     run of the GA a store of those settings runs on every pair (the store draws its own per-pair seeds), before
     any reconstruction."""
-    import ga
-
-    from .paper import ga_settings_for
-
     return ga.solve(q_start, q_goal, criterion, ga_settings_for(TREE_GA), seed=TREE_SEED, arm=arm, configurations=True)
 
 
@@ -192,6 +189,108 @@ def tree_sources(tree, criterion: str, arm) -> dict:
     return sources
 
 
+@dataclass(frozen=True)
+class WarmSolver:
+    """A warm solver of :func:`run` and the warm starts it is run from.
+
+    Attributes
+    ----------
+    method : CollocationRun
+        The solver (``start="warm"``); its name is the one of the ``solver`` column's first stage.
+    built_repeats : int or None
+        Timed repeats of its rows from the starts built from the cold optimum (``None``: not run from them).
+    built_queries : tuple of str or None
+        The queries it runs those on (``None``: every detail query).
+    tree_sources : tuple of str or None
+        The tree starts it runs from (``None``: all of them).
+    nearby : bool
+        Whether it runs the ``nearby-duals`` / ``nearby-primal`` rows.
+    """
+
+    method: CollocationRun
+    built_repeats: int | None = 0
+    built_queries: tuple[str, ...] | None = None
+    tree_sources: tuple[str, ...] | None = None
+    nearby: bool = False
+
+    def runs_built(self, query: str) -> bool:
+        return self.built_repeats is not None and (self.built_queries is None or query in self.built_queries)
+
+    def runs_tree(self, source: str) -> bool:
+        return self.tree_sources is None or source in self.tree_sources
+
+
+def warm_solvers(criterion: str, ipopt: CollocationSolvers, sqp: CollocationSolvers, quick: bool) -> list[WarmSolver]:
+    """The warm solvers of :func:`run` for a criterion, in the order of their rows (module docstring).
+
+    IPOPT from every start; for ``SQP_CRITERIA`` the SQP too, with IPOPT continuation: in the quick
+    bench only from the paper query's built starts, in the full bench from every built start
+    (repeated once) and from ``tree-retimed``.
+    """
+    out = [WarmSolver(CollocationRun("ipopt", "warm", ipopt), nearby=True)]
+    if criterion in SQP_CRITERIA:
+        out.append(WarmSolver(CollocationRun("sqp", "warm", sqp), built_repeats=0 if quick else 1,
+                              built_queries=("paper",) if quick else None,
+                              tree_sources=() if quick else ("tree-retimed",)))
+    return out
+
+
+def _query_cols(name: str, problem: Problem) -> dict:
+    return {"query": name, "start": _fmt(problem.start), "goal": _fmt(problem.goal)}
+
+
+def _result(method: Method, problem: Problem):
+    """The solver's own result of one ``method.solve`` (``stats.result``)."""
+    return method.solve(problem)[1].result
+
+
+def cold_row(method: Method, problem: Problem, name: str, n_again: int) -> tuple[dict, object]:
+    """The ``cold`` row of ``problem`` (named ``name``): a first solve, then ``n_again`` timed repeats.
+
+    Returns the row and the first solve's result (the reference of the warm rows).
+    """
+    first = _result(method, problem)
+    again = [_result(method, problem) for _ in range(n_again)]
+    row = {
+        "method": "collocation", "criterion": problem.criterion, "row": "cold", **_query_cols(name, problem),
+        "warm_from": "", "solver": first.solver, "status": first.status, "success": first.success,
+        "iterations": first.iterations, "iterations_cold": first.iterations, "iteration_ratio": 1.0,
+        "objective": first.objective, "objective_gap": 0.0, **_figure_cols(first),
+        "first_solve_time": first.solve_time,
+        "solve_time_median": float(np.median([r.solve_time for r in again])),
+        "solver_time_median": float(np.median([r.solver_time for r in again])),
+        "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in again])),
+        "repeats": n_again, "stages": _stages(first),
+    }  # fmt: skip
+    return row, first
+
+
+def warm_row(method: Method, problem: Problem, name: str, source: str, cold, n_again: int = 0) -> dict:
+    """The ``warm`` row of ``problem`` (named ``name``) from ``problem.warm_start`` (named ``source``).
+
+    Against the cold solve ``cold`` of the same problem; repeated ``n_again`` times (timed) only if
+    the first solver alone succeeded (a fallback's time is the first solve's).
+    """
+    w = _result(method, problem)  # the NLP is built: this is a repeated solve
+    alone = w.success and "+" not in w.solver
+    again = [_result(method, problem) for _ in range(n_again)] if alone else []
+    timed = again or [w]
+    traj = problem.warm_start
+    return {
+        "method": "collocation", "criterion": problem.criterion, "row": "warm", **_query_cols(name, problem),
+        "warm_from": source, "solver": w.solver, "status": w.status, "success": w.success,
+        "iterations": w.iterations, "iterations_cold": cold.iterations,
+        "iteration_ratio": cold.iterations / max(w.iterations, 1),
+        "objective": w.objective, "objective_gap": w.objective / cold.objective - 1.0, **_figure_cols(w),
+        "first_solve_time": w.solve_time,
+        "solve_time_median": float(np.median([r.solve_time for r in timed])),
+        "solver_time_median": float(np.median([r.solver_time for r in timed])),
+        "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in timed])),
+        "repeats": len(again), "stages": _stages(w), "qp_solves": w.qp_solves,
+        "warm_duration": traj.duration if traj is not None else np.nan,
+    }  # fmt: skip
+
+
 def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int], None] | None = None) -> pd.DataFrame:
     """Run the benchmark (module docstring), write its CSVs into ``out_dir`` and return all rows."""
     out_dir = pathlib.Path(out_dir)
@@ -199,6 +298,7 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     arm = Arm()
     settings = CollocationSettings()
     sqp_settings = replace(settings, warm_solver="sqp")
+    ipopt_pool, sqp_pool = CollocationSolvers(settings), CollocationSolvers(sqp_settings)
     repeats = 2 if quick else 3
     queries = _queries(arm, 1 if quick else TREE_PAIRS)
     detail = {name for name, _, _ in queries[: 1 + DETAIL_PAIRS]}
@@ -207,109 +307,73 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     done = 0
     rows: list[dict] = []
 
-    def base(name: str, a: np.ndarray, b: np.ndarray) -> dict:
-        return {"query": name, "start": _fmt(a), "goal": _fmt(b)}
-
-    def timed_cold(colloc: Collocation, criterion: str, name: str, a, b, qa, qb,
-                   n_again: int = repeats) -> tuple[dict, object]:
-        first = colloc.solve(qa, qb)
-        again = [colloc.solve(qa, qb) for _ in range(n_again)]
-        row = {
-            "method": "collocation", "criterion": criterion, "row": "cold", **base(name, a, b),
-            "warm_from": "", "solver": first.solver, "status": first.status, "success": first.success,
-            "iterations": first.iterations, "iterations_cold": first.iterations, "iteration_ratio": 1.0,
-            "objective": first.objective, "objective_gap": 0.0, **_figure_cols(first),
-            "first_solve_time": first.solve_time,
-            "solve_time_median": float(np.median([r.solve_time for r in again])),
-            "solver_time_median": float(np.median([r.solver_time for r in again])),
-            "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in again])),
-            "repeats": n_again, "stages": _stages(first),
-        }  # fmt: skip
-        return row, first
-
-    def warm_row(colloc: Collocation, criterion: str, name: str, a, b, qa, qb, source: str, traj, cold, duals=None,
-                 n_again: int = 0) -> dict:
-        w = colloc.solve(qa, qb, warm_start=traj, duals=duals)  # the NLP is built: this is a repeated solve
-        # repeated only if the first solver alone succeeded (a fallback's time is the first solve's)
-        alone = w.success and "+" not in w.solver
-        again = [colloc.solve(qa, qb, warm_start=traj, duals=duals) for _ in range(n_again)] if alone else []
-        timed = again or [w]
-        return {
-            "method": "collocation", "criterion": criterion, "row": "warm", **base(name, a, b),
-            "warm_from": source, "solver": w.solver, "status": w.status, "success": w.success,
-            "iterations": w.iterations, "iterations_cold": cold.iterations,
-            "iteration_ratio": cold.iterations / max(w.iterations, 1),
-            "objective": w.objective, "objective_gap": w.objective / cold.objective - 1.0, **_figure_cols(w),
-            "first_solve_time": w.solve_time,
-            "solve_time_median": float(np.median([r.solve_time for r in timed])),
-            "solver_time_median": float(np.median([r.solver_time for r in timed])),
-            "overhead_ratio": float(np.median([r.solve_time / r.solver_time for r in timed])),
-            "repeats": len(again), "stages": _stages(w), "qp_solves": w.qp_solves,
-            "warm_duration": traj.duration if traj is not None else np.nan,
-        }  # fmt: skip
-
     min_time_paths: dict[str, Trajectory] = {}
     for criterion in ("time", "energy"):
         t0 = time.perf_counter()
-        colloc = Collocation(arm, criterion, settings)
+        colloc = ipopt_pool.get(arm, criterion)
         rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
                      "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt"})
         t0 = time.perf_counter()
         colloc._solver("ipopt", warm=True, duals=True)  # the IPOPT of multiplier starts (other options)
         rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
                      "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt-duals"})
-        sqp = None
         if criterion in SQP_CRITERIA:
             t0 = time.perf_counter()
-            sqp = Collocation(arm, criterion, sqp_settings)
+            sqp = sqp_pool.get(arm, criterion)
             sqp._solver("sqp", True)
             rows.append({"method": "collocation", "criterion": criterion, "row": "build", "solver": "sqp",
                          "build_time": time.perf_counter() - t0, "intervals": settings.intervals,
                          "torque_points": settings.torque_points})
+        cold = CollocationRun("ipopt", "cold", ipopt_pool)
+        warm = warm_solvers(criterion, ipopt_pool, sqp_pool, quick)
+        multistart = CollocationRun("multistart", "best", ipopt_pool, T_guesses=MULTISTART)
         t0 = time.perf_counter()
         trees = tree_answers(arm, criterion, queries)
         rows.append({"method": "store", "criterion": criterion, "row": "build", "solver": f"cached_store {TREE_GA}",
                      "build_time": time.perf_counter() - t0})
         for name, a, b in queries:
-            qa, qb = inverse(arm, a), inverse(arm, b)
+            problem = Problem(criterion, inverse(arm, a), inverse(arm, b), arm, start=a, goal=b)
             if name in detail:
-                cold_row, first = timed_cold(colloc, criterion, name, a, b, qa, qb)
-                rows.append(cold_row)
+                cold_r, first = cold_row(cold, problem, name, repeats)
+                rows.append(cold_r)
                 if criterion == "time" and first.trajectory is not None:
                     min_time_paths[name] = first.trajectory
             if name in detail and first.trajectory is not None:
-                for source, traj in warm_starts(first.trajectory, qa, qb, arm).items():
-                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, source, traj, first))
-                    if sqp is not None and (not quick or name == "paper"):
-                        rows.append(warm_row(sqp, criterion, name, a, b, qa, qb, source, traj, first,
-                                             n_again=0 if quick else 1))
+                for source, traj in warm_starts(first.trajectory, problem.q_start, problem.q_goal, arm).items():
+                    for ws in warm:
+                        if ws.runs_built(name):
+                            rows.append(warm_row(ws.method, replace(problem, warm_start=traj), name, source, first,
+                                                 n_again=ws.built_repeats))
                 # multipliers of a nearby query's optimum (goal NEARBY_SHIFT rad away), primal start its trajectory
-                near = colloc.solve(qa, nearby_goal(arm, qb))
+                near = colloc.solve(problem.q_start, nearby_goal(arm, problem.q_goal))
                 if near.success and near.trajectory is not None:
-                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, "nearby-duals", near.trajectory, first,
-                                         duals=(near.lam_x, near.lam_g)))
-                    rows.append(warm_row(colloc, criterion, name, a, b, qa, qb, "nearby-primal", near.trajectory,
-                                         first))
+                    for ws in warm:
+                        if ws.nearby:
+                            p = replace(problem, warm_start=near.trajectory)
+                            rows.append(warm_row(ws.method, replace(p, duals=(near.lam_x, near.lam_g)), name,
+                                                 "nearby-duals", first))
+                            rows.append(warm_row(ws.method, p, name, "nearby-primal", first))
             # the store's answer: the problem between its own end configurations (the cells' representatives)
             tree = trees[name]
-            ta, tb = forward(arm, tree.start), forward(arm, tree.end)
+            tproblem = Problem(criterion, tree.start, tree.end, arm, start=forward(arm, tree.start),
+                               goal=forward(arm, tree.end))
             tname = f"{name}/cells"
-            tcold_row, tcold = timed_cold(colloc, criterion, tname, ta, tb, tree.start, tree.end, n_again=1)
+            tcold_row, tcold = cold_row(cold, tproblem, tname, n_again=1)
             tcold_row["tree_T"] = tree.duration
             rows.append(tcold_row)
-            sources = tree_sources(tree, criterion, arm)
-            for source, traj in sources.items():
-                rows.append(warm_row(colloc, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
-                if sqp is not None and not quick and source == "tree-retimed":
-                    rows.append(warm_row(sqp, criterion, tname, ta, tb, tree.start, tree.end, source, traj, tcold))
+            for source, traj in tree_sources(tree, criterion, arm).items():
+                for ws in warm:
+                    if ws.runs_tree(source):
+                        rows.append(warm_row(ws.method, replace(tproblem, warm_start=traj), tname, source, tcold))
             done += 1
             if progress:
                 progress(done, total)
             if name not in detail:
                 continue
-            best = colloc.solve_best(qa, qb, T_guesses=MULTISTART)
+            _, stats = multistart.solve(problem)
+            best = stats.result
             rows.append({
-                "method": "collocation", "criterion": criterion, "row": "multistart", **base(name, a, b),
+                "method": "collocation", "criterion": criterion, "row": "multistart", **_query_cols(name, problem),
                 "warm_from": "T_guess " + "/".join(f"{t:g}" for t in MULTISTART), "solver": best.solver,
                 "status": best.status, "success": best.success, "iterations": best.iterations,
                 "iterations_cold": first.iterations,
@@ -321,14 +385,16 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
         if name not in detail:
             continue
         qa, qb = inverse(arm, a), inverse(arm, b)
+        problem = Problem("time", qa, qb, arm, start=a, goal=b)
         paths = [("straight-line", straight_line(qa, qb), g) for g in grids]
         if name in min_time_paths:
             paths.append(("collocation-time", min_time_paths[name], 200))
         for kind, path, grid in paths:
-            runs = [retime(path, arm, RetimeSettings(grid_intervals=grid)) for _ in range(1 + repeats)]
+            method = RetimeRun(kind, "warm-start", RetimeSettings(grid_intervals=grid))
+            runs = [_result(method, replace(problem, warm_start=path)) for _ in range(1 + repeats)]
             r = runs[0]
             rows.append({
-                "method": "toppra", "criterion": "time", "row": "retime", **base(name, a, b), "warm_from": kind,
+                "method": "toppra", "criterion": "time", "row": "retime", **_query_cols(name, problem), "warm_from": kind,
                 "status": r.status, "success": r.success, "iterations": r.iterations, "grid_points": r.grid_points,
                 "objective": r.objective, "T": r.figures.T if r.figures else np.nan,
                 "E_a": r.figures.E_a if r.figures else np.nan,
@@ -449,10 +515,6 @@ def start_gap_study(
     GA's objective at a point of its own search space near the continuous optimum. Writes
     ``baselines_start_gap.csv`` into ``out_dir`` and returns the rows.
     """
-    from r2opt import evaluate_strings
-
-    from .paper import ga_settings_for
-
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     arm = Arm()

@@ -19,6 +19,9 @@ retime-tree                  TOPP-RA along the path of tree-smoothed/default
 retime-line                  TOPP-RA along the straight joint line
 ===========================  ==============================================================
 
+Each row of the table is a method of :mod:`studies.methods` in the list :func:`compare_methods`
+makes from the settings; ``run_compare(..., methods=[*compare_methods(s), my_method])`` adds one.
+
 Outputs: ``compare.csv`` (one row per pair, criterion, n_C, method and seed), ``compare_summary.csv``,
 ``summary.md``, ``manifest.json``.
 """
@@ -28,7 +31,7 @@ from __future__ import annotations
 import dataclasses
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -36,18 +39,19 @@ import numpy as np
 import pandas as pd
 
 import r2opt
+from baselines import CollocationSettings
+from store import Grid, cached_store
 
 from .manifest import write_manifest
-from .paper import build_settings_for, ga_settings_for
+from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, RetimeRun, TreeAnswer
 from .scoring import trajectory_row
-from .settings import CompareSettings, settings_dict
-from store.cache import cached_store
+from .settings import CompareSettings, build_settings_for, ga_settings_for, settings_dict
+from .summary import compare_summary_md
 
-__all__ = ["run_compare", "random_pairs", "summarise"]
+__all__ = ["run_compare", "compare_methods", "method_rows", "random_pairs", "summarise"]
 
 log = logging.getLogger(__name__)
 
-LATENCY_REPEATS = 25
 #: a collocation answer is a gap reference when IPOPT converged and its dense peak ratio is ≤ 1 + this
 REFERENCE_PEAK_TOL = 0.01
 
@@ -65,13 +69,27 @@ def random_pairs(arm: r2opt.Arm, grid, n_cells: int, k: int, seed: int) -> list[
     return out
 
 
-def _median_latency(fn: Callable[[], Any], repeats: int = LATENCY_REPEATS) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+def compare_methods(settings: CompareSettings) -> list[Method]:
+    """The methods of the module docstring's table, in the order of their rows.
+
+    The collocation methods share one :class:`studies.methods.CollocationSolvers` (one NLP per
+    criterion), with ``settings.collocation_intervals`` when it is given.
+    """
+    presets = list(dict.fromkeys(settings.presets))
+    methods: list[Method] = [TreeAnswer(p, smooth) for p in presets for smooth in (False, True)]
+    for preset in settings.presets:
+        methods.append(GARun(f"ga/{preset}", preset, settings.generations))
+        if preset == "default":
+            methods.append(GARun("ga-nopolish/default", preset, settings.generations, polish=False))
+    csettings = CollocationSettings() if settings.collocation_intervals is None else \
+        dataclasses.replace(CollocationSettings(), intervals=settings.collocation_intervals)
+    solvers = CollocationSolvers(csettings)
+    methods += [CollocationRun("collocation-cold", "cold", solvers),
+                CollocationRun("collocation-warm", "warm", solvers),
+                CollocationRun("collocation-best", "best", solvers),
+                RetimeRun("retime-tree", "warm-start"),
+                RetimeRun("retime-line", "line")]
+    return methods
 
 
 def _end_offsets(arm: r2opt.Arm, traj: r2opt.Trajectory, a: np.ndarray, b: np.ndarray) -> dict[str, float]:
@@ -80,20 +98,46 @@ def _end_offsets(arm: r2opt.Arm, traj: r2opt.Trajectory, a: np.ndarray, b: np.nd
     return {"offset_start": float(np.linalg.norm(pa - a)), "offset_goal": float(np.linalg.norm(pb - b))}
 
 
-def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path | None = None,
-                progress: Callable[[str], Callable[[int, int], None] | None] | None = None) -> dict[str, pd.DataFrame]:
-    import ga
-    from baselines import Collocation, CollocationSettings, retime, straight_line
-    from store import Grid
+def method_rows(method: Method, problem: Problem, seeds: int = 1, base: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+    """The rows of one method on one problem: one, or one per seed ``0 … seeds − 1`` for a seeded method.
 
+    A row is ``base``, the method's name, seed and :class:`studies.methods.Stats`, the figure
+    columns of its trajectory (scored under ``problem.arm`` with the criterion's default spec) and
+    its end offsets to ``problem.start``, ``problem.goal`` (when the problem has points), then the
+    stats' extra columns. A method that returns no trajectory keeps its row without figures.
+    """
+    spec = r2opt.FitnessSpec(criterion=problem.criterion)
+    rows = []
+    for seed in (range(seeds) if getattr(method, "seeded", False) else (None,)):
+        traj, stats = method.solve(problem if seed is None else dataclasses.replace(problem, seed=seed))
+        row = {**(base or {}), "method": method.name, "seed": seed, "status": stats.status,
+               "iterations": stats.iterations, "time_s": stats.time_s, "solver_time_s": stats.solver_time_s}
+        if traj is not None:
+            row.update(trajectory_row(traj, problem.arm, spec))
+            if problem.start is not None and problem.goal is not None:
+                row.update(_end_offsets(problem.arm, traj, problem.start, problem.goal))
+        row.update(stats.extra)
+        rows.append(row)
+    return rows
+
+
+def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path | None = None,
+                progress: Callable[[str], Callable[[int, int], None] | None] | None = None,
+                methods: Sequence[Method] | None = None) -> dict[str, pd.DataFrame]:
+    """Run the compare study into ``out_dir``; returns ``compare`` and ``compare_summary`` (also written as CSV).
+
+    ``methods`` defaults to :func:`compare_methods` of ``settings``. Per grid and criterion, the
+    stores of ``settings.presets`` are built (the pairs into the goal cells of the random pairs);
+    per pair, the problem goes between the ends of the smoothed tree answer of the default preset
+    (the first preset's without it): the representative configurations of the two cells, with that
+    answer as its warm start. Every method, store and score uses ``settings.arm``.
+    """
     started = time.time()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    arm = r2opt.Arm()
+    arm = settings.arm
+    methods = compare_methods(settings) if methods is None else list(methods)
     prog = progress or (lambda label: None)
-    csettings = CollocationSettings() if settings.collocation_intervals is None else \
-        dataclasses.replace(CollocationSettings(), intervals=settings.collocation_intervals)
-    colloc = {c: Collocation(arm, c, csettings) for c in settings.criteria}
     rows: list[dict[str, Any]] = []
     n_tasks = len(settings.cells) * len(settings.criteria) * settings.pairs
     done = 0
@@ -103,7 +147,6 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
         pairs = random_pairs(arm, grid, n, settings.pairs, settings.seed)
         goals = sorted({grid.cell_of(b) for _, b in pairs})
         for crit in settings.criteria:
-            spec = r2opt.FitnessSpec(criterion=crit)
             planners = {}
             for preset in settings.presets:
                 gs = ga_settings_for(preset, settings.generations)
@@ -111,56 +154,16 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
                                   settings=build_settings_for(preset),
                                   directory=cache, progress=prog(f"build n_C={n} {crit} {preset}"))
                 planners[preset] = st.planner()
+            reference = "default" if "default" in planners else next(iter(planners))
             for i, (a, b) in enumerate(pairs):
                 ca, cb = grid.cell_of(a), grid.cell_of(b)
                 base = dict(pair=i, criterion=crit, n_cells=n, start_x=a[0], start_y=a[1], goal_x=b[0], goal_y=b[1],
                             start_cell=grid.code(ca), goal_cell=grid.code(cb))
-
-                def add(method: str, traj, time_s: float, status: str = "ok", iterations=None, seed=None,
-                        solver_time_s=None, extra: dict | None = None) -> None:
-                    row = {**base, "method": method, "seed": seed, "status": status, "iterations": iterations,
-                           "time_s": time_s, "solver_time_s": solver_time_s}
-                    if traj is not None:
-                        row.update(trajectory_row(traj, arm, spec))
-                        row.update(_end_offsets(arm, traj, a, b))
-                    row.update(extra or {})
-                    rows.append(row)
-
-                warm_traj = None
-                for preset, planner in planners.items():
-                    for recon, smooth in (("paper", False), ("smoothed", True)):
-                        ans = planner.query(a, b, smooth=smooth)
-                        lat = _median_latency(lambda: planner.query(a, b, smooth=smooth))
-                        add(f"tree-{recon}/{preset}", ans.trajectory, lat,
-                            extra={"scale": ans.stored.get("scale") if isinstance(ans.stored, dict) else None})
-                        if smooth and (preset == "default" or warm_traj is None):
-                            warm_traj = ans.trajectory
-                qs, qg = warm_traj.start, warm_traj.end
-                for preset in settings.presets:
-                    variants = [(f"ga/{preset}", ga_settings_for(preset, settings.generations))]
-                    if preset == "default":
-                        variants.append(("ga-nopolish/default",
-                                         dataclasses.replace(ga_settings_for(preset, settings.generations), polish=False)))
-                    for method, gs in variants:
-                        for s in range(settings.ga_seeds):
-                            res = ga.solve(qs, qg, crit, gs, seed=s, arm=arm, configurations=True)
-                            pol = getattr(res, "polish", None)
-                            add(method, res.trajectory, res.wall_time, seed=s,
-                                status=(pol.status if pol is not None else "ok"),
-                                iterations=(pol.iterations if pol is not None else None))
-                for method, solve in (
-                    ("collocation-cold", lambda: colloc[crit].solve(qs, qg)),
-                    ("collocation-warm", lambda: colloc[crit].solve(qs, qg, warm_start=warm_traj)),
-                    ("collocation-best", lambda: colloc[crit].solve_best(qs, qg, warm_starts=(warm_traj,))),
-                ):
-                    r = solve()
-                    add(method, r.trajectory if r.trajectory is not None else None, r.total_solve_time,
-                        status=r.status, iterations=r.iterations, solver_time_s=r.solver_time,
-                        extra={"success": r.success, "objective": r.objective})
-                for method, path in (("retime-tree", warm_traj), ("retime-line", straight_line(qs, qg))):
-                    r = retime(path, arm)
-                    add(method, r.trajectory if r.trajectory is not None else None, r.solve_time, status=r.status,
-                        solver_time_s=r.solver_time, extra={"success": r.success})
+                warm = planners[reference].query(a, b, smooth=True).trajectory
+                problem = Problem(crit, warm.start, warm.end, arm, start=a, goal=b, warm_start=warm,
+                                  planners=planners)
+                for method in methods:
+                    rows += method_rows(method, problem, settings.ga_seeds, base)
                 done += 1
                 if bar:
                     bar(done, n_tasks)
@@ -168,10 +171,9 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
     summary = summarise(table)
     table.to_csv(out_dir / "compare.csv", index=False)
     summary.to_csv(out_dir / "compare_summary.csv", index=False)
-    from .summary import compare_summary_md
-
     (out_dir / "summary.md").write_text(compare_summary_md(summary, settings))
-    write_manifest(out_dir, "compare", settings_dict(settings), started)
+    write_manifest(out_dir, "compare", settings_dict(settings), started,
+                   {"methods": [m.name for m in methods]})
     return {"compare": table, "compare_summary": summary}
 
 

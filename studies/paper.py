@@ -25,46 +25,26 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+import ga
 import r2opt
+from store import Grid, cached_store
 
 from . import paper_values as PV
+from .figures import paper_figures
 from .manifest import write_manifest
 from .scoring import trajectory_row
-from .settings import PaperSettings, settings_dict
-from store.cache import cached_store
+from .settings import PaperSettings, build_settings_for, ga_settings_for, settings_dict
+from .summary import paper_summary
 
-__all__ = ["run_paper", "build_settings_for", "ga_settings_for", "table1"]
+__all__ = ["run_paper", "table1"]
 
 log = logging.getLogger(__name__)
 
 ProgressFactory = Callable[[str], Callable[[int, int], None] | None]
 
 
-def ga_settings_for(preset: str, generations: int | None = None):
-    """The GA settings of a preset ("plain" = the paper's GA, "default" = r2opt's), optionally re-timed."""
-    from ga import GASettings
-
-    kw = {} if generations is None else {"generations": generations}
-    if preset == "plain":
-        return GASettings.paper(**kw)
-    if preset == "default":
-        return GASettings.default(**kw)
-    raise ValueError(f"unknown GA preset {preset!r} (plain, default)")
-
-
-def build_settings_for(preset: str):
-    """The store build of a preset: the plain method keeps the GA's own timing and one uniform
-    time-scaling factor per tree answer (``BuildSettings.plain()``); the defaults store every answer
-    slowed to meet the limits where it breaks them and time the tree answers per knot interval."""
-    from store import BuildSettings
-
-    return BuildSettings() if preset == "default" else BuildSettings.plain()
-
-
 def table1(cells, start, goal, arm: r2opt.Arm) -> pd.DataFrame:
     """Table 1: the representative points of A's and B's cells per n_C, ours beside the paper's."""
-    from store import Grid
-
     rows = []
     for n in cells:
         grid = Grid(n, arm)
@@ -87,14 +67,14 @@ def table1(cells, start, goal, arm: r2opt.Arm) -> pd.DataFrame:
 
 def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | None = None,
               progress: ProgressFactory | None = None) -> dict[str, pd.DataFrame]:
-    """Run the paper study into ``out_dir``; returns its tables by name (also written as CSV)."""
-    import ga
-    from store import Grid
+    """Run the paper study into ``out_dir``; returns its tables by name (also written as CSV).
 
+    Every solve, store and score uses ``settings.arm``.
+    """
     started = time.time()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    arm = r2opt.Arm()
+    arm = settings.arm
     A, B = np.asarray(settings.start, float), np.asarray(settings.goal, float)
     r2opt.check_point(arm, A, "start")
     r2opt.check_point(arm, B, "goal")
@@ -142,8 +122,6 @@ def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | Non
                     if smooth:
                         curves[f"n_C={n}"] = traj
             if settings.figures:
-                from .figures import paper_figures
-
                 title = f"{criterion} optimisation, {preset} GA (trees: smoothed reconstruction)"
                 figures += [p.name for p in paper_figures(curves, arm, out_dir, f"{criterion}_{preset}", title)]
     fitness = pd.DataFrame(rows)
@@ -152,28 +130,9 @@ def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | Non
     tables = {"table1": t1, "fitness": fitness, "energy_errors": errors}
     for name, df in tables.items():
         df.to_csv(out_dir / f"{name}.csv", index=False)
-    from .summary import paper_summary
-
     (out_dir / "summary.md").write_text(paper_summary(tables, settings, figures))
     write_manifest(out_dir, "paper", settings_dict(settings), started,
                    {"seeds": seeds, "figures": figures, "arm": arm.to_dict(),
                     "ga_settings": {p: settings_dict(ga_settings_for(p, settings.generations)) for p in settings.presets}})
     log.info("paper study written to %s", out_dir)
     return tables
-
-
-def fitness_trend(fitness: pd.DataFrame) -> pd.DataFrame:
-    """Per (criterion, preset, reconstruction): does f fall as n_C grows? (used by the summary and the slow test)."""
-    out = []
-    tree = fitness[fitness["case"] == "tree"]
-    for (crit, preset, recon), g in tree.groupby(["criterion", "preset", "reconstruction"], sort=False):
-        g = g.sort_values("n_cells")
-        f = g["f"].to_numpy(float)
-        cont = fitness[(fitness["case"] == "continuous") & (fitness["criterion"] == crit) & (fitness["preset"] == preset)]
-        out.append(dict(criterion=crit, preset=preset, reconstruction=recon,
-                        cells=",".join(str(int(c)) for c in g["n_cells"]),
-                        f=",".join(f"{v:.4g}" for v in f),
-                        monotone=bool(np.all(np.diff(f) <= 0)),
-                        falls_overall=bool(f[-1] < f[0]) if len(f) > 1 else False,
-                        f_continuous=float(cont["f"].iloc[0]) if len(cont) else np.nan))
-    return pd.DataFrame(out)

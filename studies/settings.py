@@ -1,9 +1,14 @@
 """Study settings: frozen dataclasses filled from defaults, a TOML file and command-line flags.
 
 A TOML file holds one table per study (``[paper]``, ``[compare]``, ``[bench]``); its keys are the
-field names of the study's settings class. Precedence: flags > TOML > the class defaults (or its
-``quick()`` preset when ``--quick`` is given). Unknown keys are a ``ValueError`` so a typo never
-silently runs the defaults.
+field names of the study's settings class. An ``[arm]`` table (the fields of :class:`r2opt.Arm`)
+sets the arm of every study that has one (``paper``, ``compare``); an ``arm`` sub-table of a
+study's own table (``[compare.arm]``) overrides its keys for that study. Precedence: flags > TOML > the
+class defaults (or its ``quick()`` preset when ``--quick`` is given). Unknown keys are a
+``ValueError`` so a typo never silently runs the defaults.
+
+The GA and store-build presets the studies run (:func:`ga_settings_for`, :func:`build_settings_for`)
+live here too: a preset is a name for settings of the lower layers.
 """
 
 from __future__ import annotations
@@ -15,7 +20,15 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, TypeVar
 
-__all__ = ["PaperSettings", "CompareSettings", "BenchSettings", "load_settings", "settings_dict"]
+from ga import GASettings
+from r2opt import Arm
+from store import BuildSettings
+
+__all__ = ["PaperSettings", "CompareSettings", "BenchSettings", "PRESETS", "arm_from_table", "build_settings_for",
+           "ga_settings_for", "load_settings", "settings_dict"]
+
+#: the GA presets of the studies: "plain" = the paper's GA as published, "default" = r2opt's
+PRESETS: tuple[str, ...] = ("plain", "default")
 
 S = TypeVar("S")
 
@@ -32,7 +45,7 @@ def _check_common(obj: Any) -> None:
         if crit not in ("time", "energy"):
             raise ValueError(f"criteria: {crit!r} is neither 'time' nor 'energy'")
     for p in getattr(obj, "presets", ()):
-        if p not in ("plain", "default"):
+        if p not in PRESETS:
             raise ValueError(f"presets: {p!r} is neither 'plain' nor 'default'")
     gens = getattr(obj, "generations", None)
     if gens is not None and gens < 1:
@@ -40,6 +53,58 @@ def _check_common(obj: Any) -> None:
     workers = getattr(obj, "workers", None)
     if workers is not None and workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
+    arm = getattr(obj, "arm", None)
+    if arm is not None and not isinstance(arm, Arm):
+        raise ValueError(f"arm must be an r2opt.Arm, got {type(arm).__name__}")
+
+
+def ga_settings_for(preset: str, generations: int | None = None) -> GASettings:
+    """The GA settings of a preset, optionally with another number of generations.
+
+    ``"plain"`` is :meth:`ga.GASettings.paper` (the paper's GA as published), ``"default"`` is
+    :meth:`ga.GASettings.default` (r2opt's dense-aware torque term and polish).
+    """
+    kw = {} if generations is None else {"generations": generations}
+    if preset == "plain":
+        return GASettings.paper(**kw)
+    if preset == "default":
+        return GASettings.default(**kw)
+    raise ValueError(f"unknown GA preset {preset!r} ({', '.join(PRESETS)})")
+
+
+def build_settings_for(preset: str) -> BuildSettings:
+    """The store build of a preset.
+
+    The plain preset keeps the GA's own timing and one uniform time-scaling factor per tree answer
+    (:meth:`store.BuildSettings.plain`); the default stores every answer slowed to meet the limits
+    where it breaks them and times the tree answers per knot interval (``BuildSettings()``).
+    """
+    if preset not in PRESETS:
+        raise ValueError(f"unknown GA preset {preset!r} ({', '.join(PRESETS)})")
+    return BuildSettings() if preset == "default" else BuildSettings.plain()
+
+
+def arm_from_table(table: Mapping[str, Any], where: str = "[arm]") -> Arm:
+    """An :class:`r2opt.Arm` from a TOML table of its fields (missing fields keep ``Arm()``'s values).
+
+    Unknown keys, non-numbers and values ``Arm`` refuses (non-positive lengths, masses or limits,
+    negative g, dt_min > dt_max) are a ``ValueError`` naming ``where``.
+    """
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{where} must be a table of Arm fields, got {table!r}")
+    known = [f.name for f in fields(Arm)]
+    unknown = sorted(set(table) - set(known))
+    if unknown:
+        raise ValueError(f"{where}: unknown keys {', '.join(unknown)} (known: {', '.join(known)})")
+    values: dict[str, float] = {}
+    for k, v in table.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise ValueError(f"{where}: {k} must be a number, got {v!r}")
+        values[k] = float(v)
+    try:
+        return Arm(**values)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from None
 
 
 @dataclass(frozen=True)
@@ -48,7 +113,7 @@ class PaperSettings:
 
     ``generations=None`` keeps each GA preset's own default. The stores hold the pairs into the
     goal's cell only (every pair a query to that goal can visit), so a query answers exactly as it
-    would from the full store.
+    would from the full store. ``arm`` is the arm of every solve, store and score of the study.
     """
 
     seed: int = 0
@@ -60,6 +125,7 @@ class PaperSettings:
     goal: tuple[float, float] = PAPER_B
     workers: int | None = None
     figures: bool = True
+    arm: Arm = Arm()
 
     def __post_init__(self) -> None:
         _check_common(self)
@@ -71,7 +137,10 @@ class PaperSettings:
 
 @dataclass(frozen=True)
 class CompareSettings:
-    """``r2opt study compare``: tree answers against GA, collocation and TOPP-RA on seeded random pairs."""
+    """``r2opt study compare``: tree answers against GA, collocation and TOPP-RA on seeded random pairs.
+
+    ``arm`` is the arm of every method, store and score of the study.
+    """
 
     seed: int = 0
     pairs: int = 6
@@ -82,6 +151,7 @@ class CompareSettings:
     generations: int | None = None
     collocation_intervals: int | None = None
     workers: int | None = None
+    arm: Arm = Arm()
 
     def __post_init__(self) -> None:
         _check_common(self)
@@ -111,11 +181,23 @@ class BenchSettings:
         return cls(**{"quick_components": True, **kw})
 
 
-def _coerce(cls: type, key: str, value: Any) -> Any:
+def _coerce(value: Any) -> Any:
     """TOML lists become tuples (the dataclasses are frozen and hashable)."""
     if isinstance(value, list):
         return tuple(tuple(v) if isinstance(v, list) else v for v in value)
     return value
+
+
+def _study_arm(path: Path, section: str, top: Any, own: Any) -> Arm:
+    """The arm of a study: the file's ``[arm]`` table with the study's ``[<section>.arm]`` keys over it."""
+    merged: dict[str, Any] = {}
+    for where, table in ((f"{path}: [arm]", top), (f"{path}: [{section}.arm]", own)):
+        if table is None:
+            continue
+        if not isinstance(table, Mapping):
+            raise ValueError(f"{where} must be a table of Arm fields, got {table!r}")
+        merged.update(table)
+    return arm_from_table(merged, f"{path}: [{section}.arm]" if own is not None else f"{path}: [arm]")
 
 
 def load_settings(cls: type[S], toml_path: str | Path | None, section: str, quick: bool = False,
@@ -131,11 +213,13 @@ def load_settings(cls: type[S], toml_path: str | Path | None, section: str, quic
             raise ValueError(f"settings file {path} does not exist") from None
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"settings file {path} is not valid TOML: {exc}") from None
-        table = data.get(section, {})
+        table = dict(data.get(section, {}))
         unknown = sorted(set(table) - names)
         if unknown:
             raise ValueError(f"{path}: unknown keys in [{section}]: {', '.join(unknown)} (known: {', '.join(sorted(names))})")
-        values.update({k: _coerce(cls, k, v) for k, v in table.items()})
+        if "arm" in names and ("arm" in data or "arm" in table):
+            values["arm"] = _study_arm(path, section, data.get("arm"), table.pop("arm", None))
+        values.update({k: _coerce(v) for k, v in table.items()})
     for k, v in (overrides or {}).items():
         if v is not None:
             if k not in names:

@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .trends import fitness_trend
+
 __all__ = ["md_table", "paper_summary", "compare_summary_md"]
 
 
@@ -35,8 +37,6 @@ def _yes(b: bool) -> str:
 
 
 def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[str]) -> str:
-    from .paper import fitness_trend
-
     t1, fit, err = tables["table1"], tables["fitness"], tables["energy_errors"]
     out = ["# r2opt study paper — summary\n",
            f"Query A = {tuple(settings.start)} → B = {tuple(settings.goal)}, seed {settings.seed}, "

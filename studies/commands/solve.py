@@ -41,7 +41,7 @@ def _solve_ga(args: argparse.Namespace, qa, qb, arm: r2opt.Arm) -> tuple[r2opt.T
     import dataclasses
 
     import ga
-    from studies.paper import ga_settings_for
+    from studies.settings import ga_settings_for
 
     settings = dataclasses.replace(ga_settings_for(args.preset, args.generations), backend=args.backend)
     if args.no_polish:

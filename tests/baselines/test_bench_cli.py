@@ -103,7 +103,7 @@ def test_start_gap_study_measures_the_starts_against_the_cold_optimum(tmp_path, 
     # the GA columns: the GA's own answer and the GA fitness of the optimum's string at its best scaling
     from baselines import Collocation
     from studies.bench_baselines import PAPER_QUERY, tree_answers
-    from studies.paper import ga_settings_for
+    from studies.settings import ga_settings_for
 
     arm = Arm()
     tree = tree_answers(arm, "time", [("paper", *PAPER_QUERY)], n_cells=16)["paper"]

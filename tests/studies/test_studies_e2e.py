@@ -8,9 +8,10 @@ import pytest
 
 from studies.cli import main
 from studies.compare import run_compare
-from studies.paper import fitness_trend, run_paper
+from studies.paper import run_paper
 from studies.scoring import FIGURE_COLUMNS
 from studies.settings import CompareSettings, PaperSettings
+from studies.trends import fitness_trend
 
 pytestmark = pytest.mark.slow
 

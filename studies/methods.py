@@ -1,0 +1,264 @@
+"""The methods of a comparative study: objects with a ``name`` and a ``solve(problem)``.
+
+A study poses :class:`Problem` s and runs a list of methods on each; every answer is then scored
+by the one scorer (:func:`studies.scoring.trajectory_row`), so adding a method to a study is one
+entry in its list. A method is any object with
+
+* ``name`` — the value of the ``method`` column of its rows,
+* ``solve(problem) -> (trajectory, stats)`` — a :class:`r2opt.Trajectory` from ``problem.q_start``
+  to ``problem.q_goal`` (``None`` when the method found none: its row keeps the status, without
+  figures) and its :class:`Stats`,
+* optionally ``seeded = True`` — the study runs it once per seed ``0 … n − 1`` (``problem.seed``),
+
+and the classes below are r2opt's own: the store's tree answers (:class:`TreeAnswer`), the GA
+(:class:`GARun`), CasADi/IPOPT collocation (:class:`CollocationRun`) and TOPP-RA
+(:class:`RetimeRun`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+
+import ga
+from baselines import Collocation, CollocationSettings, RetimeSettings, retime, straight_line
+from r2opt import Arm, Trajectory
+from store import Planner
+
+from .settings import ga_settings_for
+
+__all__ = ["Problem", "Stats", "Method", "TreeAnswer", "GARun", "CollocationRun", "CollocationSolvers", "RetimeRun",
+           "median_latency", "LATENCY_REPEATS"]
+
+#: queries timed per tree answer (the latency is their median)
+LATENCY_REPEATS = 25
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """One problem of a comparison: a rest-to-rest motion from ``q_start`` to ``q_goal`` under ``criterion``.
+
+    Attributes
+    ----------
+    criterion : "time" | "energy"
+        The criterion every method optimises.
+    q_start, q_goal : arrays (2,)
+        The configurations [rad] every method goes between.
+    arm : r2opt.Arm
+        The arm of the study (its dynamics and torque limits).
+    start, goal : arrays (2,) or None
+        The requested points (x, y) [m]; a store answers a query between points, snapping each to
+        its cell (in the compare study ``q_start``, ``q_goal`` are those cells' representative
+        configurations).
+    warm_start : Trajectory or None
+        A motion between ``q_start`` and ``q_goal`` a method may start from or retime (in the
+        compare study: the smoothed tree answer of the default preset).
+    planners : mapping str → store.Planner
+        The study's store planners for this problem's grid and criterion, by GA preset.
+    duals : (lam_x, lam_g) or None
+        Multipliers a collocation warm start may start from (those of a nearby problem's optimum).
+    seed : int or None
+        The seed of a seeded method's run; ``None`` for the others.
+    """
+
+    criterion: str
+    q_start: np.ndarray
+    q_goal: np.ndarray
+    arm: Arm = Arm()
+    start: np.ndarray | None = None
+    goal: np.ndarray | None = None
+    warm_start: Trajectory | None = None
+    planners: Mapping[str, Planner] = field(default_factory=dict)
+    duals: tuple[np.ndarray, np.ndarray] | None = None
+    seed: int | None = None
+
+
+@dataclass(frozen=True)
+class Stats:
+    """What a method reports beside its trajectory (the non-figure columns of its row).
+
+    Attributes
+    ----------
+    time_s : float
+        The method's time for this answer [s] (wall time of a solve, median latency of a query).
+    status : str
+        ``"ok"`` or the solver's own status (IPOPT's ``Solve_Succeeded``, TOPP-RA's ``Ok``, …).
+    iterations : int or None
+        Solver iterations, where the method has them.
+    solver_time_s : float or None
+        The solver's own time, where it reports one (e.g. IPOPT's ``t_wall_total``).
+    extra : mapping
+        Further columns of the row, by name.
+    result : object or None
+        The method's own result object (e.g. a :class:`baselines.CollocationResult`) for callers
+        that need more than the row; not a column.
+    """
+
+    time_s: float
+    status: str = "ok"
+    iterations: int | None = None
+    solver_time_s: float | None = None
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    result: Any = None
+
+
+@runtime_checkable
+class Method(Protocol):
+    """A method of a comparison (module docstring); ``seeded`` is optional and read as ``False`` when absent."""
+
+    name: str
+
+    def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]: ...
+
+
+def median_latency(fn: Callable[[], Any], repeats: int = LATENCY_REPEATS) -> float:
+    """The median wall time [s] of ``repeats`` calls of ``fn``."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+@dataclass(frozen=True)
+class TreeAnswer:
+    """The store's answer to the problem's points: ``problem.planners[preset].query(start, goal, smooth)``.
+
+    ``smooth=False`` is the paper's reconstruction (each visited cell's configuration held for its
+    sample count), ``smooth=True`` r2opt's smoothed curve (time-scaled where the store says so).
+    ``time_s`` is the median latency of ``repeats`` queries; column ``scale`` the stored time scaling.
+    """
+
+    preset: str
+    smooth: bool
+    repeats: int = LATENCY_REPEATS
+
+    @property
+    def name(self) -> str:
+        return f"tree-{'smoothed' if self.smooth else 'paper'}/{self.preset}"
+
+    def solve(self, problem: Problem) -> tuple[Trajectory, Stats]:
+        planner = problem.planners[self.preset]
+        ans = planner.query(problem.start, problem.goal, smooth=self.smooth)
+        latency = median_latency(lambda: planner.query(problem.start, problem.goal, smooth=self.smooth), self.repeats)
+        scale = ans.stored.get("scale") if isinstance(ans.stored, dict) else None
+        return ans.trajectory, Stats(time_s=latency, extra={"scale": scale})
+
+
+@dataclass(frozen=True)
+class GARun:
+    """The GA of a preset (:func:`studies.settings.ga_settings_for`) between the problem's configurations.
+
+    ``polish=False`` switches the preset's polish off (``None`` keeps the preset's own). Seeded:
+    one run per seed. ``status`` and ``iterations`` are the polish's (``"ok"`` without one).
+    """
+
+    name: str
+    preset: str
+    generations: int | None = None
+    polish: bool | None = None
+    seeded: ClassVar[bool] = True
+
+    def settings(self) -> ga.GASettings:
+        gs = ga_settings_for(self.preset, self.generations)
+        return gs if self.polish is None else dataclasses.replace(gs, polish=self.polish)
+
+    def solve(self, problem: Problem) -> tuple[Trajectory, Stats]:
+        seed = 0 if problem.seed is None else problem.seed
+        res = ga.solve(problem.q_start, problem.q_goal, problem.criterion, self.settings(), seed=seed,
+                       arm=problem.arm, configurations=True)
+        pol = getattr(res, "polish", None)
+        return res.trajectory, Stats(time_s=res.wall_time, status=(pol.status if pol is not None else "ok"),
+                                     iterations=(pol.iterations if pol is not None else None), result=res)
+
+
+class CollocationSolvers:
+    """One :class:`baselines.Collocation` per (arm, criterion) under one ``settings``, built on first use.
+
+    The collocation methods of a study share one of these, so each NLP is built once per study.
+    """
+
+    def __init__(self, settings: CollocationSettings | None = None) -> None:
+        self.settings = CollocationSettings() if settings is None else settings
+        self._built: dict[tuple[Arm, str], Collocation] = {}
+
+    def get(self, arm: Arm, criterion: str) -> Collocation:
+        key = (arm, criterion)
+        if key not in self._built:
+            self._built[key] = Collocation(arm, criterion, self.settings)
+        return self._built[key]
+
+
+@dataclass(frozen=True)
+class CollocationRun:
+    """CasADi/IPOPT direct collocation between the problem's configurations.
+
+    ``start``: ``"cold"`` — from the documented cold guess (:meth:`baselines.Collocation.solve`);
+    ``"warm"`` — warm-started from ``problem.warm_start`` (and ``problem.duals`` when given);
+    ``"best"`` — the best of cold starts of durations ``T_guesses`` and the warm start, if any
+    (:meth:`baselines.Collocation.solve_best`). ``time_s`` is the total solve time (all starts of
+    ``"best"``), ``solver_time_s`` the solver's own; columns ``success`` and ``objective``; the
+    :class:`baselines.CollocationResult` is ``stats.result``.
+    """
+
+    name: str
+    start: str
+    solvers: CollocationSolvers = field(default_factory=CollocationSolvers, compare=False)
+    T_guesses: tuple[float, ...] = (1.0, 2.0, 4.0, 8.0)
+
+    STARTS: ClassVar[tuple[str, ...]] = ("cold", "warm", "best")
+
+    def __post_init__(self) -> None:
+        if self.start not in self.STARTS:
+            raise ValueError(f"start must be one of {self.STARTS}, got {self.start!r}")
+
+    def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]:
+        colloc = self.solvers.get(problem.arm, problem.criterion)
+        qs, qg = problem.q_start, problem.q_goal
+        if self.start == "cold":
+            r = colloc.solve(qs, qg)
+        elif self.start == "warm":
+            r = colloc.solve(qs, qg, warm_start=problem.warm_start, duals=problem.duals)
+        else:
+            warm = () if problem.warm_start is None else (problem.warm_start,)
+            r = colloc.solve_best(qs, qg, T_guesses=self.T_guesses, warm_starts=warm)
+        return r.trajectory, Stats(time_s=r.total_solve_time, status=r.status, iterations=r.iterations,
+                                   solver_time_s=r.solver_time, extra={"success": r.success, "objective": r.objective},
+                                   result=r)
+
+
+@dataclass(frozen=True)
+class RetimeRun:
+    """TOPP-RA: the time-optimal motion along a path under the problem arm's torque limits.
+
+    ``path``: ``"warm-start"`` — the path of ``problem.warm_start``; ``"line"`` — the straight
+    joint line between the problem's configurations. Column ``success``; the
+    :class:`baselines.RetimeResult` is ``stats.result``.
+    """
+
+    name: str
+    path: str
+    settings: RetimeSettings = RetimeSettings()
+
+    PATHS: ClassVar[tuple[str, ...]] = ("warm-start", "line")
+
+    def __post_init__(self) -> None:
+        if self.path not in self.PATHS:
+            raise ValueError(f"path must be one of {self.PATHS}, got {self.path!r}")
+
+    def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]:
+        if self.path == "warm-start":
+            if problem.warm_start is None:
+                raise ValueError(f"{self.name}: the problem has no warm start to retime")
+            path = problem.warm_start
+        else:
+            path = straight_line(problem.q_start, problem.q_goal)
+        r = retime(path, problem.arm, self.settings)
+        return r.trajectory, Stats(time_s=r.solve_time, status=r.status, solver_time_s=r.solver_time,
+                                   extra={"success": r.success}, result=r)
