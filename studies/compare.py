@@ -12,12 +12,19 @@ tree-paper/<preset>          the store's answer, the paper's reconstruction (hel
 tree-smoothed/<preset>       the store's answer, smoothed (and time-scaled where stored)
 ga/<preset>                  the GA on that cell pair, ``ga_seeds`` seeds (plain = no polish)
 ga-nopolish/default          the default GA with its polish switched off
-collocation-cold             CasADi/IPOPT direct collocation from its documented cold guess
+reference                    the reference optimum (:func:`baselines.reference`, the GA's answer as one
+                             more start): the verified multistart, polished; every gap's reference
+collocation-cold             CasADi/IPOPT direct collocation from its documented cold guess (verified)
 collocation-warm             the same, warm-started from tree-smoothed/default
 collocation-best             the best of cold starts over several durations and the warm start
 retime-tree                  TOPP-RA along the path of tree-smoothed/default
 retime-line                  TOPP-RA along the straight joint line
 ===========================  ==============================================================
+
+The gap of an answer is its T (minimum time) or dense E_a (minimum energy) over the reference's, on
+the same pair: only a verified reference counts (dense-feasible by construction, see
+:mod:`baselines.verify`); a pair whose reference could not be verified has no gap, and the summary
+counts such pairs (``reference_failures``).
 
 Each row of the table is a method of :mod:`studies.methods` in the list :func:`compare_methods`
 makes from the settings; ``run_compare(..., methods=[*compare_methods(s), my_method])`` adds one.
@@ -43,7 +50,7 @@ from baselines import CollocationSettings
 from store import Grid, cached_store
 
 from .manifest import write_manifest
-from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, RetimeRun, TreeAnswer
+from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, ReferenceRun, RetimeRun, TreeAnswer
 from .scoring import trajectory_row
 from .settings import CompareSettings, build_settings_for, ga_settings_for, settings_dict
 from .summary import compare_summary_md
@@ -52,8 +59,6 @@ __all__ = ["run_compare", "compare_methods", "method_rows", "random_pairs", "sum
 
 log = logging.getLogger(__name__)
 
-#: a collocation answer is a gap reference when IPOPT converged and its dense peak ratio is ≤ 1 + this
-REFERENCE_PEAK_TOL = 0.01
 
 
 def random_pairs(arm: r2opt.Arm, grid, n_cells: int, k: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -84,7 +89,9 @@ def compare_methods(settings: CompareSettings) -> list[Method]:
     csettings = CollocationSettings() if settings.collocation_intervals is None else \
         dataclasses.replace(CollocationSettings(), intervals=settings.collocation_intervals)
     solvers = CollocationSolvers(csettings)
-    methods += [CollocationRun("collocation-cold", "cold", solvers),
+    ga_preset = "default" if "default" in settings.presets else None
+    methods += [ReferenceRun("reference", settings.reference_settings(), ga_preset, settings.generations),
+                CollocationRun("collocation-cold", "cold", solvers),
                 CollocationRun("collocation-warm", "warm", solvers),
                 CollocationRun("collocation-best", "best", solvers),
                 RetimeRun("retime-tree", "warm-start"),
@@ -178,17 +185,20 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
 
 
 def summarise(table: pd.DataFrame) -> pd.DataFrame:
-    """Medians, spreads, gaps to the collocation optimum, feasibility rates and speed ratios per method."""
+    """Medians, spreads, gaps to the reference optimum, feasibility rates and speed ratios per method.
+
+    The reference of a pair is its ``reference`` row when that reference was verified (column
+    ``success``); ``reference_failures`` counts, per criterion and grid, the pairs without one.
+    """
     t = table.copy()
     t["value"] = np.where(t["criterion"] == "time", t["T"], t["E_a_dense"])
-    # the reference: converged collocation answers within 1 % of the limits on the dense check (the
-    # transcription checks torques at 6 points per interval and can exceed by up to ~0.8 % between them)
-    peak = t[["peak_ratio1", "peak_ratio2"]].max(axis=1)
-    coll = t[t["method"].str.startswith("collocation") & (t["status"] == "Solve_Succeeded")
-             & (peak <= 1.0 + REFERENCE_PEAK_TOL)]
-    best = coll.groupby(["criterion", "n_cells", "pair"])["value"].min().rename("best")
-    t = t.join(best, on=["criterion", "n_cells", "pair"])
+    keys = ["criterion", "n_cells", "pair"]
+    refs = t[t["method"] == "reference"]
+    ok = refs["success"].fillna(False).astype(bool) & refs["feasible"].fillna(False).astype(bool)
+    best = refs[ok].groupby(keys)["value"].min().rename("best")
+    t = t.join(best, on=keys)
     t["gap"] = t["value"] / t["best"] - 1.0
+    failures = (refs.assign(bad=~ok).groupby(["criterion", "n_cells"])["bad"].sum().rename("reference_failures"))
     ref = t[t["method"] == "tree-smoothed/default"].groupby(["criterion", "n_cells"])["time_s"].median().rename("tree_time")
     g = t.groupby(["criterion", "n_cells", "method"], sort=False)
     out = g.agg(rows=("f", "size"), f_median=("f", "median"),
@@ -197,6 +207,7 @@ def summarise(table: pd.DataFrame) -> pd.DataFrame:
                 gap_median=("gap", "median"), gap_max=("gap", "max"),
                 feasible_rate=("feasible", lambda s: float(s.fillna(False).astype(bool).mean())),
                 time_median_s=("time_s", "median")).reset_index()
-    out = out.join(ref, on=["criterion", "n_cells"])
+    out = out.join(ref, on=["criterion", "n_cells"]).join(failures, on=["criterion", "n_cells"])
+    out["reference_failures"] = out["reference_failures"].fillna(0).astype(int)
     out["time_ratio_to_tree"] = out["time_median_s"] / out["tree_time"]
     return out.drop(columns=["tree_time"])

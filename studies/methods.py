@@ -11,8 +11,8 @@ entry in its list. A method is any object with
 * optionally ``seeded = True`` — the study runs it once per seed ``0 … n − 1`` (``problem.seed``),
 
 and the classes below are r2opt's own: the store's tree answers (:class:`TreeAnswer`), the GA
-(:class:`GARun`), CasADi/IPOPT collocation (:class:`CollocationRun`) and TOPP-RA
-(:class:`RetimeRun`).
+(:class:`GARun`), CasADi/IPOPT collocation (:class:`CollocationRun`), TOPP-RA
+(:class:`RetimeRun`) and the reference optimum every gap is measured against (:class:`ReferenceRun`).
 """
 
 from __future__ import annotations
@@ -26,13 +26,14 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 
 import ga
-from baselines import Collocation, CollocationSettings, RetimeSettings, retime, straight_line
+from baselines import Collocation, CollocationSettings, ReferenceSettings, RetimeSettings, reference, retime, straight_line
 from r2opt import Arm, Trajectory
 from store import Planner
 
 from .settings import ga_settings_for
 
 __all__ = ["Problem", "Stats", "Method", "TreeAnswer", "GARun", "CollocationRun", "CollocationSolvers", "RetimeRun",
+           "ReferenceRun",
            "median_latency", "LATENCY_REPEATS"]
 
 #: queries timed per tree answer (the latency is their median)
@@ -262,3 +263,37 @@ class RetimeRun:
         r = retime(path, problem.arm, self.settings)
         return r.trajectory, Stats(time_s=r.solve_time, status=r.status, solver_time_s=r.solver_time,
                                    extra={"success": r.success}, result=r)
+
+
+@dataclass(frozen=True)
+class ReferenceRun:
+    """The reference optimum between the problem's configurations (:func:`baselines.reference`).
+
+    The verified multistart of :class:`baselines.ReferenceSettings` and, when ``ga_preset`` is
+    given, the GA of that preset run on the problem (seed 0) as one more start: the best verified
+    answer, polished on the fine transcription. ``status`` is the reference solve's; columns
+    ``success`` (a verified reference was found: only then is it a gap reference), ``objective``,
+    ``best_start`` and ``refined``; the :class:`baselines.ReferenceResult` is ``stats.result``.
+    """
+
+    name: str = "reference"
+    settings: ReferenceSettings = ReferenceSettings()
+    ga_preset: str | None = "default"
+    generations: int | None = None
+
+    def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]:
+        t0 = time.perf_counter()
+        warm = []
+        if self.ga_preset is not None:
+            gs = ga_settings_for(self.ga_preset, self.generations)
+            res = ga.solve(problem.q_start, problem.q_goal, problem.criterion, gs, seed=0, arm=problem.arm,
+                           configurations=True)
+            warm.append(res.trajectory)
+        ref = reference(problem.q_start, problem.q_goal, problem.criterion, problem.arm, self.settings,
+                        warm_starts=tuple(warm), configurations=True)
+        r = ref.result
+        return r.trajectory, Stats(time_s=time.perf_counter() - t0, status=r.status, iterations=r.iterations,
+                                   solver_time_s=r.solver_time,
+                                   extra={"success": ref.success, "objective": ref.objective,
+                                          "best_start": ref.best_start, "refined": ref.refined},
+                                   result=ref)

@@ -16,10 +16,11 @@ from __future__ import annotations
 import dataclasses
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any, TypeVar
 
+from baselines import ReferenceSettings
 from ga import GASettings
 from r2opt import Arm
 from store import BuildSettings
@@ -139,7 +140,9 @@ class PaperSettings:
 class CompareSettings:
     """``r2opt study compare``: tree answers against GA, collocation and TOPP-RA on seeded random pairs.
 
-    ``arm`` is the arm of every method, store and score of the study.
+    ``arm`` is the arm of every method, store and score of the study. ``reference_intervals`` and
+    ``reference_fine_intervals`` are the coarse and fine transcriptions of the reference optimum
+    (:class:`baselines.ReferenceSettings`: 40 and 80), ``reference_detours`` its detour starts.
     """
 
     seed: int = 0
@@ -150,6 +153,9 @@ class CompareSettings:
     ga_seeds: int = 3
     generations: int | None = None
     collocation_intervals: int | None = None
+    reference_intervals: int = 40
+    reference_fine_intervals: int = 80
+    reference_detours: bool = True
     workers: int | None = None
     arm: Arm = Arm()
 
@@ -157,10 +163,22 @@ class CompareSettings:
         _check_common(self)
         if self.pairs < 1 or self.ga_seeds < 1:
             raise ValueError("pairs and ga_seeds must be >= 1")
+        if not (2 <= self.reference_intervals <= self.reference_fine_intervals):
+            raise ValueError("reference_intervals must be >= 2 and at most reference_fine_intervals")
+
+    def reference_settings(self) -> ReferenceSettings:
+        """The :class:`baselines.ReferenceSettings` of the study's reference optimum."""
+        base = ReferenceSettings()
+        return ReferenceSettings(
+            coarse=replace(base.coarse, intervals=self.reference_intervals),
+            fine=replace(base.fine, intervals=self.reference_fine_intervals),
+            detours=base.detours if self.reference_detours else (),
+        )
 
     @classmethod
     def quick(cls, **kw: Any) -> "CompareSettings":
-        return cls(**{"pairs": 2, "cells": (4, 16), "ga_seeds": 2, "generations": 40, **kw})
+        return cls(**{"pairs": 2, "cells": (4, 16), "ga_seeds": 2, "generations": 40, "reference_intervals": 20,
+                      "reference_fine_intervals": 30, "reference_detours": False, **kw})
 
 
 @dataclass(frozen=True)

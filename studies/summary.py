@@ -119,8 +119,9 @@ def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[
 def compare_summary_md(summary: pd.DataFrame, settings: Any) -> str:
     out = ["# r2opt study compare — summary\n",
            f"{settings.pairs} seeded random pairs per grid (seed {settings.seed}), n_C ∈ {list(settings.cells)}, "
-           f"criteria {list(settings.criteria)}, {settings.ga_seeds} GA seeds per pair. Gaps are relative to the best "
-           f"converged collocation answer of the same pair within 1 % of the torque limits on the dense check "
-           f"(T for time, dense E_a for energy).\n\n"]
+           f"criteria {list(settings.criteria)}, {settings.ga_seeds} GA seeds per pair. Gaps are relative to the same "
+           f"pair's reference optimum (baselines.reference: a verified collocation multistart, polished on 80 "
+           f"intervals, dense-feasible), T for time and dense E_a for energy; a pair whose reference could not be "
+           f"verified has no gap and is counted in reference_failures.\n\n"]
     out.append(md_table(summary))
     return "".join(out)

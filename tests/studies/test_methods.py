@@ -15,7 +15,8 @@ from studies.settings import CompareSettings, load_settings
 OTHER_ARM = "[arm]\nm1 = 0.7\nm2 = 0.3\ntau1_max = 20.0\ntau2_max = 6.5\n"
 #: the tiniest compare: one pair on the 4-cell grid, minimum time, the default preset, one GA seed
 TINY = "[compare]\npairs = 1\ncells = [4]\ncriteria = ['time']\npresets = ['default']\nga_seeds = 1\n" \
-       "generations = 5\ncollocation_intervals = 12\n"
+       "generations = 5\ncollocation_intervals = 12\nreference_intervals = 12\nreference_fine_intervals = 16\n" \
+       "reference_detours = false\n"
 
 
 class SlowSmoothstep:
@@ -37,7 +38,7 @@ class SlowSmoothstep:
 def test_the_default_list_is_the_documented_methods_in_row_order():
     names = [m.name for m in compare_methods(CompareSettings())]
     assert names == ["tree-paper/plain", "tree-smoothed/plain", "tree-paper/default", "tree-smoothed/default",
-                     "ga/plain", "ga/default", "ga-nopolish/default", "collocation-cold", "collocation-warm",
+                     "ga/plain", "ga/default", "ga-nopolish/default", "reference", "collocation-cold", "collocation-warm",
                      "collocation-best", "retime-tree", "retime-line"]
     ms = compare_methods(CompareSettings(presets=("default",), generations=9, collocation_intervals=12))
     assert all(isinstance(m, Method) for m in ms)
@@ -91,7 +92,7 @@ def tiny_other_arm(tmp_path_factory):
     out = tmp_path_factory.mktemp("compare_arm")
     (out / "study.toml").write_text(OTHER_ARM + TINY)
     settings = load_settings(CompareSettings, out / "study.toml", "compare")
-    seen: dict[str, list] = {k: [] for k in ("ga", "collocation", "retime", "store", "score")}
+    seen: dict[str, list] = {k: [] for k in ("ga", "collocation", "retime", "store", "score", "reference")}
 
     def spy(kind, fn, arm_of):
         def wrapped(*args, **kw):
@@ -109,6 +110,7 @@ def tiny_other_arm(tmp_path_factory):
         mp.setattr(ga, "solve", spy("ga", ga.solve, lambda a, kw: kw["arm"]))
         mp.setattr(methods_mod, "Collocation", SpyCollocation)
         mp.setattr(methods_mod, "retime", spy("retime", methods_mod.retime, lambda a, kw: a[1]))
+        mp.setattr(methods_mod, "reference", spy("reference", methods_mod.reference, lambda a, kw: a[3]))
         mp.setattr(compare_mod, "cached_store", spy("store", compare_mod.cached_store, lambda a, kw: kw["arm"]))
         mp.setattr(compare_mod, "trajectory_row", spy("score", compare_mod.trajectory_row, lambda a, kw: a[1]))
         tables = run_compare(settings, out, cache=out / "cache", methods=[*compare_methods(settings), user])
@@ -142,7 +144,9 @@ def test_the_toml_arm_reaches_every_method_store_and_score(tiny_other_arm):
     for kind, arms in seen.items():
         assert arms, kind
         assert all(a == other for a in arms), (kind, arms)
-    assert len(seen["ga"]) == 2 and len(seen["retime"]) == 2 and len(seen["collocation"]) == 1
+    # the GA runs for ga/default, ga-nopolish/default and as the reference's start
+    assert len(seen["ga"]) == 3 and len(seen["retime"]) == 2 and len(seen["collocation"]) == 1
+    assert len(seen["reference"]) == 1
     assert user.arms == [other]
     assert json.loads((out / "manifest.json").read_text())["settings"]["arm"] == other.to_dict()
     # the collocation answers meet the other arm's limits (tau1_max 20 Nm, not Arm()'s 16)
