@@ -5,7 +5,7 @@
 """
 
 from .result import GABatch, GAResult
-from .settings import GASettings
+from .settings import PAPER_WEIGHTS, CriterionWeights, GASettings
 from .solver import LINE_DTS, line_starts, solve, solve_many
 
-__all__ = ["GABatch", "GAResult", "GASettings", "solve", "solve_many", "line_starts", "LINE_DTS"]
+__all__ = ["GABatch", "GAResult", "GASettings", "CriterionWeights", "PAPER_WEIGHTS", "solve", "solve_many", "line_starts", "LINE_DTS"]

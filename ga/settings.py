@@ -7,13 +7,41 @@ from dataclasses import dataclass, replace
 
 import r2opt
 
-__all__ = ["GASettings", "BACKENDS", "POLISHERS"]
+__all__ = ["GASettings", "CriterionWeights", "PAPER_WEIGHTS", "BACKENDS", "POLISHERS"]
 
 #: the two implementations of the same algorithm and random streams
 BACKENDS: tuple[str, ...] = ("fast", "reference")
 
 #: the local solvers of the polish: the compiled barrier method (:mod:`ga.barrier`) and IPOPT (:mod:`ga.polish`)
 POLISHERS: tuple[str, ...] = ("barrier", "ipopt")
+
+
+@dataclass(frozen=True)
+class CriterionWeights:
+    """One :class:`r2opt.Weights` per criterion: β of eq. (2) under f_MC = T and under f_MC = E_a."""
+
+    time: r2opt.Weights
+    energy: r2opt.Weights
+
+    def __post_init__(self) -> None:
+        for name in ("time", "energy"):
+            if not isinstance(getattr(self, name), r2opt.Weights):
+                raise ValueError(f"CriterionWeights.{name} must be an r2opt.Weights, got {getattr(self, name)!r}")
+
+    def for_criterion(self, criterion: str) -> r2opt.Weights:
+        """β of ``criterion`` ("time" or "energy")."""
+        if criterion not in ("time", "energy"):
+            raise ValueError(f"criterion must be 'time' or 'energy', got {criterion!r}")
+        return getattr(self, criterion)
+
+
+#: β of the paper preset (:meth:`GASettings.paper`), written out so that the published plain GA does not move
+#: when r2opt's own defaults (:meth:`r2opt.Weights.default`) do. The paper gives no β; these are the values
+#: the golden file (tests/ga/golden.json) was computed with.
+PAPER_WEIGHTS = CriterionWeights(
+    time=r2opt.Weights(mc=1.0, qd=1e-5, qdd=1e-7, pd=1e-3, pdd=1e-3, ot=10.0),
+    energy=r2opt.Weights(mc=1.0, qd=10.0, qdd=1e-5, pd=10.0, pdd=1e-2, ot=100.0),
+)
 
 
 def _is_int(v: object) -> bool:
@@ -49,8 +77,9 @@ class GASettings:
         Configurations in a string (paper: 7).
     torque_term : "paper" | "dense"
         The f_ot variant of :class:`r2opt.FitnessSpec`.
-    weights : r2opt.Weights or None
-        β of eq. (2); None takes :meth:`r2opt.Weights.default` of the criterion.
+    weights : r2opt.Weights, CriterionWeights or None
+        β of eq. (2): one Weights for both criteria, one per criterion, or None for
+        :meth:`r2opt.Weights.default` of the criterion.
     polish : bool
         Polish each final best string locally (a local NLP solver on the same string problem).
     line_start : bool
@@ -77,7 +106,7 @@ class GASettings:
     dt_bounds: tuple[float, float] = (0.05, 1.6)
     m: int = 7
     torque_term: str = "dense"
-    weights: r2opt.Weights | None = None
+    weights: r2opt.Weights | CriterionWeights | None = None
     polish: bool = True
     backend: str = "fast"
     polisher: str = "barrier"
@@ -111,8 +140,8 @@ class GASettings:
             raise ValueError(f"m must be an integer >= 1, got {self.m!r}")
         if self.torque_term not in ("paper", "dense"):
             raise ValueError(f"torque_term must be 'paper' or 'dense', got {self.torque_term!r}")
-        if self.weights is not None and not isinstance(self.weights, r2opt.Weights):
-            raise ValueError(f"weights must be an r2opt.Weights or None, got {self.weights!r}")
+        if self.weights is not None and not isinstance(self.weights, (r2opt.Weights, CriterionWeights)):
+            raise ValueError(f"weights must be an r2opt.Weights, a CriterionWeights or None, got {self.weights!r}")
         if not isinstance(self.polish, bool):
             raise ValueError(f"polish must be True or False, got {self.polish!r}")
         if not isinstance(self.line_start, bool):
@@ -127,8 +156,10 @@ class GASettings:
 
     @classmethod
     def paper(cls, **kw) -> "GASettings":
-        """The paper's plain GA: its operators, its f_ot (torque_term="paper"), no polish."""
+        """The paper's plain GA: its operators, its f_ot (torque_term="paper"), no polish, and its own β
+        (:data:`PAPER_WEIGHTS`, not r2opt's defaults)."""
         kw.setdefault("torque_term", "paper")
+        kw.setdefault("weights", PAPER_WEIGHTS)
         kw.setdefault("polish", False)
         return cls(**kw)
 
@@ -152,7 +183,8 @@ class GASettings:
 
     def spec(self, criterion: str) -> r2opt.FitnessSpec:
         """The :class:`r2opt.FitnessSpec` these settings optimise under ``criterion``."""
-        return r2opt.FitnessSpec(criterion=criterion, weights=self.weights, torque_term=self.torque_term, m=self.m)
+        w = self.weights.for_criterion(criterion) if isinstance(self.weights, CriterionWeights) else self.weights
+        return r2opt.FitnessSpec(criterion=criterion, weights=w, torque_term=self.torque_term, m=self.m)
 
     def with_(self, **kw) -> "GASettings":
         """A copy with some fields changed."""

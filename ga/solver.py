@@ -65,6 +65,10 @@ def _configurations(q: np.ndarray, what: str, n: int | None = None) -> np.ndarra
     bad = ~np.isfinite(q).all(axis=1)
     if bad.any():
         raise ValueError(f"{what} row {int(bad.argmax())} is not finite: {q[bad.argmax()].tolist()}")
+    out = np.abs(q) > np.pi  # the string's bounds: an end outside them could never be joined within them
+    if out.any():
+        i = int(out.any(axis=1).argmax())
+        raise ValueError(f"{what} row {i} {q[i].tolist()} lies outside the joint range [-pi, pi]")
     return np.ascontiguousarray(q)
 
 
@@ -106,8 +110,8 @@ def solve(
         if qs.shape[0] != 1 or qg.shape[0] != 1:
             raise ValueError("solve takes one start and one goal configuration")
     else:
-        qs = r2opt.inverse(arm, np.asarray(start, dtype=float).reshape(2), branch=branch)[None, :]
-        qg = r2opt.inverse(arm, np.asarray(goal, dtype=float).reshape(2), branch=branch)[None, :]
+        qs = r2opt.inverse(arm, np.array(r2opt.as_point(start, "start point")), branch=branch)[None, :]
+        qg = r2opt.inverse(arm, np.array(r2opt.as_point(goal, "goal point")), branch=branch)[None, :]
     return solve_many(qs, qg, criterion, settings, [seed], arm)[0]
 
 

@@ -30,6 +30,7 @@ __all__ = [
     "reachable",
     "wrap_angle",
     "check_point",
+    "as_point",
 ]
 
 #: relative slack on the workspace radii, so that a point on the boundary is reachable
@@ -93,7 +94,8 @@ def check_point(arm: Arm, p: np.ndarray, what: str = "point") -> np.ndarray:
     flat = p.reshape(-1, 2)
     bad = ~np.isfinite(flat).all(axis=1)
     if bad.any():
-        raise ValueError(f"{what} {tuple(flat[bad.argmax()])} is not finite (NaN or inf)")
+        x, y = (float(v) for v in flat[bad.argmax()])
+        raise ValueError(f"{what} ({x}, {y}) is not finite (NaN or inf)")
     ok = reachable(arm, flat)
     if not ok.all():
         x, y = flat[(~ok).argmax()]
@@ -102,6 +104,17 @@ def check_point(arm: Arm, p: np.ndarray, what: str = "point") -> np.ndarray:
             f"the arm reaches {arm.inner_reach:.6g} ≤ |p| ≤ {arm.reach:.6g} m"
         )
     return p
+
+
+def as_point(p: Any, what: str = "point") -> tuple[float, float]:
+    """One Cartesian point (x, y) as two floats; anything else (three coordinates, text) is a ``ValueError``."""
+    try:
+        a = np.asarray(p, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be two numbers (x, y), got {p!r}") from None
+    if a.shape != (2,):
+        raise ValueError(f"{what} must be two numbers (x, y), got shape {a.shape}: {p!r}")
+    return float(a[0]), float(a[1])
 
 
 def inverse(arm: Arm, p: np.ndarray, branch: int = 1) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from r2opt import Trajectory, check_point
+from r2opt import Trajectory, as_point, check_point
 
 from . import walk as W
 
@@ -189,9 +189,9 @@ class Planner:
         A point that is NaN, inf or out of reach is a ``ValueError``; a pair the store does not
         hold is a :class:`PairNotStoredError`; broken trees raise a :class:`WalkError`.
         """
-        x0, y0 = start
-        x1, y1 = goal
-        status, row, out = W.query_points(self._I, self._F, float(x0), float(y0), float(x1), float(y1), bool(smooth))
+        x0, y0 = as_point(start, "start point")
+        x1, y1 = as_point(goal, "goal point")
+        status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, bool(smooth))
         if status:
             self._raise(status, row, points=(start, goal))
         return Answer(out, smooth, self, row, (start, goal), None)

@@ -194,3 +194,64 @@ def test_weights_validation_and_string_length():
         Weights(1, 1, math.nan, 1, 1, 1)
     with pytest.raises(ValueError, match="m = 7"):
         r2opt.evaluate_strings(np.zeros(13), np.zeros(2), np.zeros(2), ARM, FitnessSpec())
+
+
+# A second hand case, with q2 ≠ 0 and both joints moving at every inner configuration, on an arm with
+# unequal links and masses (l1 = 1.2, l2 = 0.7, m1 = 0.6, m2 = 0.4), so that every Coriolis and
+# centripetal term of eq. (9), the rest padding and the zeroed end velocities w^0 = w^n = 0 count.
+# m = 1, Δt = 0.5: q^0 = (0.2, 0.6), q^1 = (0.5, 0.9), q^2 = (0.6, 1.5).
+#   v^1 = (0.6, 0.6), v^2 = (0.2, 1.2);  a^0 = (1.2, 1.2), a^1 = (−0.8, 1.2), a^2 = (−0.4, −2.4)
+#   w^0 = 0, w^1 = (0.4, 0.9), w^2 = 0 (rest; the unzeroed mean would be (0.1, 0.6))
+#   with M11 = m1 l1² + m2 (l1² + l2² + 2 l1 l2 c2), M12 = m2 (l2² + l1 l2 c2), M22 = m2 l2², h = m2 l1 l2 s2:
+#   τ1 = M11 a1 + M12 a2 − h (2 w1 w2 + w2²) + G1,   τ2 = M12 a1 + M22 a2 + h w1² + G2
+#   τ^0 = (16.647784, 2.716889), τ^1 = (9.237931, 0.420289), τ^2 = (7.128283, −1.945018)
+#   E_a = Σ_j Σ_i |(τ_i^{j−1} + τ_i^j)/2 · Δq_i^j| = 5.629163
+#   q̇ = 0.72 + 1.48 = 2.2, q̈ = 2.88 + 2.08 + 5.92 = 10.88
+#   chords d_1 = 0.523051, d_2 = 0.706713: ṗ = 0.803518, p̈ = 0.033732
+ARM2 = Arm(l1=1.2, l2=0.7, m1=0.6, m2=0.4)
+HAND2 = dict(T=1.0, E_a=5.629163428, qd=2.2, qdd=10.88, pd=0.8035180909, pdd=0.0337318943)
+TAU2_1 = (9.237930589, 0.4202886433)
+
+
+def hand_string2():
+    return np.array([0.5, 0.5, 0.9]), np.array([0.2, 0.6]), np.array([0.6, 1.5])
+
+
+def _tau_longhand(arm, q, w, a):
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    m11 = arm.m1 * arm.l1**2 + arm.m2 * (arm.l1**2 + arm.l2**2 + 2 * arm.l1 * arm.l2 * c2)
+    m12 = arm.m2 * (arm.l2**2 + arm.l1 * arm.l2 * c2)
+    m22 = arm.m2 * arm.l2**2
+    h = arm.m2 * arm.l1 * arm.l2 * s2
+    g2 = arm.g * arm.m2 * arm.l2 * math.cos(q[0] + q[1])
+    g1 = arm.g * (arm.m1 + arm.m2) * arm.l1 * math.cos(q[0]) + g2
+    return (m11 * a[0] + m12 * a[1] - h * (2 * w[0] * w[1] + w[1] ** 2) + g1,
+            m12 * a[0] + m22 * a[1] + h * w[0] ** 2 + g2)
+
+
+def test_second_hand_case_longhand_agrees_with_the_pinned_numbers():
+    tau1 = _tau_longhand(ARM2, (0.5, 0.9), (0.4, 0.9), (-0.8, 1.2))
+    assert tau1 == pytest.approx(TAU2_1, abs=1e-9)
+    np.testing.assert_allclose(r2opt.inverse_dynamics(ARM2, np.array([0.5, 0.9]), np.array([0.4, 0.9]),
+                                                      np.array([-0.8, 1.2])), TAU2_1, atol=1e-9)
+
+
+@pytest.mark.parametrize("criterion", ["time", "energy"])
+def test_second_hand_case_every_index(criterion):
+    x, qs, qg = hand_string2()
+    b = r2opt.evaluate_strings(x, qs, qg, ARM2, FitnessSpec(criterion, ONES, "paper", m=1))
+    for k, v in HAND2.items():
+        assert getattr(b, k) == pytest.approx(v, abs=1e-8), k
+    f_mc = HAND2["T"] if criterion == "time" else HAND2["E_a"]
+    assert b.f_mc == pytest.approx(f_mc, abs=1e-8)
+    # τ^0 = 16.65 > 16 Nm is outside the paper's sum j = 1 … m; τ^1 is within: f_ot = 0
+    assert b.f_ot == 0.0
+    assert b.f == pytest.approx(f_mc + sum(HAND2[k] for k in ("qd", "qdd", "pd", "pdd")), abs=1e-7)
+
+
+def test_second_hand_case_paper_torque_term_sees_the_inner_torque():
+    # limits just below |τ^1|: the paper's f_ot is the excess of τ^1 alone (τ^0 and τ^2 are not in its sum)
+    arm = Arm(l1=1.2, l2=0.7, m1=0.6, m2=0.4, tau1_max=9.0, tau2_max=0.3)
+    x, qs, qg = hand_string2()
+    b = r2opt.evaluate_strings(x, qs, qg, arm, FitnessSpec("time", ONES, "paper", m=1))
+    assert b.f_ot == pytest.approx((TAU2_1[0] - 9.0) + (TAU2_1[1] - 0.3), abs=1e-9)
