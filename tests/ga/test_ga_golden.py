@@ -85,3 +85,27 @@ def test_polish_improves_or_keeps_every_golden_result(name, a, b, criterion, key
     assert r.breakdown.f <= g["f"] * (1 + 1e-12)
     assert r.polish.f_after <= r.polish.f_before * (1 + 1e-12)
     assert 0.05 <= r.x[0] <= 1.6 and np.all(np.abs(r.x[1:]) <= np.pi + 1e-12)
+
+
+@pytest.mark.parametrize("name, a, b, criterion, key", CASES, ids=[_key(c[0], c[3], c[4]) for c in CASES])
+def test_golden_strings_reproduce_their_stored_breakdown(name, a, b, criterion, key):
+    """The numpy reference scorer, given each golden string, gives back the breakdown stored beside it."""
+    g = GOLDEN[_key(name, criterion, key)]
+    qs, qg = r2opt.inverse(ARM, np.array(a)), r2opt.inverse(ARM, np.array(b))
+    got = r2opt.evaluate_strings(np.array(g["x"]), qs, qg, ARM, SETTINGS[key].spec(criterion))
+    for part in PARTS:
+        assert float(getattr(got, part)) == pytest.approx(g[part], rel=1e-12, abs=1e-12), part
+    assert g["f_mc"] == (g["T"] if criterion == "time" else g["E_a"])
+    assert g["T"] == pytest.approx(8 * g["x"][0], rel=1e-15)
+
+
+def test_paper_preset_weights_are_pinned():
+    """The paper preset carries its own β: the golden paper values must not move with r2opt's defaults."""
+    from ga import PAPER_WEIGHTS, GASettings
+
+    s = SETTINGS["paper"]
+    assert s.weights is PAPER_WEIGHTS
+    assert PAPER_WEIGHTS.time == r2opt.Weights(1.0, 1e-5, 1e-7, 1e-3, 1e-3, 10.0)
+    assert PAPER_WEIGHTS.energy == r2opt.Weights(1.0, 10.0, 1e-5, 10.0, 1e-2, 100.0)
+    assert s.spec("energy").weights == PAPER_WEIGHTS.energy
+    assert GASettings.paper(weights=None).spec("time").weights == r2opt.Weights.default("time")

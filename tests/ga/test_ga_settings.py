@@ -57,3 +57,36 @@ def test_bad_settings_raise(kw, word):
 def test_a_fixed_dt_is_allowed_where_no_barrier_polish_needs_a_box():
     assert GASettings(dt_bounds=(0.5, 0.5), polish=False).dt_bounds == (0.5, 0.5)
     assert GASettings(dt_bounds=(0.5, 0.5), polisher="ipopt").dt_bounds == (0.5, 0.5)
+
+
+def test_criterion_weights_pick_the_criterion_and_validate():
+    from ga import CriterionWeights
+
+    wt, we = r2opt.Weights(1, 0, 0, 0, 0, 5), r2opt.Weights(1, 2, 0, 0, 0, 7)
+    s = GASettings(weights=CriterionWeights(time=wt, energy=we), polish=False)
+    assert s.spec("time").weights == wt and s.spec("energy").weights == we
+    with pytest.raises(ValueError, match="energy"):
+        CriterionWeights(time=wt, energy=(1, 2))
+    with pytest.raises(ValueError, match="criterion"):
+        CriterionWeights(time=wt, energy=we).for_criterion("speed")
+
+
+@pytest.mark.parametrize("q", [(0.0, 3.2), (-3.2, 0.0), (float("nan"), 0.0)])
+def test_solve_refuses_end_configurations_outside_the_joint_range(q):
+    from ga import solve
+
+    s = GASettings.paper(generations=1, population=4, tournament=2)
+    with pytest.raises(ValueError, match="joint range|not finite"):
+        solve(q, (0.1, 0.2), "time", s, configurations=True)
+    with pytest.raises(ValueError, match="joint range|not finite"):
+        solve((0.1, 0.2), q, "time", s, configurations=True)
+    # the range's ends themselves are valid configurations
+    assert solve((-math.pi, math.pi), (0.1, 0.2), "time", s, configurations=True).x.shape == (15,)
+
+
+@pytest.mark.parametrize("p", [(1.0, 0.0, 0.0), (1.0,), "ab", [[1.0, 0.0]]])
+def test_solve_refuses_a_point_of_the_wrong_shape(p):
+    from ga import solve
+
+    with pytest.raises(ValueError, match="start point must be two numbers"):
+        solve(p, (0.5, 0.5), "time", GASettings.paper(generations=1))
