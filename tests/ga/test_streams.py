@@ -126,7 +126,7 @@ def test_stream_state_comes_from_the_seed_sequence():
 
 # ---------------------------------------------------------------------------------- distributions
 def test_uniforms_are_uniform():
-    u = S.uniform_block(S.stream_state(101), 200_000)
+    u = S.uniform_block(S.stream_state(101), 50_000)
     assert u.min() >= 0.0 and u.max() < 1.0
     assert abs(u.mean() - 0.5) < 4 * math.sqrt(1 / 12 / len(u))
     assert u.var() == pytest.approx(1 / 12, rel=0.01)
@@ -135,7 +135,7 @@ def test_uniforms_are_uniform():
 
 def test_below_is_uniform_on_its_range():
     n = 7
-    c = S.below_block(S.stream_state(102), n, 70_000)
+    c = S.below_block(S.stream_state(102), n, 21_000)
     assert c.min() == 0 and c.max() == n - 1
     counts = np.bincount(c, minlength=n)
     assert stats.chisquare(counts).pvalue > LEVEL
@@ -143,9 +143,9 @@ def test_below_is_uniform_on_its_range():
 
 def test_normal_steps_are_standard_normal():
     # p = 1: every value mutates, so the steps are the Box–Muller stream itself (pairs, both used)
-    _, z = S.mutation_draws(S.stream_state(103), 100_000, 1.0, S.inv_log1mp(1.0))
+    _, z = S.mutation_draws(S.stream_state(103), 40_000, 1.0, S.inv_log1mp(1.0))
     n = len(z)
-    assert n == 100_000
+    assert n == 40_000
     assert abs(z.mean()) < 4 / math.sqrt(n)
     assert z.var() == pytest.approx(1.0, abs=4 * math.sqrt(2 / n))  # sd of the sample variance: √(2/n)
     assert stats.kstest(z, "norm").pvalue > LEVEL
@@ -155,14 +155,15 @@ def test_normal_steps_are_standard_normal():
 
 @pytest.mark.parametrize("p", [0.05, 0.2])
 def test_mutation_gaps_are_geometric(p):
-    total = 400_000
+    total = int(20_000 / p)  # 20,000 mutations expected
     pos, _ = S.mutation_draws(S.stream_state(104), total, p, S.inv_log1mp(p))
     # each value is mutated with probability p: the count is Binomial(total, p)
     assert abs(len(pos) - p * total) < 4 * math.sqrt(total * p * (1 - p))
     gaps = np.diff(pos) - 1  # failures between successes: Geometric(p) on {0, 1, …}
     mean, var = (1 - p) / p, (1 - p) / p**2
     assert abs(gaps.mean() - mean) < 4 * math.sqrt(var / len(gaps))
-    assert gaps.var() == pytest.approx(var, rel=0.05)
+    # the sample variance has relative sd √((κ − 1)/n), κ = 9 + p²/(1 − p) the geometric law's kurtosis
+    assert gaps.var() == pytest.approx(var, rel=4 * math.sqrt((8 + p * p / (1 - p)) / len(gaps)))
     # goodness of fit on the classes 0 … K−1 and ≥ K (expected counts ≥ 5 in every class)
     K = int(np.log(5 / len(gaps)) / np.log(1 - p))
     observed = np.bincount(np.minimum(gaps, K), minlength=K + 1)

@@ -44,11 +44,17 @@ def test_query_json_and_hold(store_file, store16, capsys):
     assert s["stored"]["f"] == store16.stored(store16.row_of(s["start_cell"], s["goal_cell"]))["f"]
 
 
-def test_info(store_file, capsys):
+def test_info(store_file, store16, capsys):
     assert run(["info", store_file]) == 0
     info = json.loads(capsys.readouterr().out)
     assert info["n_cells"] == 16 and info["pairs"] == 256 and info["criterion"] == "time"
-    assert 0.0 <= info["smooth_feasible_rate"] <= 1.0
+    # the rates are the fractions of moving pairs whose stored answers pass the dense check
+    t = store16.table
+    moving = t["start"] != t["goal"]
+    assert info["moving_pairs"] == int(moving.sum()) == 256 - 16
+    assert info["smooth_feasible_rate"] == pytest.approx(t["smooth_feasible"][moving].mean(), abs=0)
+    assert info["ga_feasible_rate"] == pytest.approx(t["feasible"][moving].mean(), abs=0)
+    assert info["mean_T"] == pytest.approx(t["T"][moving].mean(), rel=1e-15)
 
 
 def test_bad_inputs(store_file, tmp_path):

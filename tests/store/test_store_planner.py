@@ -89,16 +89,22 @@ def test_answers_are_scoreable_and_carry_what_the_store_knows(store16, planner16
     assert hold.cells.tolist() == a.cells.tolist()
 
 
-def test_query_many_equals_single_queries(planner16):
+def test_query_many_answers_the_points_own_cells(planner16):
     rng = np.random.default_rng(1)
     r = 1.95 * np.sqrt(rng.random((20, 2)))
     a = rng.uniform(-np.pi, np.pi, (20, 2))
     starts = np.stack([r[:, 0] * np.cos(a[:, 0]), r[:, 0] * np.sin(a[:, 0])], axis=1)
     goals = np.stack([r[:, 1] * np.cos(a[:, 1]), r[:, 1] * np.sin(a[:, 1])], axis=1)
     many = planner16.query_many(starts, goals)
+    assert len(many) == 20
+    grid = planner16.store.grid
     for ans, s, g in zip(many, starts, goals):
-        one = planner16.query(s, g)
-        assert np.array_equal(ans.t, one.t) and np.array_equal(ans.q, one.q)
+        # each answer is the stored pair of the points' own cells, snapped by the grid's rule
+        cs, cg = grid.cell_of(s), grid.cell_of(g)
+        assert (int(ans.cells[0]), int(ans.cells[-1])) == (cs, cg)
+        assert ans.offset == pytest.approx((np.hypot(*(s - grid.representative(cs))),
+                                            np.hypot(*(g - grid.representative(cg)))), abs=1e-12)
+        assert ans.pair == (cs, cg)
     with pytest.raises(ValueError, match="same shape"):
         planner16.query_many(starts, goals[:3])
 

@@ -115,7 +115,8 @@ def test_bench_quick(tmp_path, monkeypatch):
     for comp in s.components:  # each component also keeps its own CSVs
         assert list((tmp_path / comp).glob("*.csv"))
     tp = pd.read_csv(tmp_path / "ga" / "ga_throughput.csv")
-    assert (tp["evals_per_s_cpu"] > 0).all()
+    assert set(tp["evaluations"][tp["what"] == "fitness"]) == {10_000, 500 * 99}  # the quick setting's counts
+    assert (tp.loc[tp["path"] == "reference", "ratio_to_reference_cpu"] == 1.0).all()
 
 
 def test_cli_solve_ga_paper_preset(capsys):
