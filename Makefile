@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 OUT    ?= results/paper
 
-.PHONY: setup study test test-fast clean
+.PHONY: setup study test test-fast mutate clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,10 @@ test: setup
 
 test-fast: setup
 	$(PY) -m pytest -n 2 -q -m "not slow"
+
+# Mutation run over the formula modules (docs/testing.md): not run by CI or `make test`; tens of minutes.
+mutate: setup
+	nice -n 19 $(PY) tests/mutation/mutate.py --jobs 2 --out mutation.json
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache

@@ -66,6 +66,21 @@ def test_slacks_left_out_when_their_weight_is_zero():
     assert bare._layout.size == n_x + 2 * 8
 
 
+def _assert_local_minimum(x, spec, dt_bounds, directions=10):
+    """First-order optimality seen from outside the solver: no step of 1e-4 or 1e-3 along random unit
+    directions (kept inside the string's box) lowers f. At a KKT point of the slack problem f rises along
+    every feasible direction (f is piecewise smooth: its kinks only add to the rise)."""
+    f0 = float(evaluate_strings(x, QS, QG, ARM, spec).f)
+    lo = np.r_[dt_bounds[0], np.full(len(x) - 1, -np.pi)]
+    hi = np.r_[dt_bounds[1], np.full(len(x) - 1, np.pi)]
+    d = np.random.default_rng(0).normal(size=(directions, len(x)))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    for h in (1e-4, 1e-3):
+        y = np.clip(x + h * d, lo, hi)
+        f = evaluate_strings(y, QS, QG, ARM, spec).f
+        assert np.all(f >= f0 - 1e-12 * (1 + abs(f0))), (h, f.min() - f0)
+
+
 @pytest.mark.parametrize("kind", sorted(KINDS))
 @pytest.mark.parametrize("spec", SPECS, ids=IDS)
 def test_polish_improves_random_strings_to_a_kkt_point(spec, kind):
@@ -84,6 +99,7 @@ def test_polish_improves_random_strings_to_a_kkt_point(spec, kind):
         # the slacks are tight at a solution up to the barrier gap: the solver's objective is the fitness
         if r.success:
             assert r.f_nlp == pytest.approx(r.f_after, rel=1e-6, abs=1e-9)
+            _assert_local_minimum(r.x, spec, P.dt_bounds)
         assert P.dt_bounds[0] <= r.x[0] <= P.dt_bounds[1]
         assert np.all(np.abs(r.x[1:]) <= np.pi)
 

@@ -34,9 +34,24 @@ def test_paper_quick_files_and_rows(paper_quick):
     assert len(err) == n_cr * n_p * 2 * n_c
     assert {"QEIC", "TQEIC", "AIEC", "TAIEC", "paper_QEIC"} <= set(err.columns)
     assert (err[["QEIC", "TQEIC", "AIEC", "TAIEC"]] >= 0).all().all()
-    t1 = pd.read_csv(out / "table1.csv")
+    t1 = pd.read_csv(out / "table1.csv", dtype={"code_A": str, "code_B": str})
     assert len(t1) == n_c + 1
     assert t1["max_abs_diff"].iloc[:-1].max() <= 0.005 + 1e-9
+    # the cells of A = (−1.00, −0.20) and B = (1.40, 1.40), by ⌈(u + 2)/w⌉ − 1 per axis (x = −1 on a boundary
+    # of the 16-, 64- and 256-cell grids falls in the lower cell)
+    codes = {4: ("00", "11"), 16: ("0001", "1111"), 64: ("001011", "110110"), 256: ("00110111", "11011101")}
+    for row in t1.iloc[:-1].itertuples():
+        assert (row.code_A, row.code_B) == codes[int(row.n_cells)]
+    # the smoothed tree answers are re-checked densely: each one flagged feasible meets the limits at 1 ms
+    smooth = fit[(fit["case"] == "tree") & (fit["reconstruction"] == "smoothed")]
+    assert len(smooth) == n_cr * n_p * n_c
+    ok = smooth[smooth["feasible"]]
+    assert len(ok) > 0
+    assert (ok[["peak_ratio1", "peak_ratio2"]].max(axis=1) <= 1.0 + 1e-3).all()
+    # the continuous GA answer's T is n Δt, Δt inside the string's bounds
+    cont = fit[fit["case"] == "continuous"]
+    assert ((cont["dt"] >= 0.05) & (cont["dt"] <= 1.6)).all()
+    np.testing.assert_allclose(cont["T"], 8 * cont["dt"], rtol=1e-9)
     assert len(list(out.glob("*.png"))) == n_cr * n_p * 5
     man = json.loads((out / "manifest.json").read_text())
     assert man["study"] == "paper" and "numpy" in man["versions"] and man["settings"]["cells"] == list(s.cells)
@@ -65,6 +80,19 @@ def test_compare_quick(tmp_path):
     # every method's answer is scored (a failed solver keeps its status row, with no figures)
     ok = df[df["status"].isin(["ok"]) | df["method"].str.startswith("tree")]
     assert ok["f"].notna().all()
+    # minimum-time collocation that converged: a limit is reached (bang-bang) and met at 1 ms up to the
+    # interpolant between nodes; the default arm needs 0.3-4 s for pairs inside its 2 m disc
+    coll = df[(df["criterion"] == "time") & df["method"].str.startswith("collocation")
+              & (df["status"] == "Solve_Succeeded")]
+    assert len(coll) > 0
+    peak = coll[["peak_ratio1", "peak_ratio2"]].max(axis=1)
+    assert ((peak >= 0.99) & (peak <= 1.01)).all()
+    assert ((coll["T"] > 0.3) & (coll["T"] < 4.0)).all()
+    # the best of the multistart is no slower than the cold start on the same pair
+    best = coll[coll["method"] == "collocation-best"].set_index(["pair", "n_cells"])["T"]
+    cold = coll[coll["method"] == "collocation-cold"].set_index(["pair", "n_cells"])["T"]
+    common = best.index.intersection(cold.index)
+    assert (best[common] <= cold[common] * (1 + 1e-6)).all()
 
 
 def test_cli_solve_ga_writes_csv(tmp_path, capsys):
