@@ -1,9 +1,12 @@
 """Golden GA results: the problems, how they are computed, and how to regenerate the file.
 
 Regenerate ``tests/ga/golden.json`` with ``PYTHONPATH=. python tests/ga/ga_golden.py`` — only when
-the algorithm, its random streams, the fitness rules or the default weights change on purpose
-(say so in the commit message), or when a pinned package upgrade (numpy, numba, scipy) moves the
-last bits. Never regenerate to make a failing test pass without knowing why it failed.
+the algorithm, its random streams or the fitness rules change on purpose, when r2opt's default
+weights change (that moves the ``dense`` cases only: the ``paper`` cases run on the preset's own
+``ga.PAPER_WEIGHTS``), or when a pinned package upgrade (numpy, numba, scipy) moves the last bits.
+Say which cases moved and why in the commit message, and diff the file: a value that moved and is not
+explained is a bug. Never regenerate to make a failing test pass without knowing why it failed
+(docs/testing.md).
 """
 
 from __future__ import annotations

@@ -122,6 +122,16 @@ def test_stream_state_comes_from_the_seed_sequence():
     assert S.stream_states([5, ss]).shape == (2, 4)
     with pytest.raises(ValueError, match="non-negative"):
         S.stream_state(-1)
+    for bad in (True, "5", 2.0, None):  # a bool is not a seed, though it is an int
+        with pytest.raises(ValueError, match="seed must be"):
+            S.stream_state(bad)
+    np.testing.assert_array_equal(S.stream_state(np.int64(5)), S.stream_state(5))
+    # a Generator hands over four full-range 64-bit words
+    want = np.random.default_rng(3).integers(0, 2**64, size=4, dtype=np.uint64)
+    np.testing.assert_array_equal(S.stream_state(np.random.default_rng(3)), want)
+    assert S.stream_state(np.random.default_rng(3)).dtype == np.uint64
+    empty = S.stream_states([])
+    assert empty.shape == (0, 4) and empty.dtype == np.uint64
 
 
 # ---------------------------------------------------------------------------------- distributions
