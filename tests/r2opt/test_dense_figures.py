@@ -105,3 +105,27 @@ def test_holding_still_costs_nothing_and_peaks_at_gravity():
     f = r2opt.dense_figures(Trajectory.hold(np.array([0.3, 0.2]), 0.0), arm())
     assert f.T < 1e-8 and f.E_a == 0.0 and f.excess_integral == 0.0
     np.testing.assert_allclose([f.tau1_peak, f.tau2_peak], r2opt.gravity(arm(), np.array([0.3, 0.2])), rtol=1e-14)
+
+
+def test_each_joint_reports_its_own_peak_and_time():
+    # q2 ≡ 0.8 (so c = m2 l1 l2 sin q2 ≠ 0): τ2 = dc α + c q̇1² + G2 cos(q1 + q2) grows with q̇1² and peaks
+    # elsewhere than τ1 = d1 α + g (m1 + m2) l1 cos q1 + G2 cos(q1 + q2); both found on a 10 µs grid here
+    q2 = 0.8
+    c = np.zeros((3, 1, 2))
+    c[0, 0, 0], c[2, 0, 0], c[2, 0, 1] = ALPHA / 2, Q0, q2
+    tr = Trajectory.from_ppoly(PPoly(c, np.array([0.0, H])))
+    t = np.linspace(0.0, H, 160_001)
+    q1 = Q0 + ALPHA * t * t / 2
+    c2, s2 = math.cos(q2), math.sin(q2)
+    d1 = M1 * L1**2 + M2 * (L1**2 + L2**2 + 2 * L1 * L2 * c2)
+    dc = M2 * (L2**2 + L1 * L2 * c2)
+    g2 = G * M2 * L2 * np.cos(q1 + q2)
+    tau1 = d1 * ALPHA + G * (M1 + M2) * L1 * np.cos(q1) + g2
+    tau2 = dc * ALPHA + M2 * L1 * L2 * s2 * (ALPHA * t) ** 2 + g2
+    k1, k2 = np.argmax(np.abs(tau1)), np.argmax(np.abs(tau2))
+    assert abs(t[k1] - t[k2]) > 0.1
+    f = r2opt.dense_figures(tr, arm(), dt=1e-3)
+    assert f.t_peak1 == pytest.approx(t[k1], abs=1e-3) and f.t_peak2 == pytest.approx(t[k2], abs=1e-3)
+    assert f.tau1_peak == pytest.approx(tau1[k1], rel=1e-5) and f.tau2_peak == pytest.approx(tau2[k2], rel=1e-5)
+    assert f.peak_ratio1 == pytest.approx(abs(tau1[k1]) / 16.0, rel=1e-5)
+    assert f.peak_ratio2 == pytest.approx(abs(tau2[k2]) / 5.0, rel=1e-5)
