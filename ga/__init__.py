@@ -6,7 +6,8 @@
 
 from .lines import LINE_DTS, joint_line, line_starts
 from .result import GABatch, GAResult
-from .settings import GASettings
+from .settings import PAPER_WEIGHTS, CriterionWeights, GASettings
 from .solver import solve, solve_many
 
-__all__ = ["GABatch", "GAResult", "GASettings", "solve", "solve_many", "joint_line", "line_starts", "LINE_DTS"]
+__all__ = ["GABatch", "GAResult", "GASettings", "CriterionWeights", "PAPER_WEIGHTS", "solve", "solve_many",
+           "joint_line", "line_starts", "LINE_DTS"]
