@@ -1,12 +1,12 @@
 # Two commands for a fresh machine that has only python3:
 #   make study   set up .venv and run the main job (r2opt study paper)
-#   make test    set up .venv and run every test (what CI runs)
+#   make test    set up .venv, lint (ruff, import layers) and run every test (what CI runs)
 PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 OUT    ?= results/paper
 
-.PHONY: setup study test test-fast clean
+.PHONY: setup study lint test test-fast clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -19,7 +19,11 @@ setup: $(VENV)/.installed
 study: setup
 	$(VENV)/bin/r2opt study paper --out $(OUT)
 
-test: setup
+lint: setup
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/lint-imports
+
+test: setup lint
 	$(PY) -m pytest -n 2 -q
 
 test-fast: setup

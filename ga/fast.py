@@ -16,8 +16,8 @@ the same choices unless two strings' fitness values differ by less than that.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from typing import Callable
 
 import numba as nb
 import numpy as np

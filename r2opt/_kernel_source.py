@@ -32,7 +32,6 @@ def _lin(terms: list[tuple[float, str]]) -> str:
 
 
 def _body(n: int) -> list[str]:
-    m = n - 1
     L: list[str] = []
     e = L.append
     e("dt = Z[0, i]")

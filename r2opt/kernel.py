@@ -126,7 +126,6 @@ def fitness_loops(Z, i0, i1, prm, amom, coef, out, work):
     left untouched.
     """
     n = (Z.shape[0] - 1) // 2 - 1
-    m = n - 1
     l1, l2, m1, m2, g, t1m, t2m = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
     energy = prm[13] != 0.0
     dense = prm[14] != 0.0

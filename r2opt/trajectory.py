@@ -11,7 +11,6 @@ torques are exact derivatives of that interpolant, so the dense checks see what 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 from scipy.interpolate import PPoly

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from r2opt import Arm, DEFAULT_DENSE_DT, FEASIBILITY_TOL, Trajectory
+from r2opt import DEFAULT_DENSE_DT, FEASIBILITY_TOL, Arm, Trajectory
 from r2opt.dense_fast import dense_figures_fast, min_time_scale
 
 from ._retime import _RANGE_MARGIN, _RANGE_POINTS

@@ -486,7 +486,7 @@ def start_gap_study(
                          "iterations_cold": cold.iterations, "objective_cold": cold.objective, "ga_f": g.f,
                          "optimum_string_f": f_best, "optimum_string_scale": scale_best}
             for source, traj in sources.items():
-                for kind, colloc in solvers.items():
+                for colloc in solvers.values():
                     w = colloc.solve(tree.start, tree.end, warm_start=traj)
                     rows.append({
                         **per_query, "warm_from": source, **_warm_cols(w, cold),

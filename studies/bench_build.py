@@ -121,7 +121,6 @@ def polish_cost(n_pairs: int = 48, generations: tuple[int, ...] = (100, 300), n_
 def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     """Build the full plain and default stores (module docstring); ``quick``: 16 cells, few generations."""
     from ga import GASettings
-
     from store import BuildSettings
 
     out_dir = Path(out_dir)

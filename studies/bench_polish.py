@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 
 from ga.barrier import BarrierSettings
-from ga.polish import PolishSettings, PolisherBase, get_polisher, multistart, multistart_strings
+from ga.polish import PolisherBase, PolishSettings, get_polisher, multistart, multistart_strings
 from r2opt import (
     Arm,
     FitnessSpec,

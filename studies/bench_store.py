@@ -73,7 +73,6 @@ def _build(n_cells, criterion, settings, goals=None, workers=None, build=None):
 def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     """Run the benchmark (module docstring); ``quick`` keeps it under ~30 s."""
     from ga import GASettings
-
     from store import BuildSettings, Reductions, Store
 
     out_dir = Path(out_dir)
@@ -208,8 +207,8 @@ def dask_scaling(out_dir: Path, n_cells: int = 1024, n_goals: int = 2, workers=(
     assumes the pairs/s of the 2-worker run scale linearly with the worker count.
     """
     from distributed import Client, LocalCluster
-    from ga import GASettings
 
+    from ga import GASettings
     from store import Grid, build_store
 
     settings = settings or GASettings.paper()
@@ -244,7 +243,6 @@ def measure(store, n_queries: int = 20000, n_checked: int = 400, seed: int = 0) 
     """Latency (both layouts, both reconstructions), dense feasibility of random answers and the
     node counts of every reduction, for one store (the figures of docs/store.md)."""
     from r2opt import dense_figures
-
     from store import Reductions
 
     rng = np.random.default_rng(seed)
@@ -286,7 +284,6 @@ def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
     knots through the shape-preserving Hermite curve.
     """
     from r2opt import Trajectory, string_trajectory
-
     from r2opt.dense_fast import min_time_scale
     from store.reconstruct import SCALE_MARGIN, _path_configs, _pchip_curve, smooth_knots
 

@@ -36,12 +36,12 @@ import numpy as np
 import pandas as pd
 
 import r2opt
+from store.cache import cached_store
 
 from .manifest import write_manifest
 from .paper import build_settings_for, ga_settings_for
 from .scoring import trajectory_row
 from .settings import CompareSettings, settings_dict
-from store.cache import cached_store
 
 __all__ = ["run_compare", "random_pairs", "summarise"]
 

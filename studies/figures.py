@@ -48,7 +48,7 @@ def paper_figures(curves: Mapping[str, r2opt.Trajectory], arm: r2opt.Arm, out_di
             fig, ax = plt.subplots(figsize=(5.5, 5.5))
             th = np.linspace(0, 2 * np.pi, 400)
             ax.plot(arm.reach * np.cos(th), arm.reach * np.sin(th), color="0.8", lw=1, label="reach")
-            for label, (s, tau, p, e) in samples.items():
+            for label, (_s, _tau, p, _e) in samples.items():
                 ax.plot(p[:, 0], p[:, 1], label=label)
                 ax.plot(p[0, 0], p[0, 1], "o", color=ax.lines[-1].get_color(), ms=3)
             ax.set_aspect("equal")
@@ -59,7 +59,7 @@ def paper_figures(curves: Mapping[str, r2opt.Trajectory], arm: r2opt.Arm, out_di
             n_ax = 1 if kind == "energy" else 2
             fig, axs = plt.subplots(n_ax, 1, figsize=(7, 2.6 * n_ax + 0.6), sharex=True, squeeze=False)
             axes = list(axs[:, 0])
-            for label, (s, tau, p, e) in samples.items():
+            for label, (s, tau, _p, e) in samples.items():
                 if kind == "energy":
                     axes[0].plot(s.t, e, label=label)
                     continue

@@ -26,12 +26,12 @@ import numpy as np
 import pandas as pd
 
 import r2opt
+from store.cache import cached_store
 
 from . import paper_values as PV
 from .manifest import write_manifest
 from .scoring import trajectory_row
 from .settings import PaperSettings, settings_dict
-from store.cache import cached_store
 
 __all__ = ["run_paper", "build_settings_for", "ga_settings_for", "table1"]
 

@@ -8,11 +8,11 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ga import GASettings, solve
-from ga.settings import POLISHERS
 from ga._barrier import _slack_floor
 from ga._barrier_kernel import penalised_f, residual_columns, residual_data, residual_jacobian
 from ga.barrier import BarrierPolisher, BarrierSettings
-from ga.polish import PolishSettings, Polisher, get_polisher, polisher_settings
+from ga.polish import Polisher, PolishSettings, get_polisher, polisher_settings
+from ga.settings import POLISHERS
 from r2opt import Arm, FitnessSpec, evaluate_strings, inverse
 
 ARM = Arm()

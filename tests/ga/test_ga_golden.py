@@ -4,10 +4,10 @@ import json
 
 import numpy as np
 import pytest
+from ga_golden import ARM, PATH, POINTS, SEED, SETTINGS, cases, run
 
 import r2opt
 from r2opt.kernel import fitness_fast
-from ga_golden import ARM, PATH, POINTS, SEED, SETTINGS, cases, run
 
 GOLDEN = json.loads(PATH.read_text())
 CASES = list(cases())

@@ -9,9 +9,9 @@ import pytest
 from ga.barrier import BarrierPolisher, BarrierSettings
 from ga.polish import (
     SUCCESS_STATUS,
+    Polisher,
     PolishResult,
     PolishSettings,
-    Polisher,
     fitness_function,
     get_polisher,
     polish,

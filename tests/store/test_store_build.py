@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from store_helpers import REAL_GA, build_settings
+
 from store import BuildSettings, Store, build_store
 
 HERE = Path(__file__).parent
@@ -138,10 +138,11 @@ def test_cached_store_builds_once(store16, ga_settings, tmp_path):
 def test_scaled_answers_meet_the_limits_and_keep_the_ga_path(tmp_path):
     """BuildSettings.scale_answers: a pair keeps the GA's string and cell path; its stored answer is
     that string run answer_scale times slower, with that answer's figures."""
+    from store_helpers import TEST_DENSE_DT, build_settings
+
     import r2opt
     from ga import GASettings, solve_many
     from store import build_store
-    from store_helpers import TEST_DENSE_DT, build_settings
 
     gs = GASettings.default(population=24, generations=20, polish=False)
     goals = [5, 10]

@@ -3,8 +3,8 @@ import json
 
 import numpy as np
 import pytest
-
 from store_helpers import REAL_GA
+
 from store import Store
 from studies.commands import store_cli
 

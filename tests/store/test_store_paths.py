@@ -70,7 +70,6 @@ def test_trajectory_that_revisits_a_cell_is_loop_erased():
 
 def test_turns_follow_q1_across_pi():
     g = Grid(64)
-    arm = g.arm
     # the arm sweeps through q1 = pi (pointing along -x, elbow up): q1 runs from 2.6 to 3.6 rad
     q1 = np.linspace(2.6, 3.6, 60)
     q = np.stack([q1, np.full_like(q1, 0.4)], axis=1)

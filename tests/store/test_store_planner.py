@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
+from store_helpers import TEST_DENSE_DT, build_settings
 
 import r2opt
-from store_helpers import TEST_DENSE_DT, build_settings
 from r2opt import dense_figures, string_trajectory
 from store import (
     CycleError,

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from store_helpers import TEST_DENSE_DT, build_settings
 
 from r2opt import dense_figures
 from store._retime import knot_times
 from store.reconstruct import retime_knots, smooth_curve, smooth_knots
-from store_helpers import TEST_DENSE_DT, build_settings
 
 
 def _curves(st, row):

@@ -53,7 +53,7 @@ def test_paper_quick_is_deterministic(paper_quick, tmp_path):
 
 def test_compare_quick(tmp_path):
     s = CompareSettings.quick()
-    tables = run_compare(s, tmp_path, cache=tmp_path / "cache")
+    run_compare(s, tmp_path, cache=tmp_path / "cache")
     df = pd.read_csv(tmp_path / "compare.csv")
     per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 3 + 2
     assert len(df) == len(s.cells) * len(s.criteria) * s.pairs * per_pair
