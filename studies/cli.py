@@ -20,6 +20,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "studies.commands.study",
     "studies.commands.solve",
     "studies.commands.store_cli",
+    "studies.commands.report",
 )
 
 

@@ -1,0 +1,32 @@
+"""``r2opt report``: the headline comparison table from a compare study's summary CSV."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+#: the committed summary of the compare study that the README's table is made from
+DEFAULT_SUMMARY = Path("docs/results/compare_summary.csv")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("report", help="the headline table (markdown) from a compare_summary.csv")
+    p.add_argument("summary", type=Path, nargs="?", default=DEFAULT_SUMMARY,
+                   help=f"a compare_summary.csv (default {DEFAULT_SUMMARY})")
+    p.add_argument("--readme", type=Path, default=None,
+                   help="write the table between the marker comments of this file instead of printing it")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from studies.report import headline_table, write_readme_table
+
+    if not args.summary.is_file():
+        raise ValueError(f"{args.summary} does not exist (run `r2opt study compare` to make one)")
+    if args.readme is not None:
+        write_readme_table(args.summary, args.readme)
+    else:
+        print(headline_table(pd.read_csv(args.summary)), end="")
+    return 0
