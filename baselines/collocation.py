@@ -533,7 +533,7 @@ class Collocation:
         kind = self.settings.warm_solver
         if warm and lam is None and kind != "ipopt":
             if self.settings.sqp_fresh:
-                self._drop_solver(kind, True)  # no qpOASES working set carried over from an earlier solve
+                self._drop_solver(kind, True)  # no qpOASES working set carried over from a previous solve
             x, objective, lam_x, lam_g, stage = self._run(kind, True, x0, p)
             stages.append(stage)
             if not stage.success:

@@ -1,7 +1,7 @@
 r"""Per-interval time scaling of the smoothed reconstruction: the loop, compiled.
 
 The smoothed reconstruction is the clamped cubic spline through K knot configurations q_0 … q_{K−1}
-at times t_0 = 0 < t_1 < … (:mod:`store.reconstruct`). One uniform factor k (the issue's floor)
+at times t_0 = 0 < t_1 < … (:mod:`store.reconstruct`). One uniform factor k (the smallest that makes the whole motion feasible)
 slows the whole motion down by its worst point; on the default arm the worst point is often one
 instant where link 2 is near horizontal (0.1 Nm above gravity at joint 2), and everything else is
 then needlessly slow. Here every knot interval j gets its own duration h_j:

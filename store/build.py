@@ -84,10 +84,10 @@ class BuildSettings:
     retime_iterations : int
         Iterations of the per-interval time scaling of the smoothed reconstruction
         (:mod:`store._retime`): each knot interval gets its own slow-down, so a motion is slowed
-        where its limits bind rather than all along; 0 keeps the one uniform factor (the issue's
-        rule). Minimum-time stores only: it shortens the motion, which under the energy criterion
-        costs energy (measured: the energy gap of the tree answers rose from +33 % to +65 %), so
-        energy stores keep the uniform factor. The uniform factor is stored either way (``scale``).
+        where its limits bind rather than all along; 0 keeps the one uniform factor
+        (:func:`store.reconstruct.scale_to_feasible`). Minimum-time stores only: it shortens the
+        motion, which under the energy criterion costs energy (``r2opt study compare``: the tree
+        answers' energy gap +65 % with it, +33 % without), so energy stores keep the uniform factor. The uniform factor is stored either way (``scale``).
     """
 
     sample_period: float = 0.02
@@ -116,7 +116,7 @@ class BuildSettings:
 
     @classmethod
     def plain(cls, **kw) -> "BuildSettings":
-        """The paper's method with the issue's floor: answers with the GA's own timing
+        """The paper's method made feasible by one uniform factor: answers with the GA's own timing
         (``scale_answers=False``) and one uniform time-scaling factor per smoothed answer
         (``retime_iterations=0``); ``r2opt build --plain`` and the studies' plain stores."""
         kw.setdefault("scale_answers", False)

@@ -1,8 +1,8 @@
 """Benchmark of the whole offline build: one full grid built for real, timed, not projected.
 
-The issue's targets are the full 256-cell build (every ordered pair of the 224 reachable cells,
+The build budgets are the full 256-cell build (every ordered pair of the 224 reachable cells,
 49,952 pairs) in at most 2 minutes with the paper's plain GA and at most 4 minutes with the
-defaults on this 2-core machine. This builds both, minimum time, on local processes (one per usable
+defaults on a 2-core machine. This builds both, minimum time, on local processes (one per usable
 core): the paper's GA (``GASettings.paper()``) with ``BuildSettings.plain()`` — what
 ``r2opt build --cells 256 --criterion time --plain`` builds — and ``GASettings.default()`` with
 ``BuildSettings()`` — what ``r2opt build --cells 256 --criterion time`` builds. It writes

@@ -64,7 +64,7 @@ def _timed(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
     return float(np.median(wall)), float(np.median(cpu))
 
 
-#: strings per call of the numpy scorer in the fitness-alone rows (the core issue's batch)
+#: strings per call of the numpy scorer in the fitness-alone rows (the batch of the scorer's throughput figure)
 SCORER_BATCH = 10_000
 
 
