@@ -1,7 +1,8 @@
 """``r2opt study paper``: the paper's section 8 on r2opt's defaults.
 
 For the paper's query A → B (Table 1), each criterion and each GA preset ("plain": the paper's GA
-as published; "default": r2opt's dense-aware torque term and IPOPT polish):
+as published; "default": r2opt's dense-aware torque term, 100 generations and the barrier polish from the GA's best string
+and from the straight joint line):
 
 * the continuous answer (the GA on A → B itself, the paper's "n_C = ∞"),
 * the tree answers for n_C ∈ ``cells``: the paper's reconstruction (each visited cell's

@@ -41,8 +41,8 @@ def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[
     out = ["# r2opt study paper — summary\n",
            f"Query A = {tuple(settings.start)} → B = {tuple(settings.goal)}, seed {settings.seed}, "
            f"grids n_C ∈ {list(settings.cells)}, criteria {list(settings.criteria)}, GA presets "
-           f"{list(settings.presets)} (plain = the paper's GA as published; default = dense-aware torque term + "
-           f"IPOPT polish). Generations: {settings.generations or 'each preset’s default'}.\n"]
+           f"{list(settings.presets)} (plain = the paper's GA as published; default = dense-aware torque term, "
+           f"the barrier polish from the GA's best string and from the straight joint line). Generations: {settings.generations or 'each preset’s default'}.\n"]
 
     out.append("## Table 1: discretised points\n")
     grid_rows = t1[t1["n_cells"].notna()]

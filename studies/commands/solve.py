@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     g = p.add_argument_group("ga")
     g.add_argument("--preset", choices=("plain", "default"), default="default", help="plain: the paper's GA")
     g.add_argument("--generations", type=int, default=None)
-    g.add_argument("--no-polish", action="store_true", help="skip the IPOPT polish of the default preset")
+    g.add_argument("--no-polish", action="store_true", help="skip the polish of the default preset (barrier method)")
     g.add_argument("--backend", choices=("fast", "reference"), default="fast")
     g.add_argument("--seed", type=int, default=0)
     b = p.add_argument_group("collocation / retime")

@@ -40,7 +40,9 @@ def test_paper_quick_files_and_rows(paper_quick):
     assert len(list(out.glob("*.png"))) == n_cr * n_p * 5
     man = json.loads((out / "manifest.json").read_text())
     assert man["study"] == "paper" and "numpy" in man["versions"] and man["settings"]["cells"] == list(s.cells)
-    assert "Trend" in (out / "summary.md").read_text()
+    summary = (out / "summary.md").read_text()
+    assert "Trend" in summary
+    assert "barrier polish" in summary and "IPOPT" not in summary  # the default polisher is the barrier method
 
 
 def test_paper_quick_is_deterministic(paper_quick, tmp_path):
