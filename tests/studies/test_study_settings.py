@@ -37,13 +37,13 @@ def test_missing_file(tmp_path):
         load_settings(PaperSettings, tmp_path / "nope.toml", "paper")
 
 
-def test_readme_toml_example_loads(tmp_path):
-    """The settings file shown in the README is valid for both studies."""
+def test_docs_toml_example_loads(tmp_path):
+    """The settings file shown in docs/studies.md is valid for both studies."""
     import re
     from pathlib import Path
 
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    (block,) = re.findall(r"```toml\n(.*?)```", readme, re.S)
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "studies.md").read_text()
+    block = next(b for b in re.findall(r"```toml\n(.*?)```", doc, re.S) if "[paper]" in b and "[compare]" in b)
     f = tmp_path / "my-study.toml"
     f.write_text(block)
     p = load_settings(PaperSettings, f, "paper")
