@@ -112,7 +112,7 @@ def inverse(arm: Arm, p: np.ndarray, branch: int = 1) -> np.ndarray:
     p : array (..., 2)
         Cartesian point(s); each must be finite and reachable (``ValueError`` otherwise).
     branch : {+1, −1}
-        Elbow branch: +1 gives q2 ≥ 0 (the default of DESIGN.md), −1 gives q2 ≤ 0.
+        Elbow branch: +1 gives q2 ≥ 0 (the default of docs/design.md), −1 gives q2 ≤ 0.
 
     Returns
     -------

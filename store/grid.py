@@ -1,6 +1,6 @@
 """The workspace grid of section 6: n_C = 4^k square cells over [−(l1+l2), l1+l2]².
 
-Conventions (DESIGN.md, "Workspace grid and cells"):
+Conventions (docs/design.md, "Workspace grid and cells"):
 
 * 2^k cells per side of width w = 2R / 2^k, R = l1 + l2. Along each axis a coordinate u falls in
   the half-open interval ]lo, hi] of index i = ⌈(u + R) / w⌉ − 1, clipped to [0, 2^k − 1] (the

@@ -17,7 +17,7 @@ tolerance ("Solve_Succeeded"), f before/after, and the fraction that reaches the
 
 * time: T_string_min, the minimum T over strings with the torque limits imposed at 16 points per
   interval of the string's own spline (no smoothness terms); T_toppra, TOPP-RA's minimum time
-  along the optimum's own path (a lower bound for that path); for A → B, ≈ 1.1 s (DESIGN.md).
+  along the optimum's own path (a lower bound for that path); for A → B, ≈ 1.1 s (docs/design.md).
 * energy: E_string_min, the minimum over strings of the continuous E_a = ∫ Σ|τ_i q̇_i| dt
   (trapezoid on 16 points per interval of the spline, torque limits there), and the bound
   E_a ≥ |V(q_goal) − V(q_start)| of a rest-to-rest motion.

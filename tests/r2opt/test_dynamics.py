@@ -39,7 +39,7 @@ def test_inverse_dynamics_matches_lagrangian():
 
 
 def test_paper_eq_9e_as_printed_is_not_the_lagrangian():
-    """DESIGN.md: the printed d_c = m2 (l2² + 2 l1 l2 cos q2) is a misprint; the Lagrangian has l1 l2."""
+    """docs/design.md: the printed d_c = m2 (l2² + 2 l1 l2 cos q2) is a misprint; the Lagrangian has l1 l2."""
     f = lagrangian_torque(ARM)
     q, qd = np.array([0.3, 0.4]), np.zeros(2)
     qdd = np.array([0.0, 1.0])  # τ1 = d_c q̈2 + g1: isolates d_c
