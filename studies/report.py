@@ -11,6 +11,7 @@ median over the grids of the dense-feasible rate (``feasible_rate``).
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -22,7 +23,9 @@ __all__ = [
     "END_MARKER",
     "METHOD_LABELS",
     "headline_table",
+    "provenance",
     "replace_between_markers",
+    "report",
     "table_between_markers",
     "write_readme_table",
 ]
@@ -96,6 +99,15 @@ def headline_table(summary: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+def provenance(manifest: dict) -> str:
+    """One line naming the run a summary comes from, from its ``manifest.json`` (settings and commit)."""
+    s = manifest.get("settings", {})
+    gens = s.get("generations")
+    return (f"*`r2opt study compare`: {s.get('pairs')} pairs per grid, n_C ∈ {{{', '.join(map(str, s.get('cells', [])))}}}, "
+            f"{s.get('ga_seeds')} GA seeds, {'each preset’s generations' if gens is None else f'{gens} generations'}, "
+            f"seed {s.get('seed')}; commit {str(manifest.get('commit', '?'))[:7]}.*\n")
+
+
 def replace_between_markers(text: str, table: str) -> str:
     """``text`` with everything between :data:`BEGIN_MARKER` and :data:`END_MARKER` replaced by ``table``."""
     pattern = re.compile(re.escape(BEGIN_MARKER) + r"\n.*?" + re.escape(END_MARKER), re.S)
@@ -112,9 +124,17 @@ def table_between_markers(text: str) -> str:
     return m.group(1)
 
 
-def write_readme_table(summary_csv: str | Path, readme: str | Path) -> str:
-    """Rewrite the table of ``readme`` from ``summary_csv``; returns the table."""
+def report(summary_csv: str | Path, manifest_json: str | Path | None = None) -> str:
+    """The table of ``summary_csv`` and, when a manifest is given, the line naming its run."""
     table = headline_table(pd.read_csv(summary_csv))
+    if manifest_json is not None:
+        table += "\n" + provenance(json.loads(Path(manifest_json).read_text()))
+    return table
+
+
+def write_readme_table(summary_csv: str | Path, readme: str | Path, manifest_json: str | Path | None = None) -> str:
+    """Rewrite the table of ``readme`` from ``summary_csv`` (and its manifest); returns the table."""
+    table = report(summary_csv, manifest_json)
     path = Path(readme)
     path.write_text(replace_between_markers(path.read_text(), table))
     return table

@@ -134,11 +134,12 @@ def test_readme_reads_in_one_sitting():
 
 
 def test_readme_table_is_what_r2opt_report_makes_from_the_committed_summary():
-    from studies.report import headline_table, table_between_markers
+    from studies.report import headline_table, report, table_between_markers
 
     committed = table_between_markers(README.read_text())
-    assert committed == headline_table(pd.read_csv(SUMMARY))
-    assert committed.count("\n") >= 6
+    assert committed == report(SUMMARY, SUMMARY.parent / "compare_manifest.json")
+    assert committed.startswith(headline_table(pd.read_csv(SUMMARY)))
+    assert committed.count("\n") >= 6 and "`r2opt study compare`" in committed
 
 
 def test_every_doc_has_examples_that_are_collected():

@@ -13,20 +13,23 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="the headline table (markdown) from a compare_summary.csv")
     p.add_argument("summary", type=Path, nargs="?", default=DEFAULT_SUMMARY,
                    help=f"a compare_summary.csv (default {DEFAULT_SUMMARY})")
+    p.add_argument("--manifest", type=Path, default=None,
+                   help="the run's manifest.json, for the line under the table (default: compare_manifest.json "
+                        "or manifest.json beside the summary, if present)")
     p.add_argument("--readme", type=Path, default=None,
                    help="write the table between the marker comments of this file instead of printing it")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    import pandas as pd
-
-    from studies.report import headline_table, write_readme_table
+    from studies.report import report, write_readme_table
 
     if not args.summary.is_file():
         raise ValueError(f"{args.summary} does not exist (run `r2opt study compare` to make one)")
+    manifest = args.manifest or next((m for m in (args.summary.parent / "compare_manifest.json",
+                                                   args.summary.parent / "manifest.json") if m.is_file()), None)
     if args.readme is not None:
-        write_readme_table(args.summary, args.readme)
+        write_readme_table(args.summary, args.readme, manifest)
     else:
-        print(headline_table(pd.read_csv(args.summary)), end="")
+        print(report(args.summary, manifest), end="")
     return 0

@@ -8,6 +8,7 @@ from studies.report import (
     BEGIN_MARKER,
     END_MARKER,
     headline_table,
+    provenance,
     replace_between_markers,
     table_between_markers,
 )
@@ -60,3 +61,19 @@ def test_report_command_prints_and_writes_the_table(tmp_path, capsys):
     assert main(["report", str(csv), "--readme", str(readme)]) == 0
     assert table_between_markers(readme.read_text()) == headline_table(pd.read_csv(csv))
     assert main(["report", str(tmp_path / "missing.csv")]) == 2
+
+
+def test_provenance_names_the_run_and_the_report_command_finds_the_manifest(tmp_path, capsys):
+    manifest = {"settings": {"pairs": 6, "cells": [4, 16], "ga_seeds": 3, "generations": None, "seed": 0},
+                "commit": "0123456789abcdef"}
+    line = provenance(manifest)
+    assert line == ("*`r2opt study compare`: 6 pairs per grid, n_C ∈ {4, 16}, 3 GA seeds, each preset’s "
+                    "generations, seed 0; commit 0123456.*\n")
+    assert "40 generations" in provenance({**manifest, "settings": {**manifest["settings"], "generations": 40}})
+    import json
+
+    csv = tmp_path / "compare_summary.csv"
+    _summary().to_csv(csv, index=False)
+    (tmp_path / "compare_manifest.json").write_text(json.dumps(manifest))
+    assert main(["report", str(csv)]) == 0
+    assert capsys.readouterr().out == headline_table(_summary()) + "\n" + line
