@@ -18,11 +18,11 @@ import logging
 
 from .collocation import Collocation, CollocationSettings, cold_guess, collocate
 from .layout import NLPLayout
-from .result import CollocationResult, SolveResult, SolveStage, VerifyRound
-from .verify import VerifySettings, interval_peaks
 from .paths import straight_line
 from .reference import ReferenceResult, ReferenceSettings, StartOutcome, detour_start, reference
+from .result import CollocationResult, SolveResult, SolveStage, VerifyRound
 from .retiming import RetimeResult, RetimeSettings, retime
+from .verify import VerifySettings, interval_peaks
 
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from r2opt import Arm, DenseFigures, InverseDynamics, Trajectory, dense_figures
+from r2opt import Arm, InverseDynamics, Trajectory, dense_figures
 
 from .paths import TrajectoryPath, compose_time_law, path_grid
 from .result import SolveResult

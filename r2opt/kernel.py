@@ -143,7 +143,6 @@ def fitness_loops(Z, i0, i1, prm, amom, coef, out, work):
     left untouched.
     """
     n = (Z.shape[0] - 1) // 2 - 1
-    m = n - 1
     l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
     t1m, t2m = prm[PRM_TAU1_MAX], prm[PRM_TAU2_MAX]
     energy = prm[PRM_ENERGY] != 0.0

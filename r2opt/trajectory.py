@@ -11,15 +11,14 @@ torques are exact derivatives of that interpolant, so the dense checks see what 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
 
 import numpy as np
 from scipy.interpolate import PPoly
 
-from .spline import clamped_spline
 from .arm import Arm
 from .dynamics import inverse_dynamics
 from .kinematics import forward
+from .spline import clamped_spline
 
 __all__ = ["Trajectory", "Samples", "DEFAULT_DENSE_DT"]
 

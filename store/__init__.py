@@ -14,8 +14,8 @@ import logging
 from .build import BuildSettings, build_store
 from .cache import cached_store
 from .grid import Grid
-from .paths import CellPath, cell_path, erase_loops
 from .journal import JournalMismatchError
+from .paths import CellPath, cell_path, erase_loops
 from .planner import (
     Answer,
     CycleError,

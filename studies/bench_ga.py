@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numba
 import numpy as np
@@ -64,7 +64,7 @@ def _timed(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
     return float(np.median(wall)), float(np.median(cpu))
 
 
-#: strings per call of the numpy scorer in the fitness-alone rows (the core issue's batch)
+#: strings per call of the numpy scorer in the fitness-alone rows (the batch of the scorer's throughput figure)
 SCORER_BATCH = 10_000
 
 

@@ -26,7 +26,15 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 import numpy as np
 
 import ga
-from baselines import Collocation, CollocationSettings, ReferenceSettings, RetimeSettings, reference, retime, straight_line
+from baselines import (
+    Collocation,
+    CollocationSettings,
+    ReferenceSettings,
+    RetimeSettings,
+    reference,
+    retime,
+    straight_line,
+)
 from r2opt import Arm, Trajectory
 from store import Planner
 

@@ -8,10 +8,10 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from ga import GASettings, solve
-from ga.settings import POLISHERS
-from ga.polish import BarrierPolisher, BarrierSettings, PolishSettings, Polisher, get_polisher, polisher_settings
+from ga.polish import BarrierPolisher, BarrierSettings, Polisher, PolishSettings, get_polisher, polisher_settings
 from ga.polish.barrier_method import slack_floor
 from ga.polish.residuals import penalised_f, residual_columns, residual_data, residual_jacobian
+from ga.settings import POLISHERS
 from r2opt import Arm, FitnessSpec, evaluate_strings, inverse
 
 ARM = Arm()

@@ -11,7 +11,7 @@ import pytest
 import ga
 from ga.lines import joint_line
 from ga.polish import POLISHERS, BarrierSettings, PolisherBase, get_polisher, polisher_settings
-from ga.polish.barrier_method import OPTION_ROWS, OPT_BOUND_PUSH, OPT_MAX_ITER, OPT_MAX_STEP, OPT_MU_INIT, OPT_TOL
+from ga.polish.barrier_method import OPT_BOUND_PUSH, OPT_MAX_ITER, OPT_MAX_STEP, OPT_MU_INIT, OPT_TOL, OPTION_ROWS
 from r2opt import Arm, FitnessSpec
 
 ROOT = Path(ga.__file__).parent

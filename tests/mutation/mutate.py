@@ -152,7 +152,7 @@ class _Apply(ast.NodeTransformer):
 def mutants(source: str, functions: tuple[str, ...] | None = None):
     """(line, description, mutated source) of every site of ``source``."""
     tree = ast.parse(source)
-    for k, (node, what, option) in enumerate(sites(tree, functions)):
+    for k, (node, what, _option) in enumerate(sites(tree, functions)):
         t2 = copy.deepcopy(tree)
         node2, _, option2 = sites(t2, functions)[k]
         t2 = _Apply(node2, option2).visit(t2)

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from scipy.interpolate import CubicHermiteSpline, CubicSpline, PPoly
 
 from r2opt import Arm, Trajectory, dense_figures, gravity, inverse_dynamics, string_trajectory
-from r2opt.spline import clamped_spline
 from r2opt.dense_fast import dense_figures_fast, min_time_scale
+from r2opt.spline import clamped_spline
 
 ARM = Arm()
 FIELDS = ("T", "E_a", "peak_ratio1", "peak_ratio2", "tau1_peak", "tau2_peak", "t_peak1", "t_peak2",

@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 
 import r2opt
 from r2opt import kernel as K
-from r2opt.kernel_ops import sincos
 from r2opt._kernel_source import GENERATED, kernel_source, module_path
+from r2opt.kernel_ops import sincos
 
 ARM = r2opt.Arm()
 QS = r2opt.inverse(ARM, np.array([-1.0, -0.2]))

@@ -106,7 +106,7 @@ def test_grid_on_unequal_links():
     reps = g.representatives[g.cells]
     r = np.hypot(reps[:, 0], reps[:, 1])
     assert np.all(r >= 0.7 - 1e-12) and np.all(r <= 1.9 + 1e-12)
-    for branch, b in ((1, 0), (-1, 1)):
+    for _branch, b in ((1, 0), (-1, 1)):
         np.testing.assert_allclose(r2opt.forward(ARM, g.configs[g.cells, b]), reps, atol=1e-9)
 
 

@@ -5,10 +5,10 @@ import sqlite3
 
 import numpy as np
 import pytest
+from store_helpers import build_settings
 
 from r2opt import Arm
-from store_helpers import build_settings
-from store import FORMAT_VERSION, PAIR_COLUMNS, RECORD_COLUMNS, JournalMismatchError, Store, build_store, record_dtype
+from store import FORMAT_VERSION, PAIR_COLUMNS, RECORD_COLUMNS, JournalMismatchError, build_store, record_dtype
 from store.build import build_identity
 from store.journal import Journal
 from store.records import KEY_COLUMNS, record_layout, table_from_records

@@ -6,9 +6,9 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
-
 from store_fake_solver import FakeSolver
 from store_helpers import build_settings
+
 from store import BatchSolver, GASolver, Store, batch_solver, build_store, cached_store
 from store.cache import store_key
 

@@ -4,8 +4,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from baselines import CollocationSettings, ReferenceSettings, reference
-from r2opt import Arm, inverse
+from baselines import reference
+from r2opt import Arm
 from studies import bench_reference as br
 
 ARM = Arm()

@@ -8,7 +8,7 @@ import pytest
 
 import r2opt
 from studies.compare import compare_methods, method_rows, run_compare
-from studies.methods import CollocationRun, GARun, Method, Problem, RetimeRun, Stats, TreeAnswer
+from studies.methods import CollocationRun, GARun, Method, Problem, RetimeRun, Stats
 from studies.settings import CompareSettings, load_settings
 
 #: another arm than r2opt.Arm(): heavier tip of link 1, lighter of link 2, stronger joints

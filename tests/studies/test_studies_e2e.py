@@ -56,7 +56,9 @@ def test_paper_quick_files_and_rows(paper_quick):
     assert len(list(out.glob("*.png"))) == n_cr * n_p * 5
     man = json.loads((out / "manifest.json").read_text())
     assert man["study"] == "paper" and "numpy" in man["versions"] and man["settings"]["cells"] == list(s.cells)
-    assert "Trend" in (out / "summary.md").read_text()
+    summary = (out / "summary.md").read_text()
+    assert "Trend" in summary
+    assert "barrier polish" in summary and "IPOPT" not in summary  # the default polisher is the barrier method
 
 
 def test_paper_quick_is_deterministic(paper_quick, tmp_path):
@@ -69,9 +71,9 @@ def test_paper_quick_is_deterministic(paper_quick, tmp_path):
 
 def test_compare_quick(tmp_path):
     s = CompareSettings.quick()
-    tables = run_compare(s, tmp_path, cache=tmp_path / "cache")
+    run_compare(s, tmp_path, cache=tmp_path / "cache")
     df = pd.read_csv(tmp_path / "compare.csv")
-    per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 3 + 2
+    per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 1 + 3 + 2
     assert len(df) == len(s.cells) * len(s.criteria) * s.pairs * per_pair
     assert {"pair", "criterion", "n_cells", "method", "seed", "status", "iterations", "time_s", "offset_start",
             "offset_goal", *FIGURE_COLUMNS} <= set(df.columns)
@@ -81,15 +83,19 @@ def test_compare_quick(tmp_path):
     # every method's answer is scored (a failed solver keeps its status row, with no figures)
     ok = df[df["status"].isin(["ok"]) | df["method"].str.startswith("tree")]
     assert ok["f"].notna().all()
-    # minimum-time collocation that converged: a limit is reached (bang-bang) and met at 1 ms up to the
-    # interpolant between nodes (measured: up to 1.0102 on these pairs); the default arm needs 0.3-4 s for
-    # pairs inside its 2 m disc
-    coll = df[(df["criterion"] == "time") & df["method"].str.startswith("collocation")
+    # minimum-time collocation and references that succeeded are verified: a limit is reached (bang-bang)
+    # and met on the 1 ms grid to 1 + 1e-3; the default arm needs 0.3-4 s for pairs inside its 2 m disc
+    coll = df[(df["criterion"] == "time") & (df["method"].str.startswith("collocation") | (df["method"] == "reference"))
               & (df["status"] == "Solve_Succeeded")]
-    assert len(coll) > 0
+    assert len(coll) > 0 and (coll["method"] == "reference").any()
     peak = coll[["peak_ratio1", "peak_ratio2"]].max(axis=1)
-    assert ((peak >= 0.99) & (peak <= 1.02)).all()
+    assert ((peak >= 0.99) & (peak <= 1.0 + 1e-3)).all()
     assert ((coll["T"] > 0.3) & (coll["T"] < 4.0)).all()
+    # every gap is to a verified reference, which no converged answer beats by more than round-off
+    refs = df[df["method"] == "reference"]
+    assert refs["success"].astype(bool).all() and refs["feasible"].astype(bool).all()
+    gap = summ[summ["method"] == "reference"]["gap_median"]
+    assert np.allclose(gap, 0.0) and (summ["reference_failures"] == 0).all()
 
 
 def test_cli_solve_ga_writes_csv(tmp_path, capsys):
