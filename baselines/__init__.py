@@ -20,7 +20,7 @@ from .collocation import Collocation, CollocationSettings, cold_guess, collocate
 from .layout import NLPLayout
 from .paths import straight_line
 from .reference import ReferenceResult, ReferenceSettings, StartOutcome, detour_start, reference
-from .result import CollocationResult, SolveResult, SolveStage, VerifyRound
+from .result import CollocationResult, DenseCheck, SolveResult, SolveStage
 from .retiming import RetimeResult, RetimeSettings, retime
 from .verify import VerifySettings, interval_peaks
 
@@ -38,7 +38,7 @@ __all__ = [
     "SolveResult",
     "SolveStage",
     "StartOutcome",
-    "VerifyRound",
+    "DenseCheck",
     "VerifySettings",
     "interval_peaks",
     "cold_guess",

@@ -47,8 +47,8 @@ from r2opt.kinematics import check_point
 from . import solvers as sv
 from . import transcription as tr
 from .layout import NLPLayout
-from .result import CollocationResult, SolveStage, VerifyRound
-from .verify import QUADRATURE_STATUS, ROUND_LIMIT_STATUS, VerifySettings, interval_peaks
+from .result import CollocationResult, DenseCheck, SolveStage
+from .verify import QUADRATURE_STATUS, RESOLVE_LIMIT_STATUS, VerifySettings, interval_peaks
 from .warm import Bounds, RunOutput, run_chain
 
 __all__ = ["CollocationSettings", "Collocation", "collocate", "cold_guess"]
@@ -451,19 +451,19 @@ class Collocation:
     def _verify(self, out: RunOutput, stages: list, p: np.ndarray, bounds: Bounds, verify: VerifySettings):
         """Check ``out`` densely and refine until it passes (:mod:`baselines.verify`).
 
-        Returns (output, verified, rounds, status): the last run's output, whether its answer
+        Returns (output, verified, checks, status): the last run's output, whether its answer
         passed, every check, and the status to report.
         """
         lay, arm = self.layout, self.arm
-        rounds: list[VerifyRound] = []
+        checks: list[DenseCheck] = []
         energy = self.criterion == "energy"
-        for r in range(verify.rounds + 1):
+        for r in range(verify.resolves + 1):
             t0 = time.perf_counter()
             if not out.stage.success:
-                return out, False, rounds, out.stage.status
+                return out, False, checks, out.stage.status
             traj = self.trajectory(out.x)
             if traj is None:
-                return out, False, rounds, out.stage.status
+                return out, False, checks, out.stage.status
             pk = interval_peaks(traj, arm, verify.dt)
             gap = math.nan
             if energy:
@@ -473,11 +473,11 @@ class Collocation:
             range_ok = pk.range_ok()
             quad_ok = not energy or gap <= verify.quadrature_tol
             if torque_ok and range_ok:
-                rounds.append(VerifyRound(pk.peak_ratio, range_ok, gap, quad_ok, 0, 0, time.perf_counter() - t0))
-                return out, quad_ok, rounds, (out.stage.status if quad_ok else QUADRATURE_STATUS)
-            if r == verify.rounds:
-                rounds.append(VerifyRound(pk.peak_ratio, range_ok, gap, False, 0, 0, time.perf_counter() - t0))
-                return out, False, rounds, ROUND_LIMIT_STATUS
+                checks.append(DenseCheck(pk.peak_ratio, range_ok, gap, quad_ok, 0, 0, time.perf_counter() - t0))
+                return out, quad_ok, checks, (out.stage.status if quad_ok else QUADRATURE_STATUS)
+            if r == verify.resolves:
+                checks.append(DenseCheck(pk.peak_ratio, range_ok, gap, False, 0, 0, time.perf_counter() - t0))
+                return out, False, checks, RESOLVE_LIMIT_STATUS
             tightened = self._tighten(bounds, pk, out.x, verify)
             duals = (out.lam_x, out.lam_g) if out.lam_x is not None else None
             nxt = self.run("ipopt", True, out.x, p, bounds, duals)
@@ -485,7 +485,7 @@ class Collocation:
             if not nxt.stage.success and duals is not None:  # a multiplier start can stall: try primal only
                 nxt = self.run("ipopt", True, out.x, p, bounds)
                 stages.append(nxt.stage)
-            rounds.append(VerifyRound(pk.peak_ratio, range_ok, gap, False, tightened, nxt.stage.iterations,
+            checks.append(DenseCheck(pk.peak_ratio, range_ok, gap, False, tightened, nxt.stage.iterations,
                                       time.perf_counter() - t0))
             out = nxt
         raise AssertionError("unreachable")  # pragma: no cover
@@ -536,8 +536,8 @@ class Collocation:
 
         ``verify`` (default ``settings.verify``) checks the converged answer on the dense grid and
         refines the transcription until it passes (:mod:`baselines.verify`): ``success`` is then
-        "converged and verified", ``verified`` and ``rounds`` say how, and a solve that still fails
-        after ``settings.verify_settings.rounds`` re-solves has status ``Verify_Round_Limit``.
+        "converged and verified", ``verified`` and ``checks`` say how, and a solve that still fails
+        after ``settings.verify_settings.resolves`` re-solves has status ``Verify_Resolve_Limit``.
         A failed solve is reported in ``status``/``success`` (the last iterate is kept), never raised.
         """
         if T_guess is not None and not (isinstance(T_guess, (int, float)) and math.isfinite(T_guess) and T_guess > 0):
@@ -568,12 +568,12 @@ class Collocation:
         s = self.settings
         out, stages = run_chain(self, x0, p, bounds, warm, s.warm_solver, lam, s.sqp_fresh, s.sqp_fallback)
         chain = "+".join(st.solver for st in stages)
-        verified, rounds, status, verify_time = None, (), out.stage.status, 0.0
+        verified, checks, status, verify_time = None, (), out.stage.status, 0.0
         if verify:
             tv = time.perf_counter()
-            out, verified, rounds, status = self._verify(out, stages, p, bounds, s.verify_settings)
+            out, verified, checks, status = self._verify(out, stages, p, bounds, s.verify_settings)
             verify_time = time.perf_counter() - tv
-            if len(rounds) > 1:
+            if len(checks) > 1:
                 chain += "+verify"
         x = out.x
         _, e_nodes, peak = self._figures_fn(x[: self.layout.state_size])
@@ -605,7 +605,7 @@ class Collocation:
             lam_x=out.lam_x,
             lam_g=out.lam_g,
             verified=verified,
-            rounds=tuple(rounds),
+            checks=tuple(checks),
             verify_time=verify_time,
             converged_status=out.stage.status,
         )

@@ -13,7 +13,7 @@ import numpy as np
 
 from r2opt import DenseFigures, Trajectory
 
-__all__ = ["SolveResult", "SolveStage", "VerifyRound", "CollocationResult"]
+__all__ = ["SolveResult", "SolveStage", "DenseCheck", "CollocationResult"]
 
 
 @dataclass(frozen=True)
@@ -69,7 +69,7 @@ class SolveStage:
 
 
 @dataclass(frozen=True)
-class VerifyRound:
+class DenseCheck:
     """One dense check of a verified collocation solve (:mod:`baselines.verify`).
 
     Attributes
@@ -125,13 +125,13 @@ class CollocationResult(SolveResult):
         The multipliers of the bounds and constraints at the result (to start a nearby solve).
     verified : bool or None
         None: the solve was not verified; True: the answer passed the dense check; False: it did
-        not within the round limit (``status`` then says ``Verify_Round_Limit``) or the solver failed.
-    rounds : tuple of VerifyRound
+        not within the re-solve limit (``status`` then says ``Verify_Resolve_Limit``) or the solver failed.
+    checks : tuple of DenseCheck
         The dense checks of a verified solve, in order (the last one passed when ``verified``).
     verify_time : float
         Wall time spent on the checks and re-solves [s] (part of ``solve_time``).
     converged_status : str
-        The solver's own status of the last solve (``status`` unless the round limit was hit).
+        The solver's own status of the last solve (``status`` unless the re-solve limit was hit).
     """
 
     node_energy: float = float("nan")
@@ -148,6 +148,6 @@ class CollocationResult(SolveResult):
     lam_x: np.ndarray | None = None
     lam_g: np.ndarray | None = None
     verified: bool | None = None
-    rounds: tuple = ()
+    checks: tuple = ()
     verify_time: float = 0.0
     converged_status: str = ""

@@ -13,7 +13,7 @@ is not rebuilt: every torque row of a failing (k, i) gets its bound divided by
 r_{k,i} (1 + margin) — the check points of that interval then keep the dense peak near the true
 limit — and the node bounds of q_i at both ends of an interval that leaves the range are moved
 inside by the excess. The solve continues warm from the answer (primal and multipliers) and is
-checked again, up to ``rounds`` times. Tightened bounds belong to that one solve.
+checked again, up to ``resolves`` times. Tightened bounds belong to that one solve.
 
 Minimum energy also needs the objective to be honest: the answer's dense energy
 E_a = ∫ Σ|τ_i q̇_i| dt must agree with the NLP's Simpson quadrature within ``quadrature_tol``
@@ -31,10 +31,10 @@ from r2opt import FEASIBILITY_TOL, Arm, Trajectory, inverse_dynamics
 from r2opt.dense import RANGE_SLACK
 from r2opt.trajectory import DEFAULT_DENSE_DT
 
-__all__ = ["VerifySettings", "IntervalPeaks", "interval_peaks", "ROUND_LIMIT_STATUS", "QUADRATURE_STATUS"]
+__all__ = ["VerifySettings", "IntervalPeaks", "interval_peaks", "RESOLVE_LIMIT_STATUS", "QUADRATURE_STATUS"]
 
-#: the status of a verified solve whose answer still fails the dense check after the last round
-ROUND_LIMIT_STATUS = "Verify_Round_Limit"
+#: the status of a verified solve whose answer still fails the dense check after its last re-solve
+RESOLVE_LIMIT_STATUS = "Verify_Resolve_Limit"
 #: the status of a minimum-energy answer whose dense energy disagrees with its quadrature
 QUADRATURE_STATUS = "Verify_Quadrature_Mismatch"
 
@@ -45,28 +45,28 @@ class VerifySettings:
 
     Parameters
     ----------
-    rounds : int
+    resolves : int
         Re-solves allowed after the first solve (0: check only, never refine).
     tol : float
         Relative slack of the torque limits for passing (r2opt's rule, 10⁻³).
     margin : float
         A failing interval's bounds are divided by r (1 + margin): a little past the measured
-        excess, so one round usually suffices.
+        excess, so one re-solve usually suffices.
     dt : float
         Dense grid step [s].
     quadrature_tol : float
         Minimum energy: the largest accepted |E_dense − E_nodes| / E_dense.
     """
 
-    rounds: int = 8
+    resolves: int = 8
     tol: float = FEASIBILITY_TOL
     margin: float = 2e-4
     dt: float = DEFAULT_DENSE_DT
     quadrature_tol: float = 5e-3
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.rounds, int) and self.rounds >= 0):
-            raise ValueError(f"VerifySettings.rounds must be an integer >= 0, got {self.rounds!r}")
+        if not (isinstance(self.resolves, int) and self.resolves >= 0):
+            raise ValueError(f"VerifySettings.resolves must be an integer >= 0, got {self.resolves!r}")
         for name in ("tol", "dt", "quadrature_tol"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):

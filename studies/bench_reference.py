@@ -5,7 +5,7 @@ gets, all on the same machine in the same run:
 
 * ``single`` — one cold collocation solve (40 intervals, the joint line over 2 s) without
   verification: its dense feasibility and wall time, the figures of an unverified solve;
-* ``verified`` — the same solve verified (:mod:`baselines.verify`): rounds and wall time;
+* ``verified`` — the same solve verified (:mod:`baselines.verify`): checks and wall time;
 * ``wide`` — the wide multistart (:meth:`baselines.ReferenceSettings.wide`, 25 starts) on the
   coarse NLP: its best verified objective, and which starts come within 0.1 % of it;
 * ``default`` — the default start set's best, read from the same solves (a start's solve is the
@@ -87,7 +87,7 @@ def pair_rows(arm: Arm, criterion: str, a: np.ndarray, b: np.ndarray, pair: int)
         "single_peak_ratio": single.figures.peak_ratio if single.figures else math.nan,
         "single_time": single.solve_time,
         "verified_objective": verified.objective, "verified_status": verified.status,
-        "verified_ok": bool(verified.verified), "verified_rounds": len(verified.rounds),
+        "verified_ok": bool(verified.verified), "verified_checks": len(verified.checks),
         "verified_time": verified.solve_time,
         "wide_best": wide_best, "wide_verified_starts": len(ok), "wide_time": sum(s.solve_time for s in wide.starts),
         "default_coarse_best": sub_best, "default_best_start": best_name,
@@ -156,7 +156,7 @@ def summarise(rows: pd.DataFrame, starts: pd.DataFrame) -> pd.DataFrame:
             "method": "reference", "row": "summary", "criterion": criterion, "pairs": len(g),
             "single_dense_feasible_rate": float(g["single_dense_feasible"].mean()),
             "verified_rate": float(g["verified_ok"].mean()),
-            "verified_rounds_median": float(g["verified_rounds"].median()),
+            "verified_checks_median": float(g["verified_checks"].median()),
             "reference_ok_rate": float(g["reference_ok"].mean()),
             "reference_dense_feasible_rate": float(g["reference_dense_feasible"].mean()),
             "default_within_0p5pct_rate": float((g["default_miss"] <= MISS_TOL).mean()),

@@ -8,7 +8,9 @@ from __future__ import annotations
 import ast
 import io
 import re
+import sys
 import tokenize
+import types
 from pathlib import Path
 
 import pandas as pd
@@ -164,6 +166,8 @@ def test_doc_examples_run(path, tmp_path, monkeypatch):
     one above it); a file with a block tagged ```python slow is a slow test."""
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("R2OPT_CACHE", str(tmp_path / "cache"))
-    namespace = {"__name__": "__doc_example__"}
+    module = types.ModuleType("__doc_example__")  # a real module: dataclasses and pickling look classes up there
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    namespace = module.__dict__
     for i, (_, body) in enumerate(_blocks(path)):
         exec(compile(body, f"{path.name} block {i}", "exec"), namespace)

@@ -1,4 +1,4 @@
-"""The verified collocation solve: dense re-check, refinement by tightened bounds, round limit, energy quadrature."""
+"""The verified collocation solve: dense re-check, refinement by tightened bounds, the re-solve limit, energy quadrature."""
 
 import math
 
@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from baselines import Collocation, CollocationSettings, NLPLayout, VerifySettings, interval_peaks
 from baselines import transcription as tr
-from baselines.verify import ROUND_LIMIT_STATUS
+from baselines.verify import RESOLVE_LIMIT_STATUS
 from r2opt import Arm, dense_figures, inverse, inverse_dynamics
 
 ARM = Arm()
@@ -31,15 +31,15 @@ def small_time():
 
 def test_the_unverified_answer_breaks_the_limits_and_the_verified_one_does_not(default_time):
     raw = default_time.solve(Q_START, Q_GOAL, verify=False)
-    assert raw.success and raw.verified is None and raw.rounds == ()
+    assert raw.success and raw.verified is None and raw.checks == ()
     assert raw.figures.peak_ratio > 1.01  # between the check points
     assert raw.node_peak_ratio <= 1 + 1e-6  # while the check points meet the limit
     v = default_time.solve(Q_START, Q_GOAL)
     assert v.success and v.verified and v.status == "Solve_Succeeded"
     assert v.figures.feasible and v.figures.peak_ratio <= 1 + 1e-3
-    assert len(v.rounds) >= 2 and not v.rounds[0].passed and v.rounds[-1].passed
-    assert v.rounds[0].peak_ratio == pytest.approx(raw.figures.peak_ratio, rel=1e-9)
-    assert v.rounds[0].tightened > 0 and v.rounds[-1].tightened == 0
+    assert len(v.checks) >= 2 and not v.checks[0].passed and v.checks[-1].passed
+    assert v.checks[0].peak_ratio == pytest.approx(raw.figures.peak_ratio, rel=1e-9)
+    assert v.checks[0].tightened > 0 and v.checks[-1].tightened == 0
     assert v.iterations > raw.iterations and v.verify_time > 0
     assert v.solver.endswith("+verify")
     # tightening costs a little time, never gains any: T within 0.5 % above the unverified optimum
@@ -50,15 +50,15 @@ def test_the_unverified_answer_breaks_the_limits_and_the_verified_one_does_not(d
     np.testing.assert_allclose(v.trajectory.qd([0.0, v.trajectory.duration]), 0.0, atol=1e-8)
 
 
-def test_the_round_limit_is_reported_never_hidden(small_time):
+def test_the_resolve_limit_is_reported_never_hidden(small_time):
     r = small_time.solve(Q_START, Q_GOAL, verify=False)
     assert r.figures.peak_ratio > 1.001  # a coarse transcription: the dense check fails
     c = Collocation(ARM, "time", CollocationSettings(intervals=12, torque_points=2,
-                                                      verify_settings=VerifySettings(rounds=0)))
+                                                      verify_settings=VerifySettings(resolves=0)))
     v = c.solve(Q_START, Q_GOAL)
-    assert v.status == ROUND_LIMIT_STATUS and not v.success and v.verified is False
+    assert v.status == RESOLVE_LIMIT_STATUS and not v.success and v.verified is False
     assert v.converged_status == "Solve_Succeeded"
-    assert len(v.rounds) == 1 and not v.rounds[0].passed
+    assert len(v.checks) == 1 and not v.checks[0].passed
     assert v.objective == pytest.approx(r.objective, rel=1e-12)
 
 
@@ -70,9 +70,9 @@ def test_a_verified_answer_passes_the_dense_check(small_time, a1, a2, b1, b2):
     if v.verified:
         assert v.success and v.figures.feasible
         assert v.figures.peak_ratio <= 1 + 1e-3 and v.figures.joint_range_ok
-        assert v.rounds[-1].passed
+        assert v.checks[-1].passed
     else:
-        assert not v.success and v.status in (ROUND_LIMIT_STATUS, v.converged_status)
+        assert not v.success and v.status in (RESOLVE_LIMIT_STATUS, v.converged_status)
 
 
 def test_verify_off_is_the_plain_solve(small_time):
@@ -101,7 +101,7 @@ def test_minimum_energy_dense_energy_agrees_with_its_quadrature():
     assert v.success and v.verified and v.figures.feasible
     gap = abs(v.figures.E_a - v.node_energy) / v.figures.E_a
     assert gap <= 5e-3
-    assert v.rounds[-1].quadrature_gap == pytest.approx(gap, rel=1e-6)
+    assert v.checks[-1].quadrature_gap == pytest.approx(gap, rel=1e-6)
     # and the quadrature is the NLP's own objective
     assert v.objective == pytest.approx(v.node_energy, rel=1e-6)
 
@@ -138,8 +138,8 @@ def test_the_layout_names_the_rows_the_nlp_builds(small_time):
 
 
 def test_verify_settings_are_checked():
-    with pytest.raises(ValueError, match="rounds"):
-        VerifySettings(rounds=-1)
+    with pytest.raises(ValueError, match="resolves"):
+        VerifySettings(resolves=-1)
     with pytest.raises(ValueError, match="tol"):
         VerifySettings(tol=math.nan)
     with pytest.raises(ValueError, match="verify"):
