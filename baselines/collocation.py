@@ -192,11 +192,21 @@ class CollocationSettings:
         if not isinstance(self.verify_settings, VerifySettings):
             raise ValueError(f"verify_settings must be a VerifySettings, got {type(self.verify_settings).__name__}")
         sqp = sv.freeze(sv.DEFAULT_SQP, "SQP option", nested=True)
-        object.__setattr__(self, "sqp", sv.freeze(dict(sqp) | dict(sv.freeze(self.sqp, "SQP option", nested=True)),
-                                                  "SQP option", nested=True))
+        object.__setattr__(
+            self,
+            "sqp",
+            sv.freeze(dict(sqp) | dict(sv.freeze(self.sqp, "SQP option", nested=True)), "SQP option", nested=True),
+        )
         blk = sv.freeze(sv.DEFAULT_BLOCKSQP, "blocksqp option", nested=True)
-        object.__setattr__(self, "blocksqp", sv.freeze(
-            dict(blk) | dict(sv.freeze(self.blocksqp, "blocksqp option", nested=True)), "blocksqp option", nested=True))
+        object.__setattr__(
+            self,
+            "blocksqp",
+            sv.freeze(
+                dict(blk) | dict(sv.freeze(self.blocksqp, "blocksqp option", nested=True)),
+                "blocksqp option",
+                nested=True,
+            ),
+        )
         dual = _DEFAULT_DUAL_IPOPT if self.dual_ipopt is None else self.dual_ipopt
         object.__setattr__(self, "dual_ipopt", _freeze(dual))
 
@@ -254,7 +264,9 @@ class Collocation:
     caches them).
     """
 
-    def __init__(self, arm: Arm = Arm(), criterion: Criterion = "time", settings: CollocationSettings = CollocationSettings()) -> None:
+    def __init__(
+        self, arm: Arm = Arm(), criterion: Criterion = "time", settings: CollocationSettings = CollocationSettings()
+    ) -> None:
         if criterion not in CRITERIA:
             raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
         if not isinstance(arm, Arm):
@@ -395,8 +407,9 @@ class Collocation:
         v = np.concatenate([b.lbg - g, g - b.ubg, b.lbx - x, x - b.ubx, [0.0]])
         return float(np.max(v[np.isfinite(v)]))
 
-    def run(self, kind: str, warm: bool, x0: np.ndarray, p: np.ndarray, bounds: Bounds,
-            duals: tuple | None = None) -> RunOutput:
+    def run(
+        self, kind: str, warm: bool, x0: np.ndarray, p: np.ndarray, bounds: Bounds, duals: tuple | None = None
+    ) -> RunOutput:
         """One solver run from x0 within ``bounds``. A CasADi error is a failed stage, never raised."""
         solver = self.prepare_solver(kind, warm, duals is not None)
         args = dict(x0=x0, p=p, lbx=bounds.lbx, ubx=bounds.ubx, lbg=bounds.lbg, ubg=bounds.ubg)
@@ -415,7 +428,10 @@ class Collocation:
 
     # ------------------------------------------------------------------ initial points
     def initial_point(
-        self, q_start: np.ndarray, q_goal: np.ndarray, warm_start: Trajectory | None = None,
+        self,
+        q_start: np.ndarray,
+        q_goal: np.ndarray,
+        warm_start: Trajectory | None = None,
         T_guess: float | None = None,
     ) -> np.ndarray:
         """The NLP's x for the cold guess (of duration ``T_guess``) or sampled from ``warm_start``."""
@@ -485,8 +501,11 @@ class Collocation:
             if not nxt.stage.success and duals is not None:  # a multiplier start can stall: try primal only
                 nxt = self.run("ipopt", True, out.x, p, bounds)
                 stages.append(nxt.stage)
-            checks.append(DenseCheck(pk.peak_ratio, range_ok, gap, False, tightened, nxt.stage.iterations,
-                                      time.perf_counter() - t0))
+            checks.append(
+                DenseCheck(
+                    pk.peak_ratio, range_ok, gap, False, tightened, nxt.stage.iterations, time.perf_counter() - t0
+                )
+            )
             out = nxt
         raise AssertionError("unreachable")  # pragma: no cover
 
@@ -522,7 +541,7 @@ class Collocation:
         q_goal: np.ndarray,
         warm_start: Trajectory | None = None,
         T_guess: float | None = None,
-        duals: "CollocationResult | tuple[np.ndarray, np.ndarray] | None" = None,
+        duals: CollocationResult | tuple[np.ndarray, np.ndarray] | None = None,
         verify: bool | None = None,
     ) -> CollocationResult:
         """Solve from ``q_start`` to ``q_goal`` (joint configurations), cold or from ``warm_start``.
@@ -553,7 +572,12 @@ class Collocation:
                     warm_start = duals.trajectory
                 duals = (duals.lam_x, duals.lam_g)
             lam = tuple(np.asarray(d, dtype=float).ravel() if d is not None else None for d in duals)
-            if lam[0] is None or lam[1] is None or lam[0].shape != (self._n_x,) or lam[1].shape != self._bounds.lbg.shape:
+            if (
+                lam[0] is None
+                or lam[1] is None
+                or lam[0].shape != (self._n_x,)
+                or lam[1].shape != self._bounds.lbg.shape
+            ):
                 raise ValueError(
                     f"duals must hold lam_x of size {self._n_x} and lam_g of size {self._bounds.lbg.size} "
                     "(a result of this NLP)"
@@ -635,7 +659,10 @@ class Collocation:
 
     def potential_rise(self, q_start: np.ndarray, q_goal: np.ndarray) -> float:
         """V(q_goal) − V(q_start): a lower bound of the energy E_a of any motion between them."""
-        return float(potential_energy(self.arm, np.asarray(q_goal, float)) - potential_energy(self.arm, np.asarray(q_start, float)))
+        return float(
+            potential_energy(self.arm, np.asarray(q_goal, float))
+            - potential_energy(self.arm, np.asarray(q_start, float))
+        )
 
 
 _CACHE: dict[tuple[Arm, str, CollocationSettings], Collocation] = {}

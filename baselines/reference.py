@@ -97,7 +97,7 @@ class ReferenceSettings:
             raise ValueError("a reference needs at least one line or detour start")
 
     @classmethod
-    def wide(cls, **kw) -> "ReferenceSettings":
+    def wide(cls, **kw) -> ReferenceSettings:
         """The wide multistart (25 starts) the default set is measured against."""
         return cls(T_guesses=WIDE_STARTS[0], detours=WIDE_STARTS[1], **kw)
 
@@ -170,8 +170,14 @@ class ReferenceResult:
         return [vars(s) | {"best": s.name == self.best_start} for s in self.starts]
 
 
-def detour_start(q_start: np.ndarray, q_goal: np.ndarray, offset: Sequence[float], T: float,
-                 joint_limit: float = math.pi, samples: int = 33) -> Trajectory:
+def detour_start(
+    q_start: np.ndarray,
+    q_goal: np.ndarray,
+    offset: Sequence[float],
+    T: float,
+    joint_limit: float = math.pi,
+    samples: int = 33,
+) -> Trajectory:
     """The detour start: B(s(σ)) through the midpoint (q_s + q_g)/2 + δ (module docstring).
 
     The midpoint is clipped to 0.05 rad inside the joint range; the curve is sampled at
@@ -268,9 +274,20 @@ def reference(
             if fine.success and fine.verified and fine.objective <= best.objective * (1 + 1e-9):
                 result, refined = fine, True
             else:
-                logger.info("reference (%s) %s -> %s: fine polish kept the coarse answer (%s)",
-                            criterion, q_start, q_goal, fine.status)
+                logger.info(
+                    "reference (%s) %s -> %s: fine polish kept the coarse answer (%s)",
+                    criterion,
+                    q_start,
+                    q_goal,
+                    fine.status,
+                )
     total = time.perf_counter() - t0
     result = replace(result, starts=len(jobs), total_solve_time=total)
-    return ReferenceResult(result=result, starts=tuple(outcomes), best_start=best_name, refined=refined,
-                           total_time=total, coarse_objective=coarse_obj)
+    return ReferenceResult(
+        result=result,
+        starts=tuple(outcomes),
+        best_start=best_name,
+        refined=refined,
+        total_time=total,
+        coarse_objective=coarse_obj,
+    )

@@ -194,7 +194,9 @@ def retime(path: Trajectory, arm: Arm = Arm(), settings: RetimeSettings = Retime
     traj = None
     if out is not None:
         # the grid velocities the parametrizer was built from: the time law is rebuilt from them exactly
-        traj = compose_time_law(path, data.gridpoints, data.sd_vec, label=f"toppra({path.label})" if path.label else "toppra")
+        traj = compose_time_law(
+            path, data.gridpoints, data.sd_vec, label=f"toppra({path.label})" if path.label else "toppra"
+        )
         if not math.isclose(traj.duration, out.duration, rel_tol=1e-9):
             logger.error("composed duration %.12g differs from toppra's %.12g", traj.duration, out.duration)
     solve_time = time.perf_counter() - t0

@@ -136,8 +136,13 @@ def run_stats(solver: Any) -> dict[str, Any]:
         st = solver.stats()
     except RuntimeError as exc:  # pragma: no cover - depends on the QP solver's failure mode
         first = str(exc).strip().splitlines()[-1] if str(exc).strip() else "unknown"
-        return {"status": f"QP_Failed (no return status: {first})", "success": False, "iterations": -1,
-                "solver_time": float("nan"), "qp_solves": 0}
+        return {
+            "status": f"QP_Failed (no return status: {first})",
+            "success": False,
+            "iterations": -1,
+            "solver_time": float("nan"),
+            "qp_solves": 0,
+        }
     if "iter_count" in st:
         iterations = int(st["iter_count"])
     elif "n_call_nlp_gf_jg" in st:  # blockSQP: one gradient/Jacobian per accepted iterate, plus the start

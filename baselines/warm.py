@@ -34,7 +34,7 @@ class Bounds:
     lbg: np.ndarray
     ubg: np.ndarray
 
-    def copy(self) -> "Bounds":
+    def copy(self) -> Bounds:
         return Bounds(self.lbx.copy(), self.ubx.copy(), self.lbg.copy(), self.ubg.copy())
 
 
@@ -52,8 +52,9 @@ class RunOutput:
 class Runner(Protocol):
     """What the chain needs of a collocation NLP (:class:`baselines.Collocation` provides it)."""
 
-    def run(self, kind: str, warm: bool, x0: np.ndarray, p: np.ndarray, bounds: Bounds,
-            duals: tuple | None = None) -> RunOutput: ...
+    def run(
+        self, kind: str, warm: bool, x0: np.ndarray, p: np.ndarray, bounds: Bounds, duals: tuple | None = None
+    ) -> RunOutput: ...
 
     def drop_solver(self, kind: str, warm: bool = False) -> None: ...
 

@@ -13,5 +13,15 @@ from .result import GABatch, GAResult
 from .settings import PAPER_WEIGHTS, CriterionWeights, GASettings
 from .solver import solve, solve_many
 
-__all__ = ["GABatch", "GAResult", "GASettings", "CriterionWeights", "PAPER_WEIGHTS", "solve", "solve_many",
-           "joint_line", "line_starts", "LINE_DTS"]
+__all__ = [
+    "GABatch",
+    "GAResult",
+    "GASettings",
+    "CriterionWeights",
+    "PAPER_WEIGHTS",
+    "solve",
+    "solve_many",
+    "joint_line",
+    "line_starts",
+    "LINE_DTS",
+]

@@ -137,8 +137,9 @@ def _evolve_one(state, qs1, qs2, qg1, qg2, N, G, k, m, pc, pm, il, sigma, lo, hi
 
 
 @nb.njit(cache=True, nogil=True)
-def _evolve_batch(states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, M, E, parts, work,
-                  X, F, HB, HM):
+def _evolve_batch(
+    states, qs, qg, N, G, k, m, pc, pm, il, sigma, lo, hi, prm, amom, coef, M, E, parts, work, X, F, HB, HM
+):
     """Evolve the problems of ``states`` one after the other; M, E, parts, work: the kernel's scratch
     (:class:`r2opt.kernel.Scratch`, sized by the kernel module)."""
     n = m + 1

@@ -37,8 +37,9 @@ def joint_line(q_start: np.ndarray, q_goal: np.ndarray, m: int) -> np.ndarray:
     return line.reshape(*qs.shape[:-1], 2 * m)
 
 
-def line_starts(q_start: np.ndarray, q_goal: np.ndarray, settings: LineSettings, arm: r2opt.Arm,
-                spec: r2opt.FitnessSpec) -> np.ndarray:
+def line_starts(
+    q_start: np.ndarray, q_goal: np.ndarray, settings: LineSettings, arm: r2opt.Arm, spec: r2opt.FitnessSpec
+) -> np.ndarray:
     r"""The joint-line strings of P problems (P, 1 + 2m): the second start of the polish (``line_start``).
 
     The configurations are :func:`joint_line`; Δt is the one of ``LINE_DTS`` values
@@ -54,7 +55,9 @@ def line_starts(q_start: np.ndarray, q_goal: np.ndarray, settings: LineSettings,
         return X[:, 0]
     X[:, :, 0] = np.geomspace(*settings.dt_bounds, K)[None, :]
     X[:, :, 1:] = joint_line(qs, qg, m)[:, None, :]
-    f = np.asarray(r2opt.evaluate_strings(X.reshape(P * K, 1 + 2 * m), np.repeat(qs, K, 0), np.repeat(qg, K, 0), arm,
-                                          spec).f, dtype=float).reshape(P, K)
+    f = np.asarray(
+        r2opt.evaluate_strings(X.reshape(P * K, 1 + 2 * m), np.repeat(qs, K, 0), np.repeat(qg, K, 0), arm, spec).f,
+        dtype=float,
+    ).reshape(P, K)
     f = np.where(np.isfinite(f), f, np.inf)
     return X[np.arange(P), np.argmin(f, axis=1)]

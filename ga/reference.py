@@ -90,7 +90,7 @@ def evolve_reference(
         idx = np.stack([S.below_block(s, N, (N - 1) * k) for s in states]).reshape(P, N - 1, k)
         fi = np.take_along_axis(f, idx.reshape(P, -1), axis=1).reshape(P, N - 1, k)
         win = np.take_along_axis(idx, np.argmin(fi, axis=2)[..., None], axis=2)[..., 0]
-        Y = X[rows[:, None], win]                                       # (P, N-1, L)
+        Y = X[rows[:, None], win]  # (P, N-1, L)
         # crossover
         draws = [S.pair_draws(s, npairs, m) for s in states]
         U = np.stack([d[0] for d in draws]).reshape(P, npairs)

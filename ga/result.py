@@ -85,21 +85,21 @@ class GABatch:
     ``len(batch)``, iteration and ``batch[i]`` give :class:`GAResult` views of single problems.
     """
 
-    x: np.ndarray                                   # (P, 1 + 2m)
-    q_start: np.ndarray                             # (P, 2)
-    q_goal: np.ndarray                              # (P, 2)
+    x: np.ndarray  # (P, 1 + 2m)
+    q_start: np.ndarray  # (P, 2)
+    q_goal: np.ndarray  # (P, 2)
     criterion: str
     seeds: tuple
     settings: GASettings
-    breakdown: r2opt.FitnessBreakdown               # shape (P,)
+    breakdown: r2opt.FitnessBreakdown  # shape (P,)
     breakdown_before_polish: r2opt.FitnessBreakdown
-    history_best: np.ndarray                        # (P, G + 1)
-    history_mean: np.ndarray                        # (P, G + 1)
-    evaluations: np.ndarray                         # (P,) int
-    wall_time: float                                # seconds for the whole batch
+    history_best: np.ndarray  # (P, G + 1)
+    history_mean: np.ndarray  # (P, G + 1)
+    evaluations: np.ndarray  # (P,) int
+    wall_time: float  # seconds for the whole batch
     polish: list | None = None
-    line_polish: list | None = None                 # the polish from the joint line (``line_start``)
-    from_line: np.ndarray | None = None             # (P,) bool: the answer is the joint line's polish
+    line_polish: list | None = None  # the polish from the joint line (``line_start``)
+    from_line: np.ndarray | None = None  # (P,) bool: the answer is the joint line's polish
 
     @property
     def f(self) -> np.ndarray:

@@ -150,13 +150,15 @@ class GASettings:
             raise ValueError(f"polisher must be one of {tuple(POLISHERS)}, got {self.polisher!r}")
         if self.polish and lo == hi and not POLISHERS[self.polisher].polisher.fixed_dt_ok:
             fixed_ok = " or ".join(f"polisher={n!r}" for n, e in POLISHERS.items() if e.polisher.fixed_dt_ok)
-            raise ValueError(f"dt_bounds {self.dt_bounds!r} fix Δt: the {self.polisher} polish needs lo < hi "
-                             f"(use {fixed_ok} or polish=False)")
+            raise ValueError(
+                f"dt_bounds {self.dt_bounds!r} fix Δt: the {self.polisher} polish needs lo < hi "
+                f"(use {fixed_ok} or polish=False)"
+            )
         if self.backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
 
     @classmethod
-    def paper(cls, **kw) -> "GASettings":
+    def paper(cls, **kw) -> GASettings:
         """The paper's plain GA: its operators, its f_ot (torque_term="paper"), no polish, and its own β
         (:data:`PAPER_WEIGHTS`, not r2opt's defaults)."""
         kw.setdefault("torque_term", "paper")
@@ -165,7 +167,7 @@ class GASettings:
         return cls(**kw)
 
     @classmethod
-    def default(cls, **kw) -> "GASettings":
+    def default(cls, **kw) -> GASettings:
         """r2opt's defaults: the paper's operators, the dense-aware f_ot, 100 generations, the polish, and the
         joint line as a second start of the polish.
 
@@ -187,7 +189,7 @@ class GASettings:
         w = self.weights.for_criterion(criterion) if isinstance(self.weights, CriterionWeights) else self.weights
         return r2opt.FitnessSpec(criterion=criterion, weights=w, torque_term=self.torque_term, m=self.m)
 
-    def with_(self, **kw) -> "GASettings":
+    def with_(self, **kw) -> GASettings:
         """A copy with some fields changed."""
         return replace(self, **kw)
 

@@ -65,20 +65,28 @@ def _body(n: int) -> list[str]:
     # torques at the configurations (finite differences, eq. 9)
     for j in range(n + 1):
         w = ("0.0", "0.0") if j in (0, n) else (f"w1_{j}", f"w2_{j}")
-        e(f"t1_{j}, t2_{j} = torque(l1, l2, m1, m2, g, c1_{j}, c12_{j}, s2_{j}, c2_{j}, {w[0]}, {w[1]}, a1_{j}, a2_{j})")
-    e("E = " + " + ".join(
-        f"abs(0.5 * (t1_{j - 1} + t1_{j}) * dq1_{j}) + abs(0.5 * (t2_{j - 1} + t2_{j}) * dq2_{j})" for j in range(1, n + 1)))
+        e(
+            f"t1_{j}, t2_{j} = torque(l1, l2, m1, m2, g, c1_{j}, c12_{j}, s2_{j}, c2_{j}, {w[0]}, {w[1]}, a1_{j}, a2_{j})"
+        )
+    e(
+        "E = "
+        + " + ".join(
+            f"abs(0.5 * (t1_{j - 1} + t1_{j}) * dq1_{j}) + abs(0.5 * (t2_{j - 1} + t2_{j}) * dq2_{j})"
+            for j in range(1, n + 1)
+        )
+    )
     e("qd = " + " + ".join(f"v1_{j} * v1_{j} + v2_{j} * v2_{j}" for j in range(1, n + 1)))
     e("qdd = " + " + ".join(f"a1_{j} * a1_{j} + a2_{j} * a2_{j}" for j in range(n + 1)))
     for j in range(n + 1):
         e(f"px_{j} = l1 * c1_{j} + l2 * c12_{j}")
         e(f"py_{j} = l1 * s1_{j} + l2 * s12_{j}")
     for j in range(1, n + 1):
-        e(f"d_{j} = math.sqrt((px_{j} - px_{j - 1}) * (px_{j} - px_{j - 1}) + (py_{j} - py_{j - 1}) * (py_{j} - py_{j - 1}))")
+        e(
+            f"d_{j} = math.sqrt((px_{j} - px_{j - 1}) * (px_{j} - px_{j - 1}) + (py_{j} - py_{j - 1}) * (py_{j} - py_{j - 1}))"
+        )
     e("pd = " + " + ".join(f"d_{j} * d_{j}" for j in range(1, n + 1)))
     e("pdd = " + (" + ".join(f"(d_{j} - d_{j - 1}) * (d_{j} - d_{j - 1})" for j in range(2, n + 1)) or "0.0"))
-    e("ot = " + " + ".join(
-        f"max(abs(t1_{j}) - t1m, 0.0) + max(abs(t2_{j}) - t2m, 0.0)" for j in range(1, n)))
+    e("ot = " + " + ".join(f"max(abs(t1_{j}) - t1m, 0.0) + max(abs(t2_{j}) - t2m, 0.0)" for j in range(1, n)))
     e(f"T = {n}.0 * dt")
     e("fmc = E if energy else T")
     e("out[i] = b1 * fmc + b2 * qd + b3 * qdd + b4 * pd + b5 * pdd + b6p * ot")

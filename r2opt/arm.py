@@ -52,9 +52,7 @@ class Arm:
         if self.g < 0.0:
             raise ValueError(f"Arm.g must be non-negative, got {self.g!r}")
         if self.dt_min > self.dt_max:
-            raise ValueError(
-                f"Arm.dt_min ({self.dt_min}) must not exceed Arm.dt_max ({self.dt_max})"
-            )
+            raise ValueError(f"Arm.dt_min ({self.dt_min}) must not exceed Arm.dt_max ({self.dt_max})")
 
     @property
     def reach(self) -> float:
@@ -76,7 +74,7 @@ class Arm:
         return {k: float(v) for k, v in asdict(self).items()}
 
     @classmethod
-    def from_dict(cls, data: dict[str, float]) -> "Arm":
+    def from_dict(cls, data: dict[str, float]) -> Arm:
         """Inverse of :meth:`to_dict`; unknown keys are an error."""
         unknown = set(data) - set(cls.__dataclass_fields__)
         if unknown:

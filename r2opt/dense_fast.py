@@ -34,8 +34,19 @@ from .trajectory import DEFAULT_DENSE_DT, Trajectory
 __all__ = ["dense_figures_fast", "min_time_scale", "piece_bounds", "FIG_ROWS"]
 
 #: entries of the compiled scan's output vector, in order
-FIG_ROWS = ("E_a", "peak_ratio1", "peak_ratio2", "tau1_peak", "tau2_peak", "t_peak1", "t_peak2",
-            "excess_integral", "excess_max", "joint_range_ok", "u_bound")
+FIG_ROWS = (
+    "E_a",
+    "peak_ratio1",
+    "peak_ratio2",
+    "tau1_peak",
+    "tau2_peak",
+    "t_peak1",
+    "t_peak2",
+    "excess_integral",
+    "excess_max",
+    "joint_range_ok",
+    "u_bound",
+)
 
 
 @nb.njit(cache=True, error_model="numpy")

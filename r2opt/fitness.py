@@ -98,7 +98,7 @@ class Weights:
                 raise ValueError(f"Weights.{f.name} must be a finite non-negative number, got {v!r}")
 
     @classmethod
-    def default(cls, criterion: Criterion) -> "Weights":
+    def default(cls, criterion: Criterion) -> Weights:
         """Project defaults per criterion (README, "Assumptions")."""
         _check_criterion(criterion)
         return _DEFAULT_WEIGHTS[criterion]
@@ -192,7 +192,7 @@ class FitnessBreakdown:
         """The six unweighted indices stacked on a last axis, in the order of eq. (2)."""
         return np.stack([getattr(self, n) for n in PART_NAMES], axis=-1)
 
-    def __getitem__(self, idx) -> "FitnessBreakdown":
+    def __getitem__(self, idx) -> FitnessBreakdown:
         return FitnessBreakdown(**{f.name: getattr(self, f.name)[idx] for f in fields(self)})
 
     def as_dict(self) -> dict[str, float]:
@@ -262,15 +262,15 @@ def evaluate_strings(
     n = spec.n
     tau_max = np.array(arm.tau_max)
 
-    dQ = np.diff(Q, axis=-2)                                   # (..., n, 2)
-    v = dQ / dt                                                # v^1 … v^n
+    dQ = np.diff(Q, axis=-2)  # (..., n, 2)
+    v = dQ / dt  # v^1 … v^n
     zero = np.zeros(v.shape[:-2] + (1, 2))
-    vpad = np.concatenate([zero, v, zero], axis=-2)            # v^0 … v^{n+1}
-    a = np.diff(vpad, axis=-2) / dt                            # a^0 … a^n
-    w = 0.5 * (vpad[..., :-1, :] + vpad[..., 1:, :])           # w^0 … w^n
+    vpad = np.concatenate([zero, v, zero], axis=-2)  # v^0 … v^{n+1}
+    a = np.diff(vpad, axis=-2) / dt  # a^0 … a^n
+    w = 0.5 * (vpad[..., :-1, :] + vpad[..., 1:, :])  # w^0 … w^n
     w[..., 0, :] = 0.0
     w[..., -1, :] = 0.0
-    tau = inverse_dynamics(arm, Q, w, a)                       # τ^0 … τ^n
+    tau = inverse_dynamics(arm, Q, w, a)  # τ^0 … τ^n
 
     T = n * x[..., 0]
     tau_bar = 0.5 * (tau[..., :-1, :] + tau[..., 1:, :])
@@ -278,7 +278,7 @@ def evaluate_strings(
     qd_idx = (v * v).sum(axis=(-2, -1))
     qdd_idx = (a * a).sum(axis=(-2, -1))
     P = forward(arm, Q)
-    d = np.linalg.norm(np.diff(P, axis=-2), axis=-1)           # d_1 … d_n
+    d = np.linalg.norm(np.diff(P, axis=-2), axis=-1)  # d_1 … d_n
     pd_idx = (d * d).sum(axis=-1)
     pdd_idx = (np.diff(d, axis=-1) ** 2).sum(axis=-1)
 

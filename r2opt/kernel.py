@@ -234,7 +234,7 @@ def fitness_loops(Z, i0, i1, prm, amom, coef, out, work):
         for i in range(i0, i1):
             aot[i] = 0.0
         for j in range(n + 1):
-            jj = j if j < n else n - 1            # interval of the point; the end point is θ = 1 of the last
+            jj = j if j < n else n - 1  # interval of the point; the end point is θ = 1 of the last
             ra, rb = 1 + 2 * jj, 3 + 2 * jj
             ma, mbb = mb + 2 * jj, mb + 2 * jj + 2
             tmax = S + 1 if j < n else 1

@@ -65,7 +65,7 @@ class Trajectory:
 
     # ------------------------------------------------------------------ constructors
     @classmethod
-    def from_samples(cls, t: np.ndarray, q: np.ndarray, label: str = "") -> "Trajectory":
+    def from_samples(cls, t: np.ndarray, q: np.ndarray, label: str = "") -> Trajectory:
         """Clamped cubic spline through samples (t_j, q_j) with q̇ = 0 at both ends (rest to rest).
 
         This is the project's one rule for turning bare samples into a continuous motion. With
@@ -80,9 +80,7 @@ class Trajectory:
         return cls(PPoly(clamped_spline(t, q), t), label)  # CubicSpline(bc_type="clamped"), compiled
 
     @classmethod
-    def from_constant_acceleration(
-        cls, t: np.ndarray, q: np.ndarray, qd: np.ndarray, label: str = ""
-    ) -> "Trajectory":
+    def from_constant_acceleration(cls, t: np.ndarray, q: np.ndarray, qd: np.ndarray, label: str = "") -> Trajectory:
         """Piecewise-constant acceleration between knots (TOPP-RA's own interpolant).
 
         On [t_k, t_{k+1}]: q = q_k + q̇_k τ + ½ a_k τ², a_k = (q̇_{k+1} − q̇_k)/(t_{k+1} − t_k).
@@ -99,13 +97,13 @@ class Trajectory:
         return cls(PPoly(c, t - t[0]), label)
 
     @classmethod
-    def from_ppoly(cls, poly: PPoly, label: str = "") -> "Trajectory":
+    def from_ppoly(cls, poly: PPoly, label: str = "") -> Trajectory:
         """Any piecewise polynomial (for example a collocation polynomial), shifted to start at 0."""
         x = np.asarray(poly.x, dtype=float)
         return cls(PPoly(np.asarray(poly.c, dtype=float), x - x[0]), label)
 
     @classmethod
-    def hold(cls, q: np.ndarray, duration: float, label: str = "") -> "Trajectory":
+    def hold(cls, q: np.ndarray, duration: float, label: str = "") -> Trajectory:
         """The arm held still at ``q`` for ``duration`` seconds (a zero-length motion if 0)."""
         q = np.asarray(q, dtype=float).reshape(1, 1, 2)
         return cls(PPoly(q.copy(), np.array([0.0, max(float(duration), 1e-9)])), label)
@@ -176,7 +174,7 @@ class Trajectory:
         return forward(arm, self.q(tt))
 
     # ------------------------------------------------------------------ transformations
-    def time_scaled(self, k: float) -> "Trajectory":
+    def time_scaled(self, k: float) -> Trajectory:
         """The same path run ``k`` times slower: q_k(t) = q(t / k), duration k·T.
 
         Velocities scale by 1/k and accelerations by 1/k²; a power-of-k rescaling of the
@@ -199,7 +197,7 @@ class Trajectory:
         x = np.concatenate([[self.duration / (m + 1)], qs[1:-1].ravel()])
         return x, qs[0], qs[-1]
 
-    def with_label(self, label: str) -> "Trajectory":
+    def with_label(self, label: str) -> Trajectory:
         return Trajectory(self.poly, label)
 
 

@@ -100,5 +100,5 @@ def retime_loop(q, step, k0, prm, points, margin, iterations):
                     best[j] = h[j] * kg
         for j in range(K - 1):
             uj = min(max(u[j], 1e-4), 4.0)
-            h[j] *= uj ** -0.25
+            h[j] *= uj**-0.25
     return best / step

@@ -106,13 +106,18 @@ def build_core(cell, key, val_a, val_next, n_cells, nb_bits, merge, absorb, shar
                     if merge and r0 <= -2 and r1 <= -2:
                         l0 = -2 - r0
                         l1 = -2 - r1
-                        if (leaves[l0, 2] == 0 and leaves[l0, 0] == leaves[l1, 0] and leaves[l0, 1] == leaves[l1, 1]
-                                and leaves[l0, 2] == leaves[l1, 2]):
+                        if (
+                            leaves[l0, 2] == 0
+                            and leaves[l0, 0] == leaves[l1, 0]
+                            and leaves[l0, 1] == leaves[l1, 1]
+                            and leaves[l0, 2] == leaves[l1, 2]
+                        ):
                             if share:
                                 nr = r0
                             else:  # a copy of the leaf, as the reference's leaf(*l0)
-                                j, leaves, n_leaves = _add_leaf(leaf_index, leaves, n_leaves, leaves[l0, 0],
-                                                                leaves[l0, 1], leaves[l0, 2], share)
+                                j, leaves, n_leaves = _add_leaf(
+                                    leaf_index, leaves, n_leaves, leaves[l0, 0], leaves[l0, 1], leaves[l0, 2], share
+                                )
                                 nr = -2 - j
                             pos[w] = parent
                             ref[w] = nr
@@ -131,8 +136,15 @@ def build_core(cell, key, val_a, val_next, n_cells, nb_bits, merge, absorb, shar
                     chk = leaves[lj, 2]
                     clen = chk & 31
                     cbits = chk >> 5
-                    j, leaves, n_leaves = _add_leaf(leaf_index, leaves, n_leaves, leaves[lj, 0], leaves[lj, 1],
-                                                    (((bit << clen) | cbits) << 5) | (clen + 1), share)
+                    j, leaves, n_leaves = _add_leaf(
+                        leaf_index,
+                        leaves,
+                        n_leaves,
+                        leaves[lj, 0],
+                        leaves[lj, 1],
+                        (((bit << clen) | cbits) << 5) | (clen + 1),
+                        share,
+                    )
                     pos[w] = parent
                     ref[w] = -2 - j
                     w += 1

@@ -101,7 +101,9 @@ class BuildSettings:
     retime_iterations: int = 12
 
     def __post_init__(self) -> None:
-        if isinstance(self.retime_iterations, bool) or not (isinstance(self.retime_iterations, int) and self.retime_iterations >= 0):
+        if isinstance(self.retime_iterations, bool) or not (
+            isinstance(self.retime_iterations, int) and self.retime_iterations >= 0
+        ):
             raise ValueError(f"BuildSettings.retime_iterations must be an integer >= 0, got {self.retime_iterations!r}")
         if not isinstance(self.scale_answers, bool):
             raise ValueError(f"BuildSettings.scale_answers must be a bool, got {self.scale_answers!r}")
@@ -117,7 +119,7 @@ class BuildSettings:
             raise ValueError("BuildSettings.reductions must be a store.trie.Reductions")
 
     @classmethod
-    def plain(cls, **kw) -> "BuildSettings":
+    def plain(cls, **kw) -> BuildSettings:
         """The paper's method made feasible by one uniform factor: answers with the GA's own timing
         (``scale_answers=False``) and one uniform time-scaling factor per smoothed answer
         (``retime_iterations=0``); ``r2opt build --plain`` and the studies' plain stores."""
@@ -155,8 +157,9 @@ class BatchTask:
     retime_iterations: int = 0
 
 
-def build_identity(n_cells: int, criterion: str, solver: BatchSolver, seed: int, arm: Arm,
-                   settings: BuildSettings) -> dict:
+def build_identity(
+    n_cells: int, criterion: str, solver: BatchSolver, seed: int, arm: Arm, settings: BuildSettings
+) -> dict:
     """Everything that decides a pair's record: the journal's identity (and, with the goals, the cache key)."""
     return {
         "arm": arm.to_dict(),
@@ -332,8 +335,9 @@ def build_store(
         if progress is not None:
             progress(n_done, total)
         batches = pair_batches(grid, goal_list, settings.batch_size, done)
-        log.info("build %d cells, %s: %d pairs, %d done, %d batches", grid.n_cells, criterion, total, n_done,
-                 len(batches))
+        log.info(
+            "build %d cells, %s: %d pairs, %d done, %d batches", grid.n_cells, criterion, total, n_done, len(batches)
+        )
         tasks = [
             BatchTask(grid.n_cells, arm, criterion, solver, seed, s, gs, settings.sample_period,
                       settings.dense_dt, settings.knots, settings.scale_answers, settings.retime_iterations)

@@ -36,8 +36,9 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "r2opt" / "stores"
 
 
-def store_key(n_cells: int, criterion: str, solver: BatchSolver | GASettings, seed: int, arm: Arm, goals,
-              settings: BuildSettings) -> str:
+def store_key(
+    n_cells: int, criterion: str, solver: BatchSolver | GASettings, seed: int, arm: Arm, goals, settings: BuildSettings
+) -> str:
     """A short hash of everything that decides a store's contents."""
     ident = build_identity(n_cells, criterion, batch_solver(solver), seed, arm, settings)
     ident["goals"] = None if goals is None else sorted(int(g) for g in goals)

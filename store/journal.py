@@ -83,7 +83,7 @@ class Journal:
     def close(self) -> None:
         self.conn.close()
 
-    def __enter__(self) -> "Journal":
+    def __enter__(self) -> Journal:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -112,7 +112,9 @@ class Journal:
             if pairs is not None and key not in pairs:
                 continue
             if len(rec) != self.dtype.itemsize:
-                raise JournalMismatchError(f"journal {self.path}: the record of pair {key} has {len(rec)} bytes, "
-                                           f"a record is {self.dtype.itemsize}; delete it and build again")
+                raise JournalMismatchError(
+                    f"journal {self.path}: the record of pair {key} has {len(rec)} bytes, "
+                    f"a record is {self.dtype.itemsize}; delete it and build again"
+                )
             out[key] = (np.frombuffer(rec, self.dtype)[0], np.frombuffer(path, "<i8").reshape(4, -1))
         return out

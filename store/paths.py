@@ -174,4 +174,3 @@ def cell_path(traj: Trajectory, grid: Grid, sample_period: float) -> CellPath:
     """Discretise a trajectory at period δ and loop-erase its cell sequence (module docstring)."""
     t = sample_times(traj.duration, sample_period)
     return cell_path_of_samples(traj.q(t), grid)
-

@@ -82,7 +82,7 @@ class Answer:
 
     __slots__ = ("t", "q", "smooth", "_planner", "_row", "_points", "_cells", "_cache")
 
-    def __init__(self, out: np.ndarray, smooth: bool, planner: "Planner", row: int, points, cells) -> None:
+    def __init__(self, out: np.ndarray, smooth: bool, planner: Planner, row: int, points, cells) -> None:
         self.t = out[:, 0]
         self.q = out[:, 1:]
         self.smooth = smooth
@@ -232,7 +232,9 @@ class Planner:
         starts = np.asarray(starts, dtype=float)
         goals = np.asarray(goals, dtype=float)
         if starts.ndim != 2 or starts.shape[1] != 2 or goals.shape != starts.shape:
-            raise ValueError(f"query_many needs starts and goals of the same shape (K, 2), got {starts.shape}, {goals.shape}")
+            raise ValueError(
+                f"query_many needs starts and goals of the same shape (K, 2), got {starts.shape}, {goals.shape}"
+            )
         check_point(self.store.grid.arm, starts, "start point")
         check_point(self.store.grid.arm, goals, "goal point")
         return [self.query(s, g, smooth) for s, g in zip(starts.tolist(), goals.tolist())]
@@ -242,8 +244,12 @@ class Planner:
         status, info, cells, counts, bits = W.walk_cells(self._I, int(s), int(g))
         if status:
             self._raise(status, info, cells=(int(s), int(g)))
-        return (cells.astype(np.int64), counts.astype(np.int64), np.where(bits & 1, -1, 1),
-                ((bits >> 1) - 1).astype(np.int64))
+        return (
+            cells.astype(np.int64),
+            counts.astype(np.int64),
+            np.where(bits & 1, -1, 1),
+            ((bits >> 1) - 1).astype(np.int64),
+        )
 
     # ------------------------------------------------------------------ errors
     def _raise(self, status: int, info: int, points=None, cells=None) -> None:

@@ -53,8 +53,18 @@ from ._retime import _RANGE_MARGIN, _RANGE_POINTS, knot_times, retime_loop
 from .paths import CellPath
 from .walk import resample_knots
 
-__all__ = ["hold_samples", "smooth_knots", "smooth_curve", "hold_trajectory", "smooth_trajectory",
-           "feasibility_scale", "retime_knots", "scale_to_feasible", "path_configs", "pchip_curve"]
+__all__ = [
+    "hold_samples",
+    "smooth_knots",
+    "smooth_curve",
+    "hold_trajectory",
+    "smooth_trajectory",
+    "feasibility_scale",
+    "retime_knots",
+    "scale_to_feasible",
+    "path_configs",
+    "pchip_curve",
+]
 
 #: the time-scaling factor aims this far (relative) inside the torque limits
 SCALE_MARGIN = 5e-4
@@ -75,7 +85,11 @@ def hold_samples(path: CellPath, configs: np.ndarray, sample_period: float) -> t
 
 
 def smooth_knots(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9,
+    path: CellPath,
+    configs: np.ndarray,
+    sample_period: float,
+    scale: float = 1.0,
+    knots: int = 9,
     factors: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(t (K,), q (K, 2)) of the smoothed reconstruction's knots (module docstring).
@@ -159,7 +173,11 @@ def _smooth_curve_and_kind(t: np.ndarray, q: np.ndarray, label: str = "smooth") 
 
 
 def smooth_trajectory(
-    path: CellPath, configs: np.ndarray, sample_period: float, scale: float = 1.0, knots: int = 9,
+    path: CellPath,
+    configs: np.ndarray,
+    sample_period: float,
+    scale: float = 1.0,
+    knots: int = 9,
     label: str = "smooth",
 ) -> Trajectory:
     return smooth_curve(*smooth_knots(path, configs, sample_period, scale, knots), label=label)
@@ -238,8 +256,12 @@ def retime_knots(
 
 
 def scale_to_feasible(
-    base: Trajectory, arm: Arm, dense_dt: float = DEFAULT_DENSE_DT, tol: float = FEASIBILITY_TOL,
-    max_raises: int = 40, torque_only: bool = False,
+    base: Trajectory,
+    arm: Arm,
+    dense_dt: float = DEFAULT_DENSE_DT,
+    tol: float = FEASIBILITY_TOL,
+    max_raises: int = 40,
+    torque_only: bool = False,
 ) -> tuple[float, bool]:
     """Smallest k ≥ 1 such that ``base`` run k times slower passes the dense check (any trajectory).
 

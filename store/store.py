@@ -61,6 +61,8 @@ _TRIE_MEMBERS = ("roots", "child", "leaves")
 
 class _RefusedError(ValueError):
     """A store file refused for a stated reason."""
+
+
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)
 _FILE_TAG = b"r2opt-store-sha256:"
 
@@ -87,7 +89,7 @@ class Store:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_paths(cls, grid: Grid, meta: dict, table: dict, paths: list[CellPath], reductions: Reductions) -> "Store":
+    def from_paths(cls, grid: Grid, meta: dict, table: dict, paths: list[CellPath], reductions: Reductions) -> Store:
         """Insert the pairs' paths (in table order) into reduced tries."""
         start, goal = table["start"], table["goal"]
         order = np.lexsort((goal, start))
@@ -96,7 +98,7 @@ class Store:
         tries = build_tries(zip(start.tolist(), goal.tolist(), paths), grid.k, reductions)
         return cls(grid, dict(meta), table, tries)
 
-    def with_reductions(self, reductions: Reductions) -> "Store":
+    def with_reductions(self, reductions: Reductions) -> Store:
         """The same answers in tries with other reductions (for example the unpruned ones).
 
         The header records the new reductions: a saved copy rebuilds its key tables from them.
@@ -193,8 +195,14 @@ class Store:
             status, info, cells, counts, br = walk_cells(I, s, g)
             if status:
                 raise ValueError(f"pair ({s}, {g}): walk failed with status {status} at cell {info}")
-            out.append(CellPath(cells.astype(np.int64), counts.astype(np.int64), np.where(br & 1, -1, 1),
-                                ((br >> 1) - 1).astype(np.int64)))
+            out.append(
+                CellPath(
+                    cells.astype(np.int64),
+                    counts.astype(np.int64),
+                    np.where(br & 1, -1, 1),
+                    ((br >> 1) - 1).astype(np.int64),
+                )
+            )
         return out
 
     def info(self) -> dict:
@@ -225,10 +233,13 @@ class Store:
             "ga_feasible_rate": float(t["feasible"][moving].sum() / nm),
             "smooth_feasible_rate": float(t["smooth_feasible"][moving].sum() / nm),
             "scaled_pairs": int((t["scale"] > 1.0).sum()),
-            "median_scale_of_scaled": float(np.median(t["scale"][t["scale"] > 1.0])) if (t["scale"] > 1.0).any() else 1.0,
+            "median_scale_of_scaled": float(np.median(t["scale"][t["scale"] > 1.0]))
+            if (t["scale"] > 1.0).any()
+            else 1.0,
             # the smoothed answer's duration with its interval factors over that with the uniform one
             "median_retimed_duration_ratio": float(np.median(t["knot_scale"][moving].mean(axis=1) / t["scale"][moving]))
-            if moving.any() else 1.0,
+            if moving.any()
+            else 1.0,
             "mean_T": float(t["T"][moving].mean()) if moving.any() else 0.0,
             "pairs_total": n,
         }
@@ -279,7 +290,7 @@ class Store:
         return path
 
     @classmethod
-    def load(cls, path) -> "Store":
+    def load(cls, path) -> Store:
         """Read a store file, refusing anything damaged, foreign or newer (``ValueError``)."""
         path = Path(path)
         if not path.is_file():
@@ -287,7 +298,7 @@ class Store:
         return cls.from_bytes(path.read_bytes(), str(path))
 
     @classmethod
-    def from_bytes(cls, data: bytes, name: str = "<bytes>") -> "Store":
+    def from_bytes(cls, data: bytes, name: str = "<bytes>") -> Store:
         tail = data[-64 - len(_FILE_TAG) :]
         if len(data) > 64 + len(_FILE_TAG) and tail.startswith(_FILE_TAG):
             if hashlib.sha256(data[:-64]).hexdigest().encode() != data[-64:]:
@@ -340,7 +351,7 @@ class Store:
         return cls._assemble(header, arrays, name)
 
     @classmethod
-    def _assemble(cls, header: dict, arrays: dict, name: str) -> "Store":
+    def _assemble(cls, header: dict, arrays: dict, name: str) -> Store:
         try:
             arm = Arm.from_dict(header["arm"])
             grid = Grid(int(header["n_cells"]), arm)
@@ -358,8 +369,16 @@ class Store:
             raise ValueError(f"{name}: incomplete store header ({exc})") from None
         _validate(grid, table, arrays, name, knots)
         key_a, key_b = key_tables(grid.k, red.key_order)
-        tries = Tries(grid.k, red, arrays["roots"], arrays["child"], arrays["leaves"], key_a, key_b,
-                      dict(header.get("stats") or {}))
+        tries = Tries(
+            grid.k,
+            red,
+            arrays["roots"],
+            arrays["child"],
+            arrays["leaves"],
+            key_a,
+            key_b,
+            dict(header.get("stats") or {}),
+        )
         meta = {k: header.get(k) for k in ("criterion", "ga_settings", "seed", "build", "goals")}
         return cls(grid, meta, table, tries)
 
@@ -411,8 +430,12 @@ def _validate(grid: Grid, table: dict, arrays: dict, name: str, knots: int) -> N
         ok = (refs == -1) | ((refs >= 0) & (refs < n_int)) | ((refs <= -2) & (-2 - refs < n_leaf))
         if not ok.all():
             bad.append("references")
-        if n_leaf and (np.any(leaves[:, 0] < 8) or np.any(((leaves[:, 0] >> 1) & 3) > 2)
-                       or np.any(leaves[:, 1] < -1) or np.any(leaves[:, 1] >= n)):
+        if n_leaf and (
+            np.any(leaves[:, 0] < 8)
+            or np.any(((leaves[:, 0] >> 1) & 3) > 2)
+            or np.any(leaves[:, 1] < -1)
+            or np.any(leaves[:, 1] >= n)
+        ):
             bad.append("leaf contents")
         if n_leaf and np.any((leaves[:, 2] & 31) > 4 * grid.k):
             bad.append("leaf check bits")

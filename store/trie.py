@@ -86,12 +86,12 @@ class Reductions:
             raise ValueError(f"key order must be one of {KEY_ORDERS}, got {self.key_order!r}")
 
     @classmethod
-    def none(cls, key_order: str = "concat") -> "Reductions":
+    def none(cls, key_order: str = "concat") -> Reductions:
         """The unpruned tries."""
         return cls(key_order, False, False, False)
 
     @classmethod
-    def paper(cls, key_order: str = "concat") -> "Reductions":
+    def paper(cls, key_order: str = "concat") -> Reductions:
         """The paper's rule alone."""
         return cls(key_order, True, False, False)
 
@@ -148,9 +148,7 @@ class Tries:
         return a >> 3, nxt, -1 if a & 1 else 1, ((a >> 1) & 3) - 1
 
 
-def build_tries(
-    paths: Iterable[tuple[int, int, CellPath]], k: int, reductions: Reductions = Reductions()
-) -> Tries:
+def build_tries(paths: Iterable[tuple[int, int, CellPath]], k: int, reductions: Reductions = Reductions()) -> Tries:
     """Insert every pair's cell path into the per-cell tries and reduce them bottom-up.
 
     The loop of :func:`_build_tries_reference` (the readable statement of the pass), compiled
@@ -197,8 +195,9 @@ def build_tries(
     roots, internal, leaves, unpruned = build_core(
         cs, ks, val[order], nxt[order], n, 4 * k, reductions.merge, reductions.absorb, reductions.share
     )
-    roots, child, leaves = _compact(roots.astype(np.int32), internal.astype(np.int32).reshape(-1),
-                                    leaves.astype(np.int32).reshape(-1, 3))
+    roots, child, leaves = _compact(
+        roots.astype(np.int32), internal.astype(np.int32).reshape(-1), leaves.astype(np.int32).reshape(-1, 3)
+    )
     tree_nodes, dag_nodes, dag_leaves = count_nodes(roots.astype(np.int64), child.astype(np.int64))
     stats = {
         "pairs": len(parts),
@@ -311,8 +310,9 @@ def _build_tries_reference(
             level = up
         roots[c] = level[0][1]
 
-    roots, child, leaf_arr = _compact(roots, np.array(internal, dtype=np.int32).reshape(-1),
-                                      np.array(leaves, dtype=np.int32).reshape(-1, 3))
+    roots, child, leaf_arr = _compact(
+        roots, np.array(internal, dtype=np.int32).reshape(-1), np.array(leaves, dtype=np.int32).reshape(-1, 3)
+    )
     tree_nodes, dag_nodes, dag_leaves = _count_nodes(roots, child)
     stats = {
         "pairs": n_pairs,

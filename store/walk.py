@@ -45,8 +45,20 @@ import numpy as np
 
 from ._retime import fill_knot_times
 
-__all__ = ["with_flat_answers", "OK", "ERR_MISSING", "ERR_CYCLE", "ERR_STEPS", "ERR_PAIR", "ERR_START", "ERR_GOAL", "query_cells",
-           "query_points", "walk_cells", "pack"]
+__all__ = [
+    "with_flat_answers",
+    "OK",
+    "ERR_MISSING",
+    "ERR_CYCLE",
+    "ERR_STEPS",
+    "ERR_PAIR",
+    "ERR_START",
+    "ERR_GOAL",
+    "query_cells",
+    "query_points",
+    "walk_cells",
+    "pack",
+]
 
 OK = 0
 ERR_MISSING = 1
@@ -61,9 +73,18 @@ _FH = 9  # float header length
 _TWO_PI = 2.0 * np.pi
 
 
-def pack(tries, pair_row: np.ndarray, configs: np.ndarray, factors: np.ndarray, sample_period: float,
-         reach: float, inner_reach: float, width: float, side: int,
-         knots: int = 9) -> tuple[np.ndarray, np.ndarray]:
+def pack(
+    tries,
+    pair_row: np.ndarray,
+    configs: np.ndarray,
+    factors: np.ndarray,
+    sample_period: float,
+    reach: float,
+    inner_reach: float,
+    width: float,
+    side: int,
+    knots: int = 9,
+) -> tuple[np.ndarray, np.ndarray]:
     """The two flat arrays of the walk (module docstring)."""
     n = len(tries.roots)
     parts = [tries.roots, tries.child, tries.leaves.reshape(-1), tries.key_a, tries.key_b, pair_row.reshape(-1)]
@@ -82,8 +103,17 @@ def pack(tries, pair_row: np.ndarray, configs: np.ndarray, factors: np.ndarray, 
     factors = np.ascontiguousarray(factors, dtype=float).reshape(-1)
     F = np.empty(_FH + len(cfg) + len(factors))
     tol = 1e-12
-    F[:_FH] = [sample_period, reach, width, inner_reach, reach * (1 + tol), inner_reach * (1 - tol) - tol,
-               _FH, _FH + len(cfg), knots]
+    F[:_FH] = [
+        sample_period,
+        reach,
+        width,
+        inner_reach,
+        reach * (1 + tol),
+        inner_reach * (1 - tol) - tol,
+        _FH,
+        _FH + len(cfg),
+        knots,
+    ]
     F[_FH : _FH + len(cfg)] = cfg
     F[_FH + len(cfg) :] = factors
     return I, F

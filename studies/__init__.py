@@ -12,10 +12,24 @@ logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 #: public name → the module of studies that holds it
 _EXPORTS: dict[str, str] = {
-    **dict.fromkeys(["PaperSettings", "CompareSettings", "BenchSettings", "PRESETS", "arm_from_table",
-                     "build_settings_for", "ga_settings_for", "load_settings", "settings_dict"], "settings"),
-    **dict.fromkeys(["Problem", "Stats", "Method", "TreeAnswer", "GARun", "CollocationRun", "CollocationSolvers",
-                     "RetimeRun"], "methods"),
+    **dict.fromkeys(
+        [
+            "PaperSettings",
+            "CompareSettings",
+            "BenchSettings",
+            "PRESETS",
+            "arm_from_table",
+            "build_settings_for",
+            "ga_settings_for",
+            "load_settings",
+            "settings_dict",
+        ],
+        "settings",
+    ),
+    **dict.fromkeys(
+        ["Problem", "Stats", "Method", "TreeAnswer", "GARun", "CollocationRun", "CollocationSolvers", "RetimeRun"],
+        "methods",
+    ),
     **dict.fromkeys(["run_compare", "compare_methods", "method_rows"], "compare"),
     **dict.fromkeys(["run_paper", "table1"], "paper"),
     "run_bench": "bench",

@@ -24,8 +24,9 @@ __all__ = ["run_bench"]
 log = logging.getLogger(__name__)
 
 
-def run_bench(settings: BenchSettings, out_dir: Path,
-              progress: Callable[[str], Callable[[int, int], None] | None] | None = None) -> dict[str, pd.DataFrame]:
+def run_bench(
+    settings: BenchSettings, out_dir: Path, progress: Callable[[str], Callable[[int, int], None] | None] | None = None
+) -> dict[str, pd.DataFrame]:
     started = time.time()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

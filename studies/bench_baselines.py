@@ -67,8 +67,22 @@ from store import Grid, cached_store
 from .methods import CollocationRun, CollocationSolvers, Method, Problem, RetimeRun
 from .settings import build_settings_for, ga_settings_for
 
-__all__ = ["run", "cell_pairs", "warm_starts", "tree_answers", "ga_answer", "nearby_goal", "warm_solver_study",
-           "start_gap_study", "cold_row", "warm_row", "warm_solvers", "WarmSolver", "WARM_VARIANTS", "PAPER_QUERY"]
+__all__ = [
+    "run",
+    "cell_pairs",
+    "warm_starts",
+    "tree_answers",
+    "ga_answer",
+    "nearby_goal",
+    "warm_solver_study",
+    "start_gap_study",
+    "cold_row",
+    "warm_row",
+    "warm_solvers",
+    "WarmSolver",
+    "WARM_VARIANTS",
+    "PAPER_QUERY",
+]
 
 PAPER_QUERY = (np.array([-1.00, -0.20]), np.array([1.40, 1.40]))
 #: cold-guess durations of the multi-start rows [s]
@@ -102,7 +116,9 @@ def cell_pairs(arm: Arm, n_pairs: int, seed: int = 2026, k: int = 2) -> list[tup
     """``n_pairs`` distinct ordered pairs of reachable cell centres of the 4^k grid (seeded)."""
     side = 2**k
     w = 2.0 * arm.reach / side
-    centres = np.array([(-arm.reach + w * (i + 0.5), -arm.reach + w * (j + 0.5)) for i in range(side) for j in range(side)])
+    centres = np.array(
+        [(-arm.reach + w * (i + 0.5), -arm.reach + w * (j + 0.5)) for i in range(side) for j in range(side)]
+    )
     centres = centres[reachable(arm, centres)]
     rng = np.random.default_rng(seed)
     all_pairs = [(i, j) for i in range(len(centres)) for j in range(len(centres)) if i != j]
@@ -130,8 +146,9 @@ def _fmt(p: np.ndarray) -> str:
     return f"({p[0]:+.2f},{p[1]:+.2f})"
 
 
-def tree_answers(arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, np.ndarray]],
-                 n_cells: int = 16) -> dict[str, Trajectory]:
+def tree_answers(
+    arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, np.ndarray]], n_cells: int = 16
+) -> dict[str, Trajectory]:
     """The smoothed tree answers of an ``n_cells`` store (16 by default) of ``criterion`` for the queries (by name).
 
     The store is :func:`store.cache.cached_store` of ``TREE_GA`` (r2opt's default GA), seed
@@ -142,8 +159,16 @@ def tree_answers(arm: Arm, criterion: str, queries: list[tuple[str, np.ndarray, 
     """
     grid = Grid(n_cells, arm)
     goals = sorted({grid.cell_of(b) for _, _, b in queries})
-    st = cached_store(n_cells, criterion, ga_settings_for(TREE_GA), TREE_SEED, arm, goals=goals, workers=0,
-                      settings=build_settings_for(TREE_GA))
+    st = cached_store(
+        n_cells,
+        criterion,
+        ga_settings_for(TREE_GA),
+        TREE_SEED,
+        arm,
+        goals=goals,
+        workers=0,
+        settings=build_settings_for(TREE_GA),
+    )
     planner = st.planner()
     return {name: planner.query(a, b, smooth=True).trajectory for name, a, b in queries}
 
@@ -166,16 +191,28 @@ def _stages(r) -> str:
 
 def _figure_cols(r) -> dict:
     f = r.figures
-    return {"T": f.T if f else np.nan, "E_a": f.E_a if f else np.nan, "node_energy": r.node_energy,
-            "peak_ratio": f.peak_ratio if f else np.nan}
+    return {
+        "T": f.T if f else np.nan,
+        "E_a": f.E_a if f else np.nan,
+        "node_energy": r.node_energy,
+        "peak_ratio": f.peak_ratio if f else np.nan,
+    }
 
 
 def _warm_cols(w, cold) -> dict:
     """The columns of a warm solve ``w`` against the cold solve ``cold`` of the same problem."""
     ratio = cold.iterations / max(w.iterations, 1)
-    return {"solver": w.solver, "status": w.status, "success": w.success, "iterations": w.iterations,
-            "iteration_ratio": ratio, "iteration_ratio_fail0": ratio if w.success else 0.0, "objective": w.objective,
-            "objective_gap": w.objective / cold.objective - 1.0, "solve_time": w.solve_time}
+    return {
+        "solver": w.solver,
+        "status": w.status,
+        "success": w.success,
+        "iterations": w.iterations,
+        "iteration_ratio": ratio,
+        "iteration_ratio_fail0": ratio if w.success else 0.0,
+        "objective": w.objective,
+        "objective_gap": w.objective / cold.objective - 1.0,
+        "solve_time": w.solve_time,
+    }
 
 
 def tree_sources(tree, criterion: str, arm) -> dict:
@@ -229,9 +266,14 @@ def warm_solvers(criterion: str, ipopt: CollocationSolvers, sqp: CollocationSolv
     """
     out = [WarmSolver(CollocationRun("ipopt", "warm", ipopt), nearby=True)]
     if criterion in SQP_CRITERIA:
-        out.append(WarmSolver(CollocationRun("sqp", "warm", sqp), built_repeats=0 if quick else 1,
-                              built_queries=("paper",) if quick else None,
-                              tree_sources=() if quick else ("tree-retimed",)))
+        out.append(
+            WarmSolver(
+                CollocationRun("sqp", "warm", sqp),
+                built_repeats=0 if quick else 1,
+                built_queries=("paper",) if quick else None,
+                tree_sources=() if quick else ("tree-retimed",),
+            )
+        )
     return out
 
 
@@ -311,26 +353,59 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
     for criterion in ("time", "energy"):
         t0 = time.perf_counter()
         colloc = ipopt_pool.get(arm, criterion)
-        rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
-                     "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt"})
+        rows.append(
+            {
+                "method": "collocation",
+                "criterion": criterion,
+                "row": "build",
+                "build_time": time.perf_counter() - t0,
+                "intervals": settings.intervals,
+                "torque_points": settings.torque_points,
+                "solver": "ipopt",
+            }
+        )
         t0 = time.perf_counter()
         colloc.prepare_solver("ipopt", warm=True, duals=True)  # the IPOPT of multiplier starts (other options)
-        rows.append({"method": "collocation", "criterion": criterion, "row": "build", "build_time": time.perf_counter() - t0,
-                     "intervals": settings.intervals, "torque_points": settings.torque_points, "solver": "ipopt-duals"})
+        rows.append(
+            {
+                "method": "collocation",
+                "criterion": criterion,
+                "row": "build",
+                "build_time": time.perf_counter() - t0,
+                "intervals": settings.intervals,
+                "torque_points": settings.torque_points,
+                "solver": "ipopt-duals",
+            }
+        )
         if criterion in SQP_CRITERIA:
             t0 = time.perf_counter()
             sqp = sqp_pool.get(arm, criterion)
             sqp.prepare_solver("sqp", True)
-            rows.append({"method": "collocation", "criterion": criterion, "row": "build", "solver": "sqp",
-                         "build_time": time.perf_counter() - t0, "intervals": settings.intervals,
-                         "torque_points": settings.torque_points})
+            rows.append(
+                {
+                    "method": "collocation",
+                    "criterion": criterion,
+                    "row": "build",
+                    "solver": "sqp",
+                    "build_time": time.perf_counter() - t0,
+                    "intervals": settings.intervals,
+                    "torque_points": settings.torque_points,
+                }
+            )
         cold = CollocationRun("ipopt", "cold", ipopt_pool)
         warm = warm_solvers(criterion, ipopt_pool, sqp_pool, quick)
         multistart = CollocationRun("multistart", "best", ipopt_pool, T_guesses=MULTISTART)
         t0 = time.perf_counter()
         trees = tree_answers(arm, criterion, queries)
-        rows.append({"method": "store", "criterion": criterion, "row": "build", "solver": f"cached_store {TREE_GA}",
-                     "build_time": time.perf_counter() - t0})
+        rows.append(
+            {
+                "method": "store",
+                "criterion": criterion,
+                "row": "build",
+                "solver": f"cached_store {TREE_GA}",
+                "build_time": time.perf_counter() - t0,
+            }
+        )
         for name, a, b in queries:
             problem = Problem(criterion, inverse(arm, a), inverse(arm, b), arm, start=a, goal=b)
             if name in detail:
@@ -342,21 +417,33 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                 for source, traj in warm_starts(first.trajectory, problem.q_start, problem.q_goal, arm).items():
                     for ws in warm:
                         if ws.runs_built(name):
-                            rows.append(warm_row(ws.method, replace(problem, warm_start=traj), name, source, first,
-                                                 n_again=ws.built_repeats))
+                            rows.append(
+                                warm_row(
+                                    ws.method,
+                                    replace(problem, warm_start=traj),
+                                    name,
+                                    source,
+                                    first,
+                                    n_again=ws.built_repeats,
+                                )
+                            )
                 # multipliers of a nearby query's optimum (goal NEARBY_SHIFT rad away), primal start its trajectory
                 near = colloc.solve(problem.q_start, nearby_goal(arm, problem.q_goal))
                 if near.success and near.trajectory is not None:
                     for ws in warm:
                         if ws.nearby:
                             p = replace(problem, warm_start=near.trajectory)
-                            rows.append(warm_row(ws.method, replace(p, duals=(near.lam_x, near.lam_g)), name,
-                                                 "nearby-duals", first))
+                            rows.append(
+                                warm_row(
+                                    ws.method, replace(p, duals=(near.lam_x, near.lam_g)), name, "nearby-duals", first
+                                )
+                            )
                             rows.append(warm_row(ws.method, p, name, "nearby-primal", first))
             # the store's answer: the problem between its own end configurations (the cells' representatives)
             tree = trees[name]
-            tproblem = Problem(criterion, tree.start, tree.end, arm, start=forward(arm, tree.start),
-                               goal=forward(arm, tree.end))
+            tproblem = Problem(
+                criterion, tree.start, tree.end, arm, start=forward(arm, tree.start), goal=forward(arm, tree.end)
+            )
             tname = f"{name}/cells"
             tcold_row, tcold = cold_row(cold, tproblem, tname, n_again=1)
             tcold_row["tree_T"] = tree.duration
@@ -412,8 +499,13 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
 
     if not quick:  # how far the planner's warm starts are from the optimum, and what IPOPT and the SQP make of them
         base_done = done
-        gap = start_gap_study(out_dir, TREE_PAIRS, GAP_CELLS, sqp=True,
-                              progress=(lambda d, t: progress(base_done + d, total)) if progress else None)
+        gap = start_gap_study(
+            out_dir,
+            TREE_PAIRS,
+            GAP_CELLS,
+            sqp=True,
+            progress=(lambda d, t: progress(base_done + d, total)) if progress else None,
+        )
         rows += gap_rows(gap)
     df = pd.DataFrame(rows)
     df.to_csv(out_dir / "baselines.csv", index=False)
@@ -457,8 +549,9 @@ def warm_solver_study(
         warm_c = {}
         for v, (kind, opts) in variants.items():
             key = "blocksqp" if kind == "blocksqp" else "sqp"
-            warm_c[v] = Collocation(arm, criterion, CollocationSettings(warm_solver=kind, sqp_fallback=False,
-                                                                        **{key: opts}))
+            warm_c[v] = Collocation(
+                arm, criterion, CollocationSettings(warm_solver=kind, sqp_fallback=False, **{key: opts})
+            )
         for name, _, _ in queries:
             tree = trees[name]
             cold = cold_c.solve(tree.start, tree.end)
@@ -486,9 +579,13 @@ def gap_rows(gap: pd.DataFrame) -> list[dict]:
     the one solve's time as ``solve_time_median``."""
     if gap.empty:
         return []
-    gap = gap.assign(method="collocation", criterion="time", row="start-gap",
-                     warm_from=gap["warm_from"] + "@" + gap["n_cells"].astype(str) + "cells",
-                     solve_time_median=gap["solve_time"])
+    gap = gap.assign(
+        method="collocation",
+        criterion="time",
+        row="start-gap",
+        warm_from=gap["warm_from"] + "@" + gap["n_cells"].astype(str) + "cells",
+        solve_time_median=gap["solve_time"],
+    )
     return gap.drop(columns=["solve_time"]).to_dict("records")
 
 
@@ -544,9 +641,16 @@ def start_gap_study(
                 scaled[:, 0] *= np.asarray(STRING_SCALES)
                 f_opt = np.ravel(evaluate_strings(scaled, qs, qg, arm, spec).f)
                 f_best, scale_best = float(f_opt.min()), STRING_SCALES[int(np.argmin(f_opt))]
-            per_query = {"n_cells": n_cells, "query": f"{name}/cells", "status_cold": cold.status,
-                         "iterations_cold": cold.iterations, "objective_cold": cold.objective, "ga_f": g.f,
-                         "optimum_string_f": f_best, "optimum_string_scale": scale_best}
+            per_query = {
+                "n_cells": n_cells,
+                "query": f"{name}/cells",
+                "status_cold": cold.status,
+                "iterations_cold": cold.iterations,
+                "objective_cold": cold.objective,
+                "ga_f": g.f,
+                "optimum_string_f": f_best,
+                "optimum_string_scale": scale_best,
+            }
             for source, traj in sources.items():
                 for colloc in solvers.values():
                     w = colloc.solve(tree.start, tree.end, warm_start=traj)
@@ -569,8 +673,14 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
     if "solver" not in solved:
         solved["solver"] = ""
     solved["solver"] = solved["solver"].fillna("")
-    for col in ("start_T_ratio", "objective_gap", "peak_ratio", "solve_time_median", "solver_time_median",
-                "overhead_ratio"):  # columns some row kinds lack (start_T_ratio: the full bench's start-gap rows)
+    for col in (
+        "start_T_ratio",
+        "objective_gap",
+        "peak_ratio",
+        "solve_time_median",
+        "solver_time_median",
+        "overhead_ratio",
+    ):  # columns some row kinds lack (start_T_ratio: the full bench's start-gap rows)
         if col not in solved:
             solved[col] = np.nan
     # a solve that did not succeed counts as no speed-up (the warm-start target's median)

@@ -63,8 +63,13 @@ def measure_build(n_cells: int, criterion: str, ga_settings, build_settings, wor
     }
 
 
-def polish_cost(n_pairs: int = 48, generations: tuple[int, ...] = (100, 300), n_cells: int = 256,
-                seed: int = 7, iteration_caps: tuple[int, ...] = (10,)) -> pd.DataFrame:
+def polish_cost(
+    n_pairs: int = 48,
+    generations: tuple[int, ...] = (100, 300),
+    n_cells: int = 256,
+    seed: int = 7,
+    iteration_caps: tuple[int, ...] = (10,),
+) -> pd.DataFrame:
     """Per-pair cost of the default build's two stages and the polished f per generation count and polisher.
 
     Each GA output is polished by both solvers in the same run: the compiled barrier method (the
@@ -148,18 +153,30 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
     cost.to_csv(out_dir / "polish_cost.csv", index=False)
     if progress is not None:
         progress(len(builds) + 1, len(builds) + 1)
-    summary = cost.groupby(["criterion", "generations", "polisher", "max_iter"]).agg(
-        ga_cpu_ms=("ga_cpu_ms", "median"), polish_cpu_ms=("polish_cpu_ms", "median"),
-        polish_cpu_ms_mean=("polish_cpu_ms", "mean"),
-        f_ga_rel=("f_ga_rel", "median"),
-        polish_iterations=("polish_iterations", "median"), f_polished_rel=("f_polished_rel", "median"),
-        f_polished_rel_p90=("f_polished_rel", lambda v: float(v.quantile(0.9))),
-        worse_than_ref=("f_polished_rel", lambda v: float((v > 1 + 1e-6).mean())),
-    ).reset_index()
+    summary = (
+        cost.groupby(["criterion", "generations", "polisher", "max_iter"])
+        .agg(
+            ga_cpu_ms=("ga_cpu_ms", "median"),
+            polish_cpu_ms=("polish_cpu_ms", "median"),
+            polish_cpu_ms_mean=("polish_cpu_ms", "mean"),
+            f_ga_rel=("f_ga_rel", "median"),
+            polish_iterations=("polish_iterations", "median"),
+            f_polished_rel=("f_polished_rel", "median"),
+            f_polished_rel_p90=("f_polished_rel", lambda v: float(v.quantile(0.9))),
+            worse_than_ref=("f_polished_rel", lambda v: float((v > 1 + 1e-6).mean())),
+        )
+        .reset_index()
+    )
     summary.to_csv(out_dir / "polish_cost_summary.csv", index=False)
     for _, r in summary.iterrows():
-        for m in ("ga_cpu_ms", "polish_cpu_ms", "polish_cpu_ms_mean", "polish_iterations", "f_polished_rel",
-                  "worse_than_ref"):
+        for m in (
+            "ga_cpu_ms",
+            "polish_cpu_ms",
+            "polish_cpu_ms_mean",
+            "polish_iterations",
+            "f_polished_rel",
+            "worse_than_ref",
+        ):
             out.append({"table": "default build cost per pair", "n_cells": 16 if quick else 256,
                         "variant": f"{r['criterion']}, {int(r['generations'])} generations, {r['polisher']} polish, "
                                    f"max_iter {int(r['max_iter'])}",

@@ -105,6 +105,7 @@ def throughput(quick: bool = False, progress=None) -> pd.DataFrame:
         G_ref = 20 if quick else 60
         P_ref, P_fast = 4, (16 if quick else 64)
         sr = s.with_(generations=G_ref)
+
         def ref_ga():
             evolve_reference(S.stream_states(range(P_ref)), qs[:P_ref], qg[:P_ref], ARM, spec, sr)
 
@@ -180,7 +181,7 @@ def line_start_gain(quick: bool = False) -> pd.DataFrame:
         solve_many(qs[:1], qg[:1], criterion, with_line, [0])  # warm-up (compilation, polisher build)
         walls: dict[bool, list[float]] = {True: [], False: []}
         for rep in range(1 if quick else 3):  # alternating, so drifts of a shared machine hit both alike
-            for line in ((True, False) if rep % 2 == 0 else (False, True)):
+            for line in (True, False) if rep % 2 == 0 else (False, True):
                 t0 = time.perf_counter()
                 batch = solve_many(qs, qg, criterion, with_line if line else without, list(range(P)))
                 walls[line].append(time.perf_counter() - t0)

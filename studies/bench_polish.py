@@ -89,7 +89,9 @@ def problems(arm: Arm = Arm(), n_random: int = 10, seed: int = 2026) -> list[Pro
 
 
 def _problem(arm: Arm, name: str, a, b) -> Problem:
-    return Problem(name, tuple(map(float, a)), tuple(map(float, b)), inverse(arm, np.array(a)), inverse(arm, np.array(b)))
+    return Problem(
+        name, tuple(map(float, a)), tuple(map(float, b)), inverse(arm, np.array(a)), inverse(arm, np.array(b))
+    )
 
 
 def _near_starts(rng: np.random.Generator, x: np.ndarray, k: int, sigma: float, polisher: PolisherBase) -> np.ndarray:
@@ -126,10 +128,19 @@ def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int
                     for r in results:
                         rows.append(
                             dict(
-                                polisher=name, criterion=spec.criterion, torque_term=spec.torque_term,
-                                problem=prob.name, start=kind, f_before=r.f_before, f_after=r.f_after, f_best=f_best,
+                                polisher=name,
+                                criterion=spec.criterion,
+                                torque_term=spec.torque_term,
+                                problem=prob.name,
+                                start=kind,
+                                f_before=r.f_before,
+                                f_after=r.f_after,
+                                f_best=f_best,
                                 reached_best=bool(r.f_after <= f_best * (1 + 1e-6) + 1e-12),
-                                iterations=r.iterations, time_ms=1e3 * r.time, status=r.status, success=r.success,
+                                iterations=r.iterations,
+                                time_ms=1e3 * r.time,
+                                status=r.status,
+                                success=r.success,
                             )  # fmt: skip
                         )
             done += 1
@@ -197,7 +208,9 @@ class _ReferenceSolver:
         self.lbg, self.ubg = np.concatenate(lbg), np.concatenate(ubg)
         opts = {"ipopt": {"print_level": 0, "sb": "yes", "max_iter": 1000, "tol": 1e-9}, "print_time": False}
         self.solver = ca.nlpsol("reference", "ipopt", {"x": z, "p": p, "f": obj, "g": ca.vertcat(*g)}, opts)
-        self.power = ca.Function("power", [x, p], [ca.vertcat(*[tau[k] * qdk[k, :].T for k in range(K)])]) if n_e else None
+        self.power = (
+            ca.Function("power", [x, p], [ca.vertcat(*[tau[k] * qdk[k, :].T for k in range(K)])]) if n_e else None
+        )
 
     def solve(self, x0: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, float, bool]:
         z0 = np.asarray(x0, dtype=float)
@@ -278,16 +291,32 @@ def weights_study(
                 t0 = time.perf_counter()
                 spec = FitnessSpec(criterion=criterion, weights=w, torque_term="dense", points_per_interval=S)
                 rng = np.random.default_rng([11, k])  # the same starts for every weight set
-                best, res = multistart(get_polisher(arm, spec, settings=PolishSettings()), prob.q_start, prob.q_goal, rng,
-                                      n_random=n_random)
+                best, res = multistart(
+                    get_polisher(arm, spec, settings=PolishSettings()),
+                    prob.q_start,
+                    prob.q_goal,
+                    rng,
+                    n_random=n_random,
+                )
                 b = evaluate_strings(best.x, prob.q_start, prob.q_goal, arm, spec)
                 d = dense_figures(string_trajectory(best.x, prob.q_start, prob.q_goal), arm)
                 answers.append(best.x)
                 rows.append(
                     dict(
-                        criterion=criterion, weights=label, problem=prob.name, p_start=prob.p_start, p_goal=prob.p_goal,
-                        beta=tuple(w.as_array()), points_per_interval=S, f=best.f_after, T=float(b.T), E_a_string=float(b.E_a),
-                        E_a_dense=d.E_a, f_ot=float(b.f_ot), peak_ratio=d.peak_ratio, feasible=d.feasible,
+                        criterion=criterion,
+                        weights=label,
+                        problem=prob.name,
+                        p_start=prob.p_start,
+                        p_goal=prob.p_goal,
+                        beta=tuple(w.as_array()),
+                        points_per_interval=S,
+                        f=best.f_after,
+                        T=float(b.T),
+                        E_a_string=float(b.E_a),
+                        E_a_dense=d.E_a,
+                        f_ot=float(b.f_ot),
+                        peak_ratio=d.peak_ratio,
+                        feasible=d.feasible,
                         reg_share=float(1.0 - w.mc * b.f_mc / b.f) if b.f > 0 else 0.0,
                         success_rate=float(np.mean([r.success for r in res])),
                         seconds=time.perf_counter() - t0,
@@ -308,8 +337,10 @@ def weights_study(
                 extra["T_string_min"] = ref_val
             else:
                 extra["E_string_min"] = ref_val
-                extra["E_lower_bound"] = float(abs(potential_energy(arm, prob.q_goal) - potential_energy(arm, prob.q_start)))
-            for row in rows[-len(sets):]:
+                extra["E_lower_bound"] = float(
+                    abs(potential_energy(arm, prob.q_goal) - potential_energy(arm, prob.q_start))
+                )
+            for row in rows[-len(sets) :]:
                 row.update(extra)
                 if criterion == "time":
                     xb = answers[[lab for lab, _, _ in sets].index(row["weights"])]

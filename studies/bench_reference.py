@@ -81,28 +81,48 @@ def pair_rows(arm: Arm, criterion: str, a: np.ndarray, b: np.ndarray, pair: int)
     ref_time = time.perf_counter() - t0
     rf = ref.result.figures if ref is not None and ref.result.figures is not None else None
     row = {
-        "criterion": criterion, "pair": pair, "ax": a[0], "ay": a[1], "bx": b[0], "by": b[1],
-        "single_objective": single.objective, "single_status": single.status,
+        "criterion": criterion,
+        "pair": pair,
+        "ax": a[0],
+        "ay": a[1],
+        "bx": b[0],
+        "by": b[1],
+        "single_objective": single.objective,
+        "single_status": single.status,
         "single_dense_feasible": single.dense_feasible,
         "single_peak_ratio": single.figures.peak_ratio if single.figures else math.nan,
         "single_time": single.solve_time,
-        "verified_objective": verified.objective, "verified_status": verified.status,
-        "verified_ok": bool(verified.verified), "verified_checks": len(verified.checks),
+        "verified_objective": verified.objective,
+        "verified_status": verified.status,
+        "verified_ok": bool(verified.verified),
+        "verified_checks": len(verified.checks),
         "verified_time": verified.solve_time,
-        "wide_best": wide_best, "wide_verified_starts": len(ok), "wide_time": sum(s.solve_time for s in wide.starts),
-        "default_coarse_best": sub_best, "default_best_start": best_name,
+        "wide_best": wide_best,
+        "wide_verified_starts": len(ok),
+        "wide_time": sum(s.solve_time for s in wide.starts),
+        "default_coarse_best": sub_best,
+        "default_best_start": best_name,
         "default_miss": (sub_best / wide_best - 1.0) if ok and sub else math.nan,
         "reference_objective": ref.objective if ref is not None else math.nan,
         "reference_ok": bool(ref is not None and ref.success),
         "reference_refined": bool(ref is not None and ref.refined),
         "reference_dense_feasible": bool(rf is not None and rf.feasible),
         "reference_peak_ratio": rf.peak_ratio if rf is not None else math.nan,
-        "reference_quadrature_gap": (abs(rf.E_a - ref.result.node_energy) / rf.E_a
-                                     if rf is not None and criterion == "energy" else math.nan),
+        "reference_quadrature_gap": (
+            abs(rf.E_a - ref.result.node_energy) / rf.E_a if rf is not None and criterion == "energy" else math.nan
+        ),
         "reference_time": ref_time,
     }
-    starts = [{"criterion": criterion, "pair": pair, **vars(s), "in_default": s.name in names,
-               "finds_best": bool(s.success and s.objective <= wide_best * (1 + FINDS_TOL))} for s in wide.starts]
+    starts = [
+        {
+            "criterion": criterion,
+            "pair": pair,
+            **vars(s),
+            "in_default": s.name in names,
+            "finds_best": bool(s.success and s.objective <= wide_best * (1 + FINDS_TOL)),
+        }
+        for s in wide.starts
+    ]
     return row, starts
 
 
@@ -111,9 +131,15 @@ def _job(args) -> tuple[dict, list[dict]]:
     return pair_rows(arm, criterion, a, b, pair)
 
 
-def run(out_dir: pathlib.Path, quick: bool = False, progress: Callable[[int, int], None] | None = None,
-        pairs: dict[str, int] | None = None, seed: int = 2026, workers: int | None = None,
-        arm: Arm = Arm()) -> pd.DataFrame:
+def run(
+    out_dir: pathlib.Path,
+    quick: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    pairs: dict[str, int] | None = None,
+    seed: int = 2026,
+    workers: int | None = None,
+    arm: Arm = Arm(),
+) -> pd.DataFrame:
     """Run the benchmark (module docstring) and write its CSVs into ``out_dir``; the summary rows."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -152,22 +178,27 @@ def summarise(rows: pd.DataFrame, starts: pd.DataFrame) -> pd.DataFrame:
     for criterion, g in rows.groupby("criterion", sort=False):
         st = starts[starts["criterion"] == criterion]
         finds = st.groupby("name", sort=False)["finds_best"].mean()
-        out.append({
-            "method": "reference", "row": "summary", "criterion": criterion, "pairs": len(g),
-            "single_dense_feasible_rate": float(g["single_dense_feasible"].mean()),
-            "verified_rate": float(g["verified_ok"].mean()),
-            "verified_checks_median": float(g["verified_checks"].median()),
-            "reference_ok_rate": float(g["reference_ok"].mean()),
-            "reference_dense_feasible_rate": float(g["reference_dense_feasible"].mean()),
-            "default_within_0p5pct_rate": float((g["default_miss"] <= MISS_TOL).mean()),
-            "default_miss_max": float(g["default_miss"].max()),
-            "reference_vs_wide_coarse_median": float((g["reference_objective"] / g["wide_best"]).median()),
-            "single_time_median": float(g["single_time"].median()),
-            "verified_time_median": float(g["verified_time"].median()),
-            "verified_over_single_time": float((g["verified_time"] / g["single_time"]).median()),
-            "reference_time_median": float(g["reference_time"].median()),
-            "wide_time_median": float(g["wide_time"].median()),
-            "reference_quadrature_gap_max": float(g["reference_quadrature_gap"].max()),
-            "best_start_rates": "; ".join(f"{k} {v:.2f}" for k, v in finds.sort_values(ascending=False).items()),
-        })
+        out.append(
+            {
+                "method": "reference",
+                "row": "summary",
+                "criterion": criterion,
+                "pairs": len(g),
+                "single_dense_feasible_rate": float(g["single_dense_feasible"].mean()),
+                "verified_rate": float(g["verified_ok"].mean()),
+                "verified_checks_median": float(g["verified_checks"].median()),
+                "reference_ok_rate": float(g["reference_ok"].mean()),
+                "reference_dense_feasible_rate": float(g["reference_dense_feasible"].mean()),
+                "default_within_0p5pct_rate": float((g["default_miss"] <= MISS_TOL).mean()),
+                "default_miss_max": float(g["default_miss"].max()),
+                "reference_vs_wide_coarse_median": float((g["reference_objective"] / g["wide_best"]).median()),
+                "single_time_median": float(g["single_time"].median()),
+                "verified_time_median": float(g["verified_time"].median()),
+                "verified_over_single_time": float((g["verified_time"] / g["single_time"]).median()),
+                "reference_time_median": float(g["reference_time"].median()),
+                "wide_time_median": float(g["wide_time"].median()),
+                "reference_quadrature_gap_max": float(g["reference_quadrature_gap"].max()),
+                "best_start_rates": "; ".join(f"{k} {v:.2f}" for k, v in finds.sort_values(ascending=False).items()),
+            }
+        )
     return pd.DataFrame(out)

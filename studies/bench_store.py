@@ -110,8 +110,11 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
             for smooth in (True, False):
                 lat = _latency(pl, starts, goals, smooth)
                 variant = f"{layout} {'smooth' if smooth else 'hold'}"
-                for metric, value in (("median_us", np.median(lat)), ("p99_us", np.percentile(lat, 99)),
-                                      ("mean_us", lat.mean())):
+                for metric, value in (
+                    ("median_us", np.median(lat)),
+                    ("p99_us", np.percentile(lat, 99)),
+                    ("mean_us", lat.mean()),
+                ):
                     rows.append({"table": "latency", "n_cells": n, "variant": variant, "metric": metric,
                                  "value": float(value)})  # fmt: skip
         tick()
@@ -178,8 +181,16 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
         })  # fmt: skip
     tick()
     for r in build_rows:
-        for metric in ("pairs", "wall_s", "pairs_per_s", "peak_rss_mb", "projected_full_s", "ga_feasible_rate",
-                       "smooth_feasible_rate", "retimed_duration_ratio"):
+        for metric in (
+            "pairs",
+            "wall_s",
+            "pairs_per_s",
+            "peak_rss_mb",
+            "projected_full_s",
+            "ga_feasible_rate",
+            "smooth_feasible_rate",
+            "retimed_duration_ratio",
+        ):
             if metric in r:
                 rows.append({"table": "build", "n_cells": r["n_cells"], "variant": r["variant"], "metric": metric,
                              "value": float(r[metric])})  # fmt: skip
@@ -265,9 +276,12 @@ def measure(store, n_queries: int = 20000, n_checked: int = 400, seed: int = 0) 
     out["smooth_feasible_rate"] = float(t["smooth_feasible"][mv].mean())
     out["ga_feasible_rate"] = float(t["feasible"][mv].mean())
     out["scale_p10_p50_p90_p99"] = np.percentile(t["scale"][mv], [10, 50, 90, 99]).round(3).tolist()
-    for name, red in (("unpruned_concat", Reductions.none("concat")), ("paper_concat", Reductions.paper("concat")),
-                      ("merge_absorb_morton4", Reductions("morton4", True, True, False)),
-                      ("all_concat", Reductions("concat", True, True, True))):
+    for name, red in (
+        ("unpruned_concat", Reductions.none("concat")),
+        ("paper_concat", Reductions.paper("concat")),
+        ("merge_absorb_morton4", Reductions("morton4", True, True, False)),
+        ("all_concat", Reductions("concat", True, True, True)),
+    ):
         s = store.with_reductions(red).tries.stats
         out[f"nodes_{name}"] = s["nodes"]
     out["nodes_default"] = store.tries.stats["nodes"]
@@ -311,7 +325,10 @@ def reconstruction_variants(store, n_pairs: int = 300, seed: int = 0) -> dict:
                 q4[1:-1] = 0.25 * q4[:-2] + 0.5 * q4[1:-1] + 0.25 * q4[2:]
         add("knot_per_cell_spline_4_passes", Trajectory.from_samples(tk, q4))
         for k in (9, 5):
-            add(f"resampled_{k}_spline", Trajectory.from_samples(*smooth_knots(p, g.configs, store.sample_period, 1.0, k)))
+            add(
+                f"resampled_{k}_spline",
+                Trajectory.from_samples(*smooth_knots(p, g.configs, store.sample_period, 1.0, k)),
+            )
         add("resampled_9_hermite", pchip_curve(*smooth_knots(p, g.configs, store.sample_period, 1.0, 9), "h"))
     return {f"median_scale_{k}": float(np.median(v)) for k, v in res.items()}
 

@@ -60,7 +60,6 @@ __all__ = ["run_compare", "compare_methods", "method_rows", "random_pairs", "sum
 log = logging.getLogger(__name__)
 
 
-
 def random_pairs(arm: r2opt.Arm, grid, n_cells: int, k: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
     """``k`` start/goal points uniform on the reachable disc, in distinct reachable cells (seeded per grid)."""
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(n_cells,)))
@@ -86,16 +85,21 @@ def compare_methods(settings: CompareSettings) -> list[Method]:
         methods.append(GARun(f"ga/{preset}", preset, settings.generations))
         if preset == "default":
             methods.append(GARun("ga-nopolish/default", preset, settings.generations, polish=False))
-    csettings = CollocationSettings() if settings.collocation_intervals is None else \
-        dataclasses.replace(CollocationSettings(), intervals=settings.collocation_intervals)
+    csettings = (
+        CollocationSettings()
+        if settings.collocation_intervals is None
+        else dataclasses.replace(CollocationSettings(), intervals=settings.collocation_intervals)
+    )
     solvers = CollocationSolvers(csettings)
     ga_preset = "default" if "default" in settings.presets else None
-    methods += [ReferenceRun("reference", settings.reference_settings(), ga_preset, settings.generations),
-                CollocationRun("collocation-cold", "cold", solvers),
-                CollocationRun("collocation-warm", "warm", solvers),
-                CollocationRun("collocation-best", "best", solvers),
-                RetimeRun("retime-tree", "warm-start"),
-                RetimeRun("retime-line", "line")]
+    methods += [
+        ReferenceRun("reference", settings.reference_settings(), ga_preset, settings.generations),
+        CollocationRun("collocation-cold", "cold", solvers),
+        CollocationRun("collocation-warm", "warm", solvers),
+        CollocationRun("collocation-best", "best", solvers),
+        RetimeRun("retime-tree", "warm-start"),
+        RetimeRun("retime-line", "line"),
+    ]
     return methods
 
 
@@ -105,7 +109,9 @@ def _end_offsets(arm: r2opt.Arm, traj: r2opt.Trajectory, a: np.ndarray, b: np.nd
     return {"offset_start": float(np.linalg.norm(pa - a)), "offset_goal": float(np.linalg.norm(pb - b))}
 
 
-def method_rows(method: Method, problem: Problem, seeds: int = 1, base: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+def method_rows(
+    method: Method, problem: Problem, seeds: int = 1, base: dict[str, Any] | None = None
+) -> list[dict[str, Any]]:
     """The rows of one method on one problem: one, or one per seed ``0 … seeds − 1`` for a seeded method.
 
     A row is ``base``, the method's name, seed and :class:`studies.methods.Stats`, the figure
@@ -115,10 +121,17 @@ def method_rows(method: Method, problem: Problem, seeds: int = 1, base: dict[str
     """
     spec = r2opt.FitnessSpec(criterion=problem.criterion)
     rows = []
-    for seed in (range(seeds) if getattr(method, "seeded", False) else (None,)):
+    for seed in range(seeds) if getattr(method, "seeded", False) else (None,):
         traj, stats = method.solve(problem if seed is None else dataclasses.replace(problem, seed=seed))
-        row = {**(base or {}), "method": method.name, "seed": seed, "status": stats.status,
-               "iterations": stats.iterations, "time_s": stats.time_s, "solver_time_s": stats.solver_time_s}
+        row = {
+            **(base or {}),
+            "method": method.name,
+            "seed": seed,
+            "status": stats.status,
+            "iterations": stats.iterations,
+            "time_s": stats.time_s,
+            "solver_time_s": stats.solver_time_s,
+        }
         if traj is not None:
             row.update(trajectory_row(traj, problem.arm, spec))
             if problem.start is not None and problem.goal is not None:
@@ -128,9 +141,14 @@ def method_rows(method: Method, problem: Problem, seeds: int = 1, base: dict[str
     return rows
 
 
-def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path | None = None,
-                progress: Callable[[str], Callable[[int, int], None] | None] | None = None,
-                methods: Sequence[Method] | None = None) -> dict[str, pd.DataFrame]:
+def run_compare(
+    settings: CompareSettings,
+    out_dir: Path,
+    *,
+    cache: str | Path | None = None,
+    progress: Callable[[str], Callable[[int, int], None] | None] | None = None,
+    methods: Sequence[Method] | None = None,
+) -> dict[str, pd.DataFrame]:
     """Run the compare study into ``out_dir``; returns ``compare`` and ``compare_summary`` (also written as CSV).
 
     ``methods`` defaults to :func:`compare_methods` of ``settings``. Per grid and criterion, the
@@ -157,18 +175,35 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
             planners = {}
             for preset in settings.presets:
                 gs = ga_settings_for(preset, settings.generations)
-                st = cached_store(n, crit, gs, settings.seed, goals=goals, arm=arm, workers=settings.workers,
-                                  settings=build_settings_for(preset),
-                                  directory=cache, progress=prog(f"build n_C={n} {crit} {preset}"))
+                st = cached_store(
+                    n,
+                    crit,
+                    gs,
+                    settings.seed,
+                    goals=goals,
+                    arm=arm,
+                    workers=settings.workers,
+                    settings=build_settings_for(preset),
+                    directory=cache,
+                    progress=prog(f"build n_C={n} {crit} {preset}"),
+                )
                 planners[preset] = st.planner()
             reference = "default" if "default" in planners else next(iter(planners))
             for i, (a, b) in enumerate(pairs):
                 ca, cb = grid.cell_of(a), grid.cell_of(b)
-                base = dict(pair=i, criterion=crit, n_cells=n, start_x=a[0], start_y=a[1], goal_x=b[0], goal_y=b[1],
-                            start_cell=grid.code(ca), goal_cell=grid.code(cb))
+                base = dict(
+                    pair=i,
+                    criterion=crit,
+                    n_cells=n,
+                    start_x=a[0],
+                    start_y=a[1],
+                    goal_x=b[0],
+                    goal_y=b[1],
+                    start_cell=grid.code(ca),
+                    goal_cell=grid.code(cb),
+                )
                 warm = planners[reference].query(a, b, smooth=True).trajectory
-                problem = Problem(crit, warm.start, warm.end, arm, start=a, goal=b, warm_start=warm,
-                                  planners=planners)
+                problem = Problem(crit, warm.start, warm.end, arm, start=a, goal=b, warm_start=warm, planners=planners)
                 for method in methods:
                     rows += method_rows(method, problem, settings.ga_seeds, base)
                 done += 1
@@ -179,8 +214,7 @@ def run_compare(settings: CompareSettings, out_dir: Path, *, cache: str | Path |
     table.to_csv(out_dir / "compare.csv", index=False)
     summary.to_csv(out_dir / "compare_summary.csv", index=False)
     (out_dir / "summary.md").write_text(compare_summary_md(summary, settings))
-    write_manifest(out_dir, "compare", settings_dict(settings), started,
-                   {"methods": [m.name for m in methods]})
+    write_manifest(out_dir, "compare", settings_dict(settings), started, {"methods": [m.name for m in methods]})
     return {"compare": table, "compare_summary": summary}
 
 
@@ -198,15 +232,26 @@ def summarise(table: pd.DataFrame) -> pd.DataFrame:
     best = refs[ok].groupby(keys)["value"].min().rename("best")
     t = t.join(best, on=keys)
     t["gap"] = t["value"] / t["best"] - 1.0
-    failures = (refs.assign(bad=~ok).groupby(["criterion", "n_cells"])["bad"].sum().rename("reference_failures"))
-    ref = t[t["method"] == "tree-smoothed/default"].groupby(["criterion", "n_cells"])["time_s"].median().rename("tree_time")
+    failures = refs.assign(bad=~ok).groupby(["criterion", "n_cells"])["bad"].sum().rename("reference_failures")
+    ref = (
+        t[t["method"] == "tree-smoothed/default"]
+        .groupby(["criterion", "n_cells"])["time_s"]
+        .median()
+        .rename("tree_time")
+    )
     g = t.groupby(["criterion", "n_cells", "method"], sort=False)
-    out = g.agg(rows=("f", "size"), f_median=("f", "median"),
-                f_q25=("f", lambda s: s.quantile(0.25)), f_q75=("f", lambda s: s.quantile(0.75)),
-                T_median=("T", "median"), E_a_median=("E_a_dense", "median"),
-                gap_median=("gap", "median"), gap_max=("gap", "max"),
-                feasible_rate=("feasible", lambda s: float(s.fillna(False).astype(bool).mean())),
-                time_median_s=("time_s", "median")).reset_index()
+    out = g.agg(
+        rows=("f", "size"),
+        f_median=("f", "median"),
+        f_q25=("f", lambda s: s.quantile(0.25)),
+        f_q75=("f", lambda s: s.quantile(0.75)),
+        T_median=("T", "median"),
+        E_a_median=("E_a_dense", "median"),
+        gap_median=("gap", "median"),
+        gap_max=("gap", "max"),
+        feasible_rate=("feasible", lambda s: float(s.fillna(False).astype(bool).mean())),
+        time_median_s=("time_s", "median"),
+    ).reset_index()
     out = out.join(ref, on=["criterion", "n_cells"]).join(failures, on=["criterion", "n_cells"])
     out["reference_failures"] = out["reference_failures"].fillna(0).astype(int)
     out["time_ratio_to_tree"] = out["time_median_s"] / out["tree_time"]

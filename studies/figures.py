@@ -24,8 +24,9 @@ def _pyplot():
     return plt
 
 
-def paper_figures(curves: Mapping[str, r2opt.Trajectory], arm: r2opt.Arm, out_dir: Path, prefix: str,
-                  title: str, dt: float = 2e-3) -> list[Path]:
+def paper_figures(
+    curves: Mapping[str, r2opt.Trajectory], arm: r2opt.Arm, out_dir: Path, prefix: str, title: str, dt: float = 2e-3
+) -> list[Path]:
     """Write the five figure kinds for the labelled trajectories; returns the PNG paths.
 
     Parameters

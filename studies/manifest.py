@@ -33,8 +33,13 @@ def project_commit() -> str:
     root = Path(__file__).resolve().parent.parent
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=5)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
-                               capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=root,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     if head.returncode != 0:
@@ -67,7 +72,9 @@ def machine_description() -> dict[str, Any]:
     }
 
 
-def write_manifest(out_dir: Path, study: str, settings: Any, started: float, extra: dict[str, Any] | None = None) -> Path:
+def write_manifest(
+    out_dir: Path, study: str, settings: Any, started: float, extra: dict[str, Any] | None = None
+) -> Path:
     """Write ``manifest.json`` for a finished study into ``out_dir`` and return its path."""
     data = {
         "study": study,

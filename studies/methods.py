@@ -40,9 +40,19 @@ from store import Planner
 
 from .settings import ga_settings_for
 
-__all__ = ["Problem", "Stats", "Method", "TreeAnswer", "GARun", "CollocationRun", "CollocationSolvers", "RetimeRun",
-           "ReferenceRun",
-           "median_latency", "LATENCY_REPEATS"]
+__all__ = [
+    "Problem",
+    "Stats",
+    "Method",
+    "TreeAnswer",
+    "GARun",
+    "CollocationRun",
+    "CollocationSolvers",
+    "RetimeRun",
+    "ReferenceRun",
+    "median_latency",
+    "LATENCY_REPEATS",
+]
 
 #: queries timed per tree answer (the latency is their median)
 LATENCY_REPEATS = 25
@@ -180,11 +190,22 @@ class GARun:
 
     def solve(self, problem: Problem) -> tuple[Trajectory, Stats]:
         seed = 0 if problem.seed is None else problem.seed
-        res = ga.solve(problem.q_start, problem.q_goal, problem.criterion, self.settings(), seed=seed,
-                       arm=problem.arm, configurations=True)
+        res = ga.solve(
+            problem.q_start,
+            problem.q_goal,
+            problem.criterion,
+            self.settings(),
+            seed=seed,
+            arm=problem.arm,
+            configurations=True,
+        )
         pol = getattr(res, "polish", None)
-        return res.trajectory, Stats(time_s=res.wall_time, status=(pol.status if pol is not None else "ok"),
-                                     iterations=(pol.iterations if pol is not None else None), result=res)
+        return res.trajectory, Stats(
+            time_s=res.wall_time,
+            status=(pol.status if pol is not None else "ok"),
+            iterations=(pol.iterations if pol is not None else None),
+            result=res,
+        )
 
 
 class CollocationSolvers:
@@ -237,9 +258,14 @@ class CollocationRun:
         else:
             warm = () if problem.warm_start is None else (problem.warm_start,)
             r = colloc.solve_best(qs, qg, T_guesses=self.T_guesses, warm_starts=warm)
-        return r.trajectory, Stats(time_s=r.total_solve_time, status=r.status, iterations=r.iterations,
-                                   solver_time_s=r.solver_time, extra={"success": r.success, "objective": r.objective},
-                                   result=r)
+        return r.trajectory, Stats(
+            time_s=r.total_solve_time,
+            status=r.status,
+            iterations=r.iterations,
+            solver_time_s=r.solver_time,
+            extra={"success": r.success, "objective": r.objective},
+            result=r,
+        )
 
 
 @dataclass(frozen=True)
@@ -269,8 +295,9 @@ class RetimeRun:
         else:
             path = straight_line(problem.q_start, problem.q_goal)
         r = retime(path, problem.arm, self.settings)
-        return r.trajectory, Stats(time_s=r.solve_time, status=r.status, solver_time_s=r.solver_time,
-                                   extra={"success": r.success}, result=r)
+        return r.trajectory, Stats(
+            time_s=r.solve_time, status=r.status, solver_time_s=r.solver_time, extra={"success": r.success}, result=r
+        )
 
 
 @dataclass(frozen=True)
@@ -294,14 +321,30 @@ class ReferenceRun:
         warm = []
         if self.ga_preset is not None:
             gs = ga_settings_for(self.ga_preset, self.generations)
-            res = ga.solve(problem.q_start, problem.q_goal, problem.criterion, gs, seed=0, arm=problem.arm,
-                           configurations=True)
+            res = ga.solve(
+                problem.q_start, problem.q_goal, problem.criterion, gs, seed=0, arm=problem.arm, configurations=True
+            )
             warm.append(res.trajectory)
-        ref = reference(problem.q_start, problem.q_goal, problem.criterion, problem.arm, self.settings,
-                        warm_starts=tuple(warm), configurations=True)
+        ref = reference(
+            problem.q_start,
+            problem.q_goal,
+            problem.criterion,
+            problem.arm,
+            self.settings,
+            warm_starts=tuple(warm),
+            configurations=True,
+        )
         r = ref.result
-        return r.trajectory, Stats(time_s=time.perf_counter() - t0, status=r.status, iterations=r.iterations,
-                                   solver_time_s=r.solver_time,
-                                   extra={"success": ref.success, "objective": ref.objective,
-                                          "best_start": ref.best_start, "refined": ref.refined},
-                                   result=ref)
+        return r.trajectory, Stats(
+            time_s=time.perf_counter() - t0,
+            status=r.status,
+            iterations=r.iterations,
+            solver_time_s=r.solver_time,
+            extra={
+                "success": ref.success,
+                "objective": ref.objective,
+                "best_start": ref.best_start,
+                "refined": ref.refined,
+            },
+            result=ref,
+        )

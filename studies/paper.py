@@ -52,22 +52,51 @@ def table1(cells, start, goal, arm: r2opt.Arm) -> pd.DataFrame:
         a = grid.representative(grid.cell_of(np.asarray(start)))
         b = grid.representative(grid.cell_of(np.asarray(goal)))
         pa, pb = PV.TABLE1.get(n, ((np.nan, np.nan), (np.nan, np.nan)))
-        rows.append(dict(n_cells=n, A_x=a[0], A_y=a[1], B_x=b[0], B_y=b[1],
-                         paper_A_x=pa[0], paper_A_y=pa[1], paper_B_x=pb[0], paper_B_y=pb[1],
-                         code_A=grid.code(grid.cell_of(np.asarray(start))),
-                         code_B=grid.code(grid.cell_of(np.asarray(goal)))))
-    rows.append(dict(n_cells=None, A_x=start[0], A_y=start[1], B_x=goal[0], B_y=goal[1],
-                     paper_A_x=PV.TABLE1[None][0][0], paper_A_y=PV.TABLE1[None][0][1],
-                     paper_B_x=PV.TABLE1[None][1][0], paper_B_y=PV.TABLE1[None][1][1], code_A="", code_B=""))
+        rows.append(
+            dict(
+                n_cells=n,
+                A_x=a[0],
+                A_y=a[1],
+                B_x=b[0],
+                B_y=b[1],
+                paper_A_x=pa[0],
+                paper_A_y=pa[1],
+                paper_B_x=pb[0],
+                paper_B_y=pb[1],
+                code_A=grid.code(grid.cell_of(np.asarray(start))),
+                code_B=grid.code(grid.cell_of(np.asarray(goal))),
+            )
+        )
+    rows.append(
+        dict(
+            n_cells=None,
+            A_x=start[0],
+            A_y=start[1],
+            B_x=goal[0],
+            B_y=goal[1],
+            paper_A_x=PV.TABLE1[None][0][0],
+            paper_A_y=PV.TABLE1[None][0][1],
+            paper_B_x=PV.TABLE1[None][1][0],
+            paper_B_y=PV.TABLE1[None][1][1],
+            code_A="",
+            code_B="",
+        )
+    )
     df = pd.DataFrame(rows)
-    df["max_abs_diff"] = np.nanmax(np.abs(df[["A_x", "A_y", "B_x", "B_y"]].to_numpy(float)
-                                          - df[["paper_A_x", "paper_A_y", "paper_B_x", "paper_B_y"]].to_numpy(float)), axis=1)
+    df["max_abs_diff"] = np.nanmax(
+        np.abs(
+            df[["A_x", "A_y", "B_x", "B_y"]].to_numpy(float)
+            - df[["paper_A_x", "paper_A_y", "paper_B_x", "paper_B_y"]].to_numpy(float)
+        ),
+        axis=1,
+    )
     df["n_cells"] = df["n_cells"].astype("Int64")
     return df
 
 
-def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | None = None,
-              progress: ProgressFactory | None = None) -> dict[str, pd.DataFrame]:
+def run_paper(
+    settings: PaperSettings, out_dir: Path, *, cache: str | Path | None = None, progress: ProgressFactory | None = None
+) -> dict[str, pd.DataFrame]:
     """Run the paper study into ``out_dir``; returns its tables by name (also written as CSV).
 
     Every solve, store and score uses ``settings.arm``.
@@ -93,18 +122,36 @@ def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | Non
             t0 = time.perf_counter()
             cont = ga.solve(A, B, criterion, gs, seed=settings.seed, arm=arm)
             base = dict(criterion=criterion, preset=preset)
-            rows.append({**base, "n_cells": None, "case": "continuous", "reconstruction": "ga",
-                         **trajectory_row(cont.trajectory, arm, spec), "time_s": time.perf_counter() - t0,
-                         "paper_f": PV.FITNESS[criterion][None], "paper_dt": PV.DT[criterion],
-                         "cells_visited": None})
+            rows.append(
+                {
+                    **base,
+                    "n_cells": None,
+                    "case": "continuous",
+                    "reconstruction": "ga",
+                    **trajectory_row(cont.trajectory, arm, spec),
+                    "time_s": time.perf_counter() - t0,
+                    "paper_f": PV.FITNESS[criterion][None],
+                    "paper_dt": PV.DT[criterion],
+                    "cells_visited": None,
+                }
+            )
             seeds[f"{criterion}/{preset}/continuous"] = settings.seed
             curves = {"n_C=∞ (GA)": cont.trajectory}
             for n in settings.cells:
                 grid = Grid(n, arm)
                 goal_cell = grid.cell_of(B)
-                st = cached_store(n, criterion, gs, settings.seed, goals=[goal_cell], arm=arm,
-                                  workers=settings.workers, directory=cache, settings=build_settings_for(preset),
-                                  progress=prog(f"build n_C={n} {criterion} {preset}"))
+                st = cached_store(
+                    n,
+                    criterion,
+                    gs,
+                    settings.seed,
+                    goals=[goal_cell],
+                    arm=arm,
+                    workers=settings.workers,
+                    directory=cache,
+                    settings=build_settings_for(preset),
+                    progress=prog(f"build n_C={n} {criterion} {preset}"),
+                )
                 planner = st.planner()
                 for recon, smooth in (("paper", False), ("smoothed", True)):
                     t0 = time.perf_counter()
@@ -112,14 +159,31 @@ def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | Non
                     latency = time.perf_counter() - t0
                     traj = ans.trajectory
                     brk = PV.TORQUE_BREAKS[criterion].get(n, (np.nan, np.nan))
-                    rows.append({**base, "n_cells": n, "case": "tree", "reconstruction": recon,
-                                 **trajectory_row(traj, arm, spec), "time_s": latency,
-                                 "paper_f": PV.FITNESS[criterion].get(n, np.nan), "paper_dt": np.nan,
-                                 "paper_tau1_break": brk[0], "paper_t_break": brk[1],
-                                 "cells_visited": len(ans.cells)})
+                    rows.append(
+                        {
+                            **base,
+                            "n_cells": n,
+                            "case": "tree",
+                            "reconstruction": recon,
+                            **trajectory_row(traj, arm, spec),
+                            "time_s": latency,
+                            "paper_f": PV.FITNESS[criterion].get(n, np.nan),
+                            "paper_dt": np.nan,
+                            "paper_tau1_break": brk[0],
+                            "paper_t_break": brk[1],
+                            "cells_visited": len(ans.cells),
+                        }
+                    )
                     eec = r2opt.energy_error_criteria(traj, cont.trajectory, arm)
-                    eec_rows.append({**base, "n_cells": n, "reconstruction": recon, **eec,
-                                     **{f"paper_{k}": PV.ENERGY_ERRORS[criterion][k].get(n, np.nan) for k in eec}})
+                    eec_rows.append(
+                        {
+                            **base,
+                            "n_cells": n,
+                            "reconstruction": recon,
+                            **eec,
+                            **{f"paper_{k}": PV.ENERGY_ERRORS[criterion][k].get(n, np.nan) for k in eec},
+                        }
+                    )
                     if smooth:
                         curves[f"n_C={n}"] = traj
             if settings.figures:
@@ -132,8 +196,17 @@ def run_paper(settings: PaperSettings, out_dir: Path, *, cache: str | Path | Non
     for name, df in tables.items():
         df.to_csv(out_dir / f"{name}.csv", index=False)
     (out_dir / "summary.md").write_text(paper_summary(tables, settings, figures))
-    write_manifest(out_dir, "paper", settings_dict(settings), started,
-                   {"seeds": seeds, "figures": figures, "arm": arm.to_dict(),
-                    "ga_settings": {p: settings_dict(ga_settings_for(p, settings.generations)) for p in settings.presets}})
+    write_manifest(
+        out_dir,
+        "paper",
+        settings_dict(settings),
+        started,
+        {
+            "seeds": seeds,
+            "figures": figures,
+            "arm": arm.to_dict(),
+            "ga_settings": {p: settings_dict(ga_settings_for(p, settings.generations)) for p in settings.presets},
+        },
+    )
     log.info("paper study written to %s", out_dir)
     return tables

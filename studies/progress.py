@@ -22,8 +22,9 @@ class ProgressBar:
     draws only on a terminal, so logs, pipes and tests stay quiet; ``True``/``False`` force it.
     """
 
-    def __init__(self, label: str, stream: TextIO | None = None, disable: bool | None = None,
-                 interval: float = 0.2) -> None:
+    def __init__(
+        self, label: str, stream: TextIO | None = None, disable: bool | None = None, interval: float = 0.2
+    ) -> None:
         self.label = label
         self.stream = stream if stream is not None else sys.stderr
         self.disable = disable
@@ -32,8 +33,16 @@ class ProgressBar:
 
     def __call__(self, done: int, total: int) -> None:
         if self._bar is None:
-            self._bar = tqdm(total=total, initial=done, desc=self.label, file=self.stream, disable=self.disable,
-                             mininterval=self.interval, dynamic_ncols=True, leave=True)
+            self._bar = tqdm(
+                total=total,
+                initial=done,
+                desc=self.label,
+                file=self.stream,
+                disable=self.disable,
+                mininterval=self.interval,
+                dynamic_ncols=True,
+                leave=True,
+            )
         bar = self._bar
         if bar.total != total:
             bar.total = total

@@ -103,9 +103,11 @@ def provenance(manifest: dict) -> str:
     """One line naming the run a summary comes from, from its ``manifest.json`` (settings and commit)."""
     s = manifest.get("settings", {})
     gens = s.get("generations")
-    return (f"*`r2opt study compare`: {s.get('pairs')} pairs per grid, n_C ∈ {{{', '.join(map(str, s.get('cells', [])))}}}, "
-            f"{s.get('ga_seeds')} GA seeds, {'each preset’s generations' if gens is None else f'{gens} generations'}, "
-            f"seed {s.get('seed')}; commit {str(manifest.get('commit', '?'))[:7]}.*\n")
+    return (
+        f"*`r2opt study compare`: {s.get('pairs')} pairs per grid, n_C ∈ {{{', '.join(map(str, s.get('cells', [])))}}}, "
+        f"{s.get('ga_seeds')} GA seeds, {'each preset’s generations' if gens is None else f'{gens} generations'}, "
+        f"seed {s.get('seed')}; commit {str(manifest.get('commit', '?'))[:7]}.*\n"
+    )
 
 
 def replace_between_markers(text: str, table: str) -> str:

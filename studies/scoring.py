@@ -15,8 +15,20 @@ import r2opt
 __all__ = ["FIGURE_COLUMNS", "samples_table", "trajectory_row"]
 
 FIGURE_COLUMNS: tuple[str, ...] = (
-    "f", *r2opt.PART_NAMES, "T", "E_a", "dt", "E_a_dense", "peak_ratio1", "peak_ratio2",
-    "tau1_peak", "t_peak1", "tau2_peak", "t_peak2", "excess_max", "feasible",
+    "f",
+    *r2opt.PART_NAMES,
+    "T",
+    "E_a",
+    "dt",
+    "E_a_dense",
+    "peak_ratio1",
+    "peak_ratio2",
+    "tau1_peak",
+    "t_peak1",
+    "tau2_peak",
+    "t_peak2",
+    "excess_max",
+    "feasible",
 )
 
 
@@ -30,9 +42,15 @@ def trajectory_row(traj: r2opt.Trajectory, arm: r2opt.Arm, spec: r2opt.FitnessSp
     row: dict[str, Any] = {k: float(np.asarray(v)) for k, v in fb.as_dict().items()}
     row["dt"] = traj.duration / spec.n
     row.update(
-        E_a_dense=dense.E_a, peak_ratio1=dense.peak_ratio1, peak_ratio2=dense.peak_ratio2,
-        tau1_peak=dense.tau1_peak, t_peak1=dense.t_peak1, tau2_peak=dense.tau2_peak, t_peak2=dense.t_peak2,
-        excess_max=dense.excess_max, feasible=dense.feasible,
+        E_a_dense=dense.E_a,
+        peak_ratio1=dense.peak_ratio1,
+        peak_ratio2=dense.peak_ratio2,
+        tau1_peak=dense.tau1_peak,
+        t_peak1=dense.t_peak1,
+        tau2_peak=dense.tau2_peak,
+        t_peak2=dense.t_peak2,
+        excess_max=dense.excess_max,
+        feasible=dense.feasible,
     )
     return row
 
@@ -44,5 +62,6 @@ def samples_table(traj: r2opt.Trajectory, arm: r2opt.Arm, dt: float = 0.01):
     s = traj.sample(dt)
     tau = r2opt.inverse_dynamics(arm, s.q, s.qd, s.qdd)
     p = r2opt.forward(arm, s.q)
-    return pd.DataFrame({"t": s.t, "q1": s.q[:, 0], "q2": s.q[:, 1], "x": p[:, 0], "y": p[:, 1],
-                         "tau1": tau[:, 0], "tau2": tau[:, 1]})
+    return pd.DataFrame(
+        {"t": s.t, "q1": s.q[:, 0], "q2": s.q[:, 1], "x": p[:, 0], "y": p[:, 1], "tau1": tau[:, 0], "tau2": tau[:, 1]}
+    )

@@ -25,8 +25,17 @@ from ga import GASettings
 from r2opt import Arm
 from store import BuildSettings
 
-__all__ = ["PaperSettings", "CompareSettings", "BenchSettings", "PRESETS", "arm_from_table", "build_settings_for",
-           "ga_settings_for", "load_settings", "settings_dict"]
+__all__ = [
+    "PaperSettings",
+    "CompareSettings",
+    "BenchSettings",
+    "PRESETS",
+    "arm_from_table",
+    "build_settings_for",
+    "ga_settings_for",
+    "load_settings",
+    "settings_dict",
+]
 
 #: the GA presets of the studies: "plain" = the paper's GA as published, "default" = r2opt's
 PRESETS: tuple[str, ...] = ("plain", "default")
@@ -132,7 +141,7 @@ class PaperSettings:
         _check_common(self)
 
     @classmethod
-    def quick(cls, **kw: Any) -> "PaperSettings":
+    def quick(cls, **kw: Any) -> PaperSettings:
         return cls(**{"cells": (4, 16), "generations": 40, **kw})
 
 
@@ -176,9 +185,19 @@ class CompareSettings:
         )
 
     @classmethod
-    def quick(cls, **kw: Any) -> "CompareSettings":
-        return cls(**{"pairs": 2, "cells": (4, 16), "ga_seeds": 2, "generations": 40, "reference_intervals": 20,
-                      "reference_fine_intervals": 30, "reference_detours": False, **kw})
+    def quick(cls, **kw: Any) -> CompareSettings:
+        return cls(
+            **{
+                "pairs": 2,
+                "cells": (4, 16),
+                "ga_seeds": 2,
+                "generations": 40,
+                "reference_intervals": 20,
+                "reference_fine_intervals": 30,
+                "reference_detours": False,
+                **kw,
+            }
+        )
 
 
 @dataclass(frozen=True)
@@ -195,7 +214,7 @@ class BenchSettings:
                 raise ValueError(f"components: unknown benchmark {c!r}")
 
     @classmethod
-    def quick(cls, **kw: Any) -> "BenchSettings":
+    def quick(cls, **kw: Any) -> BenchSettings:
         return cls(**{"quick_components": True, **kw})
 
 
@@ -218,8 +237,13 @@ def _study_arm(path: Path, section: str, top: Any, own: Any) -> Arm:
     return arm_from_table(merged, f"{path}: [{section}.arm]" if own is not None else f"{path}: [arm]")
 
 
-def load_settings(cls: type[S], toml_path: str | Path | None, section: str, quick: bool = False,
-                  overrides: Mapping[str, Any] | None = None) -> S:
+def load_settings(
+    cls: type[S],
+    toml_path: str | Path | None,
+    section: str,
+    quick: bool = False,
+    overrides: Mapping[str, Any] | None = None,
+) -> S:
     """Settings of ``cls`` from its defaults (or ``quick()``), a TOML table and explicit overrides."""
     names = {f.name for f in fields(cls)}
     values: dict[str, Any] = {}
@@ -234,7 +258,9 @@ def load_settings(cls: type[S], toml_path: str | Path | None, section: str, quic
         table = dict(data.get(section, {}))
         unknown = sorted(set(table) - names)
         if unknown:
-            raise ValueError(f"{path}: unknown keys in [{section}]: {', '.join(unknown)} (known: {', '.join(sorted(names))})")
+            raise ValueError(
+                f"{path}: unknown keys in [{section}]: {', '.join(unknown)} (known: {', '.join(sorted(names))})"
+            )
         if "arm" in names and ("arm" in data or "arm" in table):
             values["arm"] = _study_arm(path, section, data.get("arm"), table.pop("arm", None))
         values.update({k: _coerce(v) for k, v in table.items()})

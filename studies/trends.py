@@ -20,11 +20,19 @@ def fitness_trend(fitness: pd.DataFrame) -> pd.DataFrame:
     for (crit, preset, recon), g in tree.groupby(["criterion", "preset", "reconstruction"], sort=False):
         g = g.sort_values("n_cells")
         f = g["f"].to_numpy(float)
-        cont = fitness[(fitness["case"] == "continuous") & (fitness["criterion"] == crit) & (fitness["preset"] == preset)]
-        out.append(dict(criterion=crit, preset=preset, reconstruction=recon,
-                        cells=",".join(str(int(c)) for c in g["n_cells"]),
-                        f=",".join(f"{v:.4g}" for v in f),
-                        monotone=bool(np.all(np.diff(f) <= 0)),
-                        falls_overall=bool(f[-1] < f[0]) if len(f) > 1 else False,
-                        f_continuous=float(cont["f"].iloc[0]) if len(cont) else np.nan))
+        cont = fitness[
+            (fitness["case"] == "continuous") & (fitness["criterion"] == crit) & (fitness["preset"] == preset)
+        ]
+        out.append(
+            dict(
+                criterion=crit,
+                preset=preset,
+                reconstruction=recon,
+                cells=",".join(str(int(c)) for c in g["n_cells"]),
+                f=",".join(f"{v:.4g}" for v in f),
+                monotone=bool(np.all(np.diff(f) <= 0)),
+                falls_overall=bool(f[-1] < f[0]) if len(f) > 1 else False,
+                f_continuous=float(cont["f"].iloc[0]) if len(cont) else np.nan,
+            )
+        )
     return pd.DataFrame(out)

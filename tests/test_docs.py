@@ -51,9 +51,9 @@ FORBIDDEN_IN_DOCS: dict[str, str] = {
 
 #: legitimate technical uses, matched where a forbidden word is found (the text around the hit)
 ALLOWED: tuple[str, ...] = (
-    r"before_polish",           # GAResult.breakdown_before_polish
-    r"f[_ ]before",             # PolishResult.f_before: f of the string the polish starts from
-    r"before pytest",           # make test lints before it tests
+    r"before_polish",  # GAResult.breakdown_before_polish
+    r"f[_ ]before",  # PolishResult.f_before: f of the string the polish starts from
+    r"before pytest",  # make test lints before it tests
     r"rounds? of (a|the) (solver|search)",
 )
 
@@ -67,8 +67,11 @@ def _blocks(path: Path) -> list[tuple[str, str]]:
 def _prose_of_python(path: Path) -> list[tuple[int, str]]:
     """(line, text) of every comment and docstring of a Python file."""
     src = path.read_text()
-    out = [(tok.start[0], tok.string) for tok in tokenize.generate_tokens(io.StringIO(src).readline)
-           if tok.type == tokenize.COMMENT]
+    out = [
+        (tok.start[0], tok.string)
+        for tok in tokenize.generate_tokens(io.StringIO(src).readline)
+        if tok.type == tokenize.COMMENT
+    ]
     for node in ast.walk(ast.parse(src)):
         if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
             doc = ast.get_docstring(node, clean=False)
@@ -94,7 +97,7 @@ def forbidden_hits(text: str, docs: bool = True) -> list[str]:
     patterns = {**FORBIDDEN, **FORBIDDEN_IN_DOCS} if docs else FORBIDDEN
     for pattern, name in patterns.items():
         for m in re.finditer(pattern, text, re.I):
-            around = text[max(0, m.start() - 20):m.end() + 20]
+            around = text[max(0, m.start() - 20) : m.end() + 20]
             if not any(re.search(a, around, re.I) for a in ALLOWED):
                 hits.append(f"{name}: …{around.strip()}…".replace("\n", " "))
     return hits

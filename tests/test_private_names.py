@@ -29,13 +29,23 @@ def _private_imports(path: Path, own: str) -> list[str]:
 
 @pytest.mark.parametrize("package", PACKAGES)
 def test_no_private_name_crosses_a_package_line(package):
-    bad = {str(p.relative_to(ROOT)): f for p in sorted((ROOT / package).rglob("*.py")) if (f := _private_imports(p, package))}
+    bad = {
+        str(p.relative_to(ROOT)): f
+        for p in sorted((ROOT / package).rglob("*.py"))
+        if (f := _private_imports(p, package))
+    }
     assert not bad, bad
 
 
 def test_the_check_finds_a_private_import(tmp_path):
     src = tmp_path / "m.py"
-    src.write_text("from r2opt._spline import clamped_spline\nfrom r2opt.dense_fast import _eval_piece, piece_bounds\n"
-                   "import r2opt._kernel_ops\nfrom r2opt import Arm\n")
-    assert _private_imports(src, "store") == ["1 r2opt._spline", "2 r2opt.dense_fast._eval_piece", "3 r2opt._kernel_ops"]
+    src.write_text(
+        "from r2opt._spline import clamped_spline\nfrom r2opt.dense_fast import _eval_piece, piece_bounds\n"
+        "import r2opt._kernel_ops\nfrom r2opt import Arm\n"
+    )
+    assert _private_imports(src, "store") == [
+        "1 r2opt._spline",
+        "2 r2opt.dense_fast._eval_piece",
+        "3 r2opt._kernel_ops",
+    ]
     assert _private_imports(src, "r2opt") == []

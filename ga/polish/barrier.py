@@ -115,8 +115,21 @@ class BarrierPolisher(PolisherBase):
         d = self._data
         out = np.empty_like(x)
         code, iterations, objective = barrier_solve(
-            x, p[:2].copy(), p[2:].copy(), self._x_lo, self._x_hi, d.prm, d.amom, d.coef, d.W0, d.W1, d.W2, d.w, d.lim,
-            self._opt, out,
+            x,
+            p[:2].copy(),
+            p[2:].copy(),
+            self._x_lo,
+            self._x_hi,
+            d.prm,
+            d.amom,
+            d.coef,
+            d.W0,
+            d.W1,
+            d.W2,
+            d.w,
+            d.lim,
+            self._opt,
+            out,
         )
         return STATUS[int(code)], int(iterations), out, float(objective)
 

@@ -344,7 +344,9 @@ def barrier_solve(x0, qs, qg, lo, hi, prm, amom, coef, W0, W1, W2, w, lim, opt, 
                 ut[i] = max(u[i] + alpha * du[i], slack_floor(C[i, 0], lim[i], w[i], mu))
             _slacks(C[:, 0], ut, lim, sat, sbt)
             psi1 = _psi(phi[0], ut, w, sat, sbt, xt, lo, hi, mu)
-            if psi1 <= psi0 + 1e-4 * alpha * slope or (abs(psi1 - psi0) <= 1e-15 * max(1.0, abs(psi0)) and psi1 < np.inf):
+            if psi1 <= psi0 + 1e-4 * alpha * slope or (
+                abs(psi1 - psi0) <= 1e-15 * max(1.0, abs(psi0)) and psi1 < np.inf
+            ):
                 accepted = True
                 break
             alpha *= 0.5

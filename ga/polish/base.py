@@ -63,7 +63,9 @@ class PolisherBase:
     def _check(self, x: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(x, dtype=float)
         if x.shape != (self.spec.string_length,):
-            raise ValueError(f"a string must have shape ({self.spec.string_length},) for m = {self.spec.m}, got {x.shape}")
+            raise ValueError(
+                f"a string must have shape ({self.spec.string_length},) for m = {self.spec.m}, got {x.shape}"
+            )
         if not np.isfinite(x).all():
             raise ValueError("the string to polish has NaN or inf entries")
         p = np.concatenate([np.asarray(q_start, dtype=float).reshape(-1), np.asarray(q_goal, dtype=float).reshape(-1)])
@@ -90,7 +92,9 @@ class PolisherBase:
         """
         x = np.asarray(x, dtype=float)
         if x.shape != (self.spec.string_length,):
-            raise ValueError(f"a string must have shape ({self.spec.string_length},) for m = {self.spec.m}, got {x.shape}")
+            raise ValueError(
+                f"a string must have shape ({self.spec.string_length},) for m = {self.spec.m}, got {x.shape}"
+            )
         return self.polish_many(x[None], q_start, q_goal)[0]
 
     def polish_many(self, X: np.ndarray, q_start: np.ndarray, q_goal: np.ndarray) -> list[PolishResult]:

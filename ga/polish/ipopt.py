@@ -127,12 +127,12 @@ def _transcribe(arm: Arm, spec: FitnessSpec, x, qs, qg):
 
     m, n = spec.m, spec.n
     dt = x[0]
-    Q = [qs] + [x[1 + 2 * j : 3 + 2 * j] for j in range(m)] + [qg]     # q^0 … q^n, 2x1 each
+    Q = [qs] + [x[1 + 2 * j : 3 + 2 * j] for j in range(m)] + [qg]  # q^0 … q^n, 2x1 each
     zero = ca.SX.zeros(2, 1)
-    dQ = [Q[j] - Q[j - 1] for j in range(1, n + 1)]                   # Δq^1 … Δq^n
-    v = [dq / dt for dq in dQ]                                        # v^1 … v^n
-    vpad = [zero] + v + [zero]                                        # v^0 … v^{n+1}
-    a = [(vpad[j + 1] - vpad[j]) / dt for j in range(n + 1)]          # a^0 … a^n
+    dQ = [Q[j] - Q[j - 1] for j in range(1, n + 1)]  # Δq^1 … Δq^n
+    v = [dq / dt for dq in dQ]  # v^1 … v^n
+    vpad = [zero] + v + [zero]  # v^0 … v^{n+1}
+    a = [(vpad[j + 1] - vpad[j]) / dt for j in range(n + 1)]  # a^0 … a^n
     w = [zero] + [0.5 * (vpad[j] + vpad[j + 1]) for j in range(1, n)] + [zero]
     tau = [inverse_dynamics(arm, Q[j], w[j], a[j]) for j in range(n + 1)]
 
@@ -146,11 +146,11 @@ def _transcribe(arm: Arm, spec: FitnessSpec, x, qs, qg):
 
     tau_max = np.array(arm.tau_max, dtype=float)
     if spec.torque_term == "paper":
-        samples = tau[1:-1]                                           # j = 1 … m
+        samples = tau[1:-1]  # j = 1 … m
         out["ot_scale"] = 1.0
     else:
         _, W0, W1, W2 = spline_stencil(n, spec.points_per_interval)
-        Qm = ca.horzcat(*Q).T                                         # (n+1) x 2
+        Qm = ca.horzcat(*Q).T  # (n+1) x 2
         qk, qdk, qddk = ca.mtimes(ca.DM(W0), Qm), ca.mtimes(ca.DM(W1), Qm) / dt, ca.mtimes(ca.DM(W2), Qm) / (dt * dt)
         samples = [inverse_dynamics(arm, qk[k, :].T, qdk[k, :].T, qddk[k, :].T) for k in range(W0.shape[0])]
         out["ot_scale"] = 1.0 / (spec.points_per_interval + 1)
@@ -283,13 +283,20 @@ class Polisher(PolisherBase):
 
     def _solve(self, x: np.ndarray, p: np.ndarray) -> tuple[str, int, np.ndarray | None, float]:
         try:
-            sol = self._solver(x0=self._start_point(x, p), p=p, lbx=self._lbz, ubx=self._ubz, lbg=self._lbg, ubg=self._ubg)
+            sol = self._solver(
+                x0=self._start_point(x, p), p=p, lbx=self._lbz, ubx=self._ubz, lbg=self._lbg, ubg=self._ubg
+            )
         except RuntimeError as exc:  # CasADi raises on errors it cannot turn into a status
             log.warning("IPOPT polish failed: %s", exc)
             return f"Exception: {exc}", 0, None, float("nan")
         stats = self._solver.stats()
         z = np.asarray(sol["x"], dtype=float).ravel()
-        return str(stats.get("return_status", "unknown")), int(stats.get("iter_count", 0)), z[self._layout.x], float(sol["f"])
+        return (
+            str(stats.get("return_status", "unknown")),
+            int(stats.get("iter_count", 0)),
+            z[self._layout.x],
+            float(sol["f"]),
+        )
 
     def __repr__(self) -> str:
         return f"Polisher({self.arm!r}, {self.spec!r}, dt_bounds={self.dt_bounds}, settings={self.settings!r})"

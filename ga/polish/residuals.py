@@ -316,7 +316,7 @@ def residual_jacobian(x, qs, qg, prm, W0, W1, W2, C, gphi, J, Q, T):
             if d > 0.0:
                 gd0 = -(dx * jx_p1 + dy * jy_p1) / d  # ∂d_j/∂Q_{j−1}
                 gd1 = -(dx * jx_p2 + dy * jy_p2) / d
-                gd2 = (dx * jx1 + dy * jy1) / d        # ∂d_j/∂Q_j
+                gd2 = (dx * jx1 + dy * jy1) / d  # ∂d_j/∂Q_j
                 gd3 = (dx * jx2 + dy * jy2) / d
             else:
                 gd0, gd1, gd2, gd3 = 0.0, 0.0, 0.0, 0.0

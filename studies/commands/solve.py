@@ -15,11 +15,20 @@ from studies.scoring import samples_table, trajectory_row
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("solve", help="solve one problem with the GA, collocation or TOPP-RA and print its figures")
-    p.add_argument("--from", dest="start", type=str, default="-1.0,-0.2",
-                   help="start point X,Y (default: Table 1's A; write --from=-1,-0.2 when X is negative)")
+    p.add_argument(
+        "--from",
+        dest="start",
+        type=str,
+        default="-1.0,-0.2",
+        help="start point X,Y (default: Table 1's A; write --from=-1,-0.2 when X is negative)",
+    )
     p.add_argument("--to", dest="goal", type=str, default="1.4,1.4", help="goal point X,Y (default: Table 1's B)")
-    p.add_argument("--method", choices=("ga", "collocation", "retime"), default="ga",
-                   help="ga: the GA; collocation: CasADi/IPOPT; retime: TOPP-RA along the straight joint line")
+    p.add_argument(
+        "--method",
+        choices=("ga", "collocation", "retime"),
+        default="ga",
+        help="ga: the GA; collocation: CasADi/IPOPT; retime: TOPP-RA along the straight joint line",
+    )
     p.add_argument("--criterion", choices=("time", "energy"), default="time")
     p.add_argument("--branch", type=int, choices=(1, -1), default=1, help="elbow branch of both ends")
     g = p.add_argument_group("ga")
@@ -47,12 +56,24 @@ def _solve_ga(args: argparse.Namespace, qa, qb, arm: r2opt.Arm) -> tuple[r2opt.T
     if args.no_polish:
         settings = dataclasses.replace(settings, polish=False)
     r = ga.solve(qa, qb, args.criterion, settings, seed=args.seed, arm=arm, configurations=True)
-    info = {"preset": args.preset, "seed": args.seed, "polish": settings.polish, "generations": settings.generations,
-            "backend": settings.backend, "x": r.x.tolist(), "evaluations": int(r.evaluations),
-            "own_breakdown": r.breakdown.as_dict(), "f_before_polish": float(r.breakdown_before_polish.f)}
+    info = {
+        "preset": args.preset,
+        "seed": args.seed,
+        "polish": settings.polish,
+        "generations": settings.generations,
+        "backend": settings.backend,
+        "x": r.x.tolist(),
+        "evaluations": int(r.evaluations),
+        "own_breakdown": r.breakdown.as_dict(),
+        "f_before_polish": float(r.breakdown_before_polish.f),
+    }
     if r.polish is not None:
-        info["polish_result"] = {"status": r.polish.status, "success": bool(r.polish.success),
-                                 "iterations": int(r.polish.iterations), "time": float(r.polish.time)}
+        info["polish_result"] = {
+            "status": r.polish.status,
+            "success": bool(r.polish.success),
+            "iterations": int(r.polish.iterations),
+            "time": float(r.polish.time),
+        }
     return r.trajectory, info, True
 
 
@@ -60,15 +81,26 @@ def _solve_baseline(args: argparse.Namespace, qa, qb, arm: r2opt.Arm) -> tuple[r
     import baselines
 
     if args.method == "collocation":
-        cs = baselines.CollocationSettings() if args.intervals is None else baselines.CollocationSettings(intervals=args.intervals)
+        cs = (
+            baselines.CollocationSettings()
+            if args.intervals is None
+            else baselines.CollocationSettings(intervals=args.intervals)
+        )
         res = baselines.collocate(qa, qb, args.criterion, arm=arm, settings=cs, configurations=True)
         extra = {"intervals": cs.intervals, "node_energy": res.node_energy}
     else:
         rs = baselines.RetimeSettings() if args.grid is None else baselines.RetimeSettings(grid_intervals=args.grid)
         res = baselines.retime(baselines.straight_line(qa, qb), arm, rs)
         extra = {"grid_points": res.grid_points}
-    info = {"status": res.status, "success": bool(res.success), "iterations": res.iterations,
-            "objective": res.objective, "solve_time": res.solve_time, "solver_time": res.solver_time, **extra}
+    info = {
+        "status": res.status,
+        "success": bool(res.success),
+        "iterations": res.iterations,
+        "objective": res.objective,
+        "solve_time": res.solve_time,
+        "solver_time": res.solver_time,
+        **extra,
+    }
     return res.trajectory, info, bool(res.success)
 
 

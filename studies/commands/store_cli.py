@@ -24,7 +24,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--journal", default=None, help="SQLite journal for resume (default: OUT.journal.sqlite)")
     p.add_argument("--no-journal", action="store_true", help="keep no journal (no resume)")
-    p.add_argument("--plain", action="store_true", help="the paper's plain method: its GA (paper torque term, no polish), answers stored with the GA's own timing, one uniform time-scaling factor per tree answer")
+    p.add_argument(
+        "--plain",
+        action="store_true",
+        help="the paper's plain method: its GA (paper torque term, no polish), answers stored with the GA's own timing, one uniform time-scaling factor per tree answer",
+    )
     p.add_argument("--generations", type=int, default=None, help="override the GA's generation count")
     p.add_argument("--population", type=int, default=None, help="override the GA's population")
     p.add_argument("--goals", default=None, help="comma-separated goal cells: build only the pairs to them")
@@ -35,7 +39,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     q = sub.add_parser("query", help="answer a query from a store file")
     q.add_argument("file", help="store file")
-    q.add_argument("--from", dest="start", required=True, help="start point X,Y [m] (write --from=-1,-0.2 when X is negative)")
+    q.add_argument(
+        "--from", dest="start", required=True, help="start point X,Y [m] (write --from=-1,-0.2 when X is negative)"
+    )
     q.add_argument("--to", dest="goal", required=True, help="goal point X,Y [m]")
     q.add_argument("--format", choices=("csv", "json"), default="csv")
     q.add_argument("--hold", action="store_true", help="the paper's hold reconstruction instead of the smoothed one")

@@ -36,7 +36,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--ga-seeds", type=int, default=None, help="compare: GA seeds per pair")
     p.add_argument("--workers", type=int, default=None, help="processes for store builds")
     p.add_argument("--components", type=_names, default=None, help="bench: ga,polish,store,build,baselines,reference")
-    p.add_argument("--cache", type=Path, default=None, help="store cache folder (default $R2OPT_CACHE or ~/.cache/r2opt)")
+    p.add_argument(
+        "--cache", type=Path, default=None, help="store cache folder (default $R2OPT_CACHE or ~/.cache/r2opt)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.set_defaults(func=run)
 
@@ -48,23 +50,45 @@ def run(args: argparse.Namespace) -> int:
     if args.name == "paper":
         from studies.paper import run_paper
 
-        s = load_settings(PaperSettings, args.config, "paper", args.quick,
-                          {**common, "cells": args.cells, "criteria": args.criteria, "presets": args.presets,
-                           "generations": args.generations, "workers": args.workers})
+        s = load_settings(
+            PaperSettings,
+            args.config,
+            "paper",
+            args.quick,
+            {
+                **common,
+                "cells": args.cells,
+                "criteria": args.criteria,
+                "presets": args.presets,
+                "generations": args.generations,
+                "workers": args.workers,
+            },
+        )
         run_paper(s, out, cache=args.cache, progress=progress)
     elif args.name == "compare":
         from studies.compare import run_compare
 
-        s = load_settings(CompareSettings, args.config, "compare", args.quick,
-                          {**common, "cells": args.cells, "criteria": args.criteria, "presets": args.presets,
-                           "generations": args.generations, "pairs": args.pairs, "ga_seeds": args.ga_seeds,
-                           "workers": args.workers})
+        s = load_settings(
+            CompareSettings,
+            args.config,
+            "compare",
+            args.quick,
+            {
+                **common,
+                "cells": args.cells,
+                "criteria": args.criteria,
+                "presets": args.presets,
+                "generations": args.generations,
+                "pairs": args.pairs,
+                "ga_seeds": args.ga_seeds,
+                "workers": args.workers,
+            },
+        )
         run_compare(s, out, cache=args.cache, progress=progress)
     else:
         from studies.bench import run_bench
 
-        s = load_settings(BenchSettings, args.config, "bench", args.quick,
-                          {**common, "components": args.components})
+        s = load_settings(BenchSettings, args.config, "bench", args.quick, {**common, "components": args.components})
         run_bench(s, out, progress=progress)
     print(f"r2opt study {args.name}: results in {out}/ (summary.md, *.csv, *.png, manifest.json)", file=sys.stderr)
     return 0

@@ -59,8 +59,15 @@ def test_quick_bench_writes_its_csvs(tmp_path, monkeypatch):
     assert cold["success"].all()
     assert (cold["overhead_ratio"] >= 1.0).all()
     warm = df[df["row"] == "warm"]
-    assert set(warm["warm_from"]) == {"toppra-line", "ga-like", "perturbed", "nearby-duals", "nearby-primal",
-                                      "tree-smoothed", "tree-retimed"}
+    assert set(warm["warm_from"]) == {
+        "toppra-line",
+        "ga-like",
+        "perturbed",
+        "nearby-duals",
+        "nearby-primal",
+        "tree-smoothed",
+        "tree-retimed",
+    }
     # real tree answers: solved between the tree answer's own ends, against a cold solve of that problem
     tree = warm[warm["warm_from"].str.startswith("tree")]
     assert tree["query"].str.endswith("/cells").all() and (tree["iterations_cold"] > 0).all()

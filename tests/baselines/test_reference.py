@@ -12,9 +12,12 @@ from r2opt import Arm, Trajectory, inverse
 ARM = Arm()
 A = np.array([-1.00, -0.20])
 B = np.array([1.40, 1.40])
-SMALL = ReferenceSettings(coarse=CollocationSettings(intervals=16, torque_points=3),
-                          fine=CollocationSettings(intervals=24, torque_points=3),
-                          T_guesses=(1.0, 3.0), detours=((0.0, 1.0), (-1.0, 0.0)))
+SMALL = ReferenceSettings(
+    coarse=CollocationSettings(intervals=16, torque_points=3),
+    fine=CollocationSettings(intervals=24, torque_points=3),
+    T_guesses=(1.0, 3.0),
+    detours=((0.0, 1.0), (-1.0, 0.0)),
+)
 
 
 @pytest.fixture(scope="module")

@@ -53,8 +53,9 @@ def test_the_unverified_answer_breaks_the_limits_and_the_verified_one_does_not(d
 def test_the_resolve_limit_is_reported_never_hidden(small_time):
     r = small_time.solve(Q_START, Q_GOAL, verify=False)
     assert r.figures.peak_ratio > 1.001  # a coarse transcription: the dense check fails
-    c = Collocation(ARM, "time", CollocationSettings(intervals=12, torque_points=2,
-                                                      verify_settings=VerifySettings(resolves=0)))
+    c = Collocation(
+        ARM, "time", CollocationSettings(intervals=12, torque_points=2, verify_settings=VerifySettings(resolves=0))
+    )
     v = c.solve(Q_START, Q_GOAL)
     assert v.status == RESOLVE_LIMIT_STATUS and not v.success and v.verified is False
     assert v.converged_status == "Solve_Succeeded"
@@ -77,7 +78,9 @@ def test_a_verified_answer_passes_the_dense_check(small_time, a1, a2, b1, b2):
 
 def test_verify_off_is_the_plain_solve(small_time):
     a = small_time.solve(Q_START, Q_GOAL, verify=False)
-    b = Collocation(ARM, "time", CollocationSettings(intervals=12, torque_points=2, verify=False)).solve(Q_START, Q_GOAL)
+    b = Collocation(ARM, "time", CollocationSettings(intervals=12, torque_points=2, verify=False)).solve(
+        Q_START, Q_GOAL
+    )
     assert a.objective == b.objective and a.iterations == b.iterations and b.verified is None
 
 
@@ -133,7 +136,7 @@ def test_the_layout_names_the_rows_the_nlp_builds(small_time):
                 expect.append(inverse_dynamics(ARM, q[n], qd[n], qdd[n])[i] / tau_max[i])
             np.testing.assert_allclose(g[rows], expect, rtol=1e-12, atol=1e-12)
     # the end-configuration rows and the index helpers
-    np.testing.assert_allclose(g[4 * n: 4 * n + 4], 0.0, atol=1e-15)
+    np.testing.assert_allclose(g[4 * n : 4 * n + 4], 0.0, atol=1e-15)
     assert x[lay.q_index(3, 1)] == q[3, 1] and x[lay.qd_index(n, 0)] == qd[n, 0]
 
 

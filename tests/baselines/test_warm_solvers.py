@@ -148,12 +148,34 @@ class _Stats:
 
 
 def test_run_stats_counts_blocksqp_iterations_from_its_gradient_evaluations():
-    blk = run_stats(_Stats({"n_call_nlp_gf_jg": 15, "success": True, "unified_return_status": "SOLVER_RET_SUCCESS",
-                            "t_wall_total": 0.5}))
-    assert blk == {"status": "SOLVER_RET_SUCCESS", "success": True, "iterations": 14, "solver_time": 0.5,
-                   "qp_solves": 0}
-    sqp = run_stats(_Stats({"iter_count": 6, "n_call_nlp_gf_jg": 99, "success": False,
-                            "return_status": "Search_Direction_Becomes_Too_Small", "n_call_QP": 6}))
+    blk = run_stats(
+        _Stats(
+            {
+                "n_call_nlp_gf_jg": 15,
+                "success": True,
+                "unified_return_status": "SOLVER_RET_SUCCESS",
+                "t_wall_total": 0.5,
+            }
+        )
+    )
+    assert blk == {
+        "status": "SOLVER_RET_SUCCESS",
+        "success": True,
+        "iterations": 14,
+        "solver_time": 0.5,
+        "qp_solves": 0,
+    }
+    sqp = run_stats(
+        _Stats(
+            {
+                "iter_count": 6,
+                "n_call_nlp_gf_jg": 99,
+                "success": False,
+                "return_status": "Search_Direction_Becomes_Too_Small",
+                "n_call_QP": 6,
+            }
+        )
+    )
     assert sqp["iterations"] == 6 and sqp["qp_solves"] == 6 and not sqp["success"]
     assert sqp["status"] == "Search_Direction_Becomes_Too_Small"
     assert run_stats(_Stats({}))["iterations"] == -1

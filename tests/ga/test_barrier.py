@@ -60,7 +60,9 @@ def test_exact_derivatives_match_central_differences(spec):
         x = np.r_[rng.uniform(0.1, 1.5), rng.uniform(-3, 3, L - 1)]
         qs, qg = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
         c, g, J = np.empty(rd.n_rows), np.empty(L), np.empty((rd.n_rows, L))
-        phi = residual_jacobian(x, qs, qg, rd.prm, rd.W0, rd.W1, rd.W2, c, g, J, np.empty((n + 1, 2)), np.empty((n + 1, 14)))
+        phi = residual_jacobian(
+            x, qs, qg, rd.prm, rd.W0, rd.W1, rd.W2, c, g, J, np.empty((n + 1, 2)), np.empty((n + 1, 14))
+        )
         phi0, C0 = _phi_and_c(x[None], qs, qg, rd)
         assert phi == pytest.approx(phi0[0], rel=1e-12)
         np.testing.assert_allclose(c, C0[:, 0], rtol=1e-12, atol=1e-10)

@@ -72,8 +72,11 @@ def test_ga_beats_random_search_with_the_same_evaluations(criterion, key):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name, a, b, criterion, key", [c for c in CASES if c[4] == "dense"],
-                         ids=[_key(c[0], c[3], c[4]) for c in CASES if c[4] == "dense"])
+@pytest.mark.parametrize(
+    "name, a, b, criterion, key",
+    [c for c in CASES if c[4] == "dense"],
+    ids=[_key(c[0], c[3], c[4]) for c in CASES if c[4] == "dense"],
+)
 def test_polish_improves_or_keeps_every_golden_result(name, a, b, criterion, key):
     pytest.importorskip("ga.polish")
     from ga import solve

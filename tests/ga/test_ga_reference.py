@@ -42,7 +42,7 @@ def test_batch_equals_one_by_one():
 def test_history_elitism_bounds_and_breakdown():
     r = solve(A, B, "time", REF, seed=1)
     assert r.history_best.shape == (31,) and r.history_mean.shape == (31,)
-    assert np.all(np.diff(r.history_best) <= 0.0)            # elitism: the best never gets worse
+    assert np.all(np.diff(r.history_best) <= 0.0)  # elitism: the best never gets worse
     assert np.all(r.history_mean >= r.history_best)
     assert r.evaluations == 100 + 30 * 99
     assert 0.05 <= r.x[0] <= 1.6 and np.all(np.abs(r.x[1:]) <= np.pi)

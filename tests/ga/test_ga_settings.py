@@ -21,8 +21,9 @@ def test_default_preset_and_spec():
     assert s.torque_term == "dense" and s.polish is True
     spec = s.spec("energy")
     # r2opt's default β for the energy criterion, written out (fitness.py docstring)
-    assert spec == r2opt.FitnessSpec("energy", r2opt.Weights(1.0, 10.0, 1e-5, 10.0, 1e-2, 100.0), "dense",
-                                     points_per_interval=3, m=7)
+    assert spec == r2opt.FitnessSpec(
+        "energy", r2opt.Weights(1.0, 10.0, 1e-5, 10.0, 1e-2, 100.0), "dense", points_per_interval=3, m=7
+    )
     assert s.spec("time").weights == r2opt.Weights(1.0, 1e-5, 1e-7, 1e-3, 1e-3, 10.0)
     assert spec.beta.tolist() == [1.0, 10.0, 1e-5, 10.0, 1e-2, 100.0]
     w = r2opt.Weights(1, 0, 0, 0, 0, 5)

@@ -51,22 +51,44 @@ FUNCTIONS: dict[str, tuple[str, ...] | None] = {
 #: module → the focused tests that should kill its mutants
 TARGETS: dict[str, list[str]] = {
     "r2opt/kinematics.py": ["tests/r2opt/test_arm_kinematics.py", "tests/r2opt/test_unequal_arm.py"],
-    "r2opt/dynamics.py": ["tests/r2opt/test_dynamics.py", "tests/r2opt/test_fitness.py",
-                          "tests/r2opt/test_unequal_arm.py"],
-    "r2opt/fitness.py": ["tests/r2opt/test_fitness.py", "tests/ga/test_ga_golden.py::test_golden_strings_reproduce_their_stored_breakdown"],
-    "r2opt/dense.py": ["tests/r2opt/test_energy_criteria.py", "tests/r2opt/test_dense_figures.py",
-                       "tests/r2opt/test_trajectory_dense.py"],
-    "store/grid.py": ["tests/store/test_store_grid.py", "tests/store/test_store_walk.py",
-                      "tests/r2opt/test_unequal_arm.py::test_grid_on_unequal_links"],
+    "r2opt/dynamics.py": [
+        "tests/r2opt/test_dynamics.py",
+        "tests/r2opt/test_fitness.py",
+        "tests/r2opt/test_unequal_arm.py",
+    ],
+    "r2opt/fitness.py": [
+        "tests/r2opt/test_fitness.py",
+        "tests/ga/test_ga_golden.py::test_golden_strings_reproduce_their_stored_breakdown",
+    ],
+    "r2opt/dense.py": [
+        "tests/r2opt/test_energy_criteria.py",
+        "tests/r2opt/test_dense_figures.py",
+        "tests/r2opt/test_trajectory_dense.py",
+    ],
+    "store/grid.py": [
+        "tests/store/test_store_grid.py",
+        "tests/store/test_store_walk.py",
+        "tests/r2opt/test_unequal_arm.py::test_grid_on_unequal_links",
+    ],
     "store/walk.py": ["tests/store/test_store_walk.py"],
     "ga/streams.py": ["tests/ga/test_streams.py"],
 }
 
 SKIP_NAMES = {"__all__"}
 
-_BIN = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult, ast.Pow: ast.Mult,
-        ast.FloorDiv: ast.Div, ast.LShift: ast.RShift, ast.RShift: ast.LShift, ast.BitAnd: ast.BitOr,
-        ast.BitOr: ast.BitAnd, ast.BitXor: ast.BitOr}
+_BIN = {
+    ast.Add: ast.Sub,
+    ast.Sub: ast.Add,
+    ast.Mult: ast.Div,
+    ast.Div: ast.Mult,
+    ast.Pow: ast.Mult,
+    ast.FloorDiv: ast.Div,
+    ast.LShift: ast.RShift,
+    ast.RShift: ast.LShift,
+    ast.BitAnd: ast.BitOr,
+    ast.BitOr: ast.BitAnd,
+    ast.BitXor: ast.BitOr,
+}
 _CMP = {ast.Lt: ast.LtE, ast.LtE: ast.Lt, ast.Gt: ast.GtE, ast.GtE: ast.Gt, ast.Eq: ast.NotEq, ast.NotEq: ast.Eq}
 _BOOL = {ast.And: ast.Or, ast.Or: ast.And}
 
@@ -87,7 +109,11 @@ def _protected(tree: ast.AST) -> set[int]:
                 protect(d)
         if isinstance(node, (ast.Module, ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)) and node.body:
             first = node.body[0]
-            if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) and isinstance(first.value.value, str):
+            if (
+                isinstance(first, ast.Expr)
+                and isinstance(first.value, ast.Constant)
+                and isinstance(first.value.value, str)
+            ):
                 protect(first)
         if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id in SKIP_NAMES for t in node.targets):
             protect(node)
@@ -160,8 +186,17 @@ def mutants(source: str, functions: tuple[str, ...] | None = None):
         yield node.lineno, what, ast.unparse(t2)
 
 
-_PREIMPORT = ("numpy", "scipy.interpolate", "scipy.stats", "scipy.optimize", "numba", "pandas", "casadi",
-              "hypothesis", "pytest")
+_PREIMPORT = (
+    "numpy",
+    "scipy.interpolate",
+    "scipy.stats",
+    "scipy.optimize",
+    "numba",
+    "pandas",
+    "casadi",
+    "hypothesis",
+    "pytest",
+)
 
 
 def _preimport() -> None:
@@ -200,8 +235,24 @@ def _child(work: Path, tests: list[str]) -> None:
         os.dup2(null, 2)
         import pytest
 
-        code = int(pytest.main(["-x", "-q", "-p", "no:randomly", "-p", "no:cacheprovider", "-o", "addopts=",
-                                "-m", "not slow", "--hypothesis-seed=0", *tests]))
+        code = int(
+            pytest.main(
+                [
+                    "-x",
+                    "-q",
+                    "-p",
+                    "no:randomly",
+                    "-p",
+                    "no:cacheprovider",
+                    "-o",
+                    "addopts=",
+                    "-m",
+                    "not slow",
+                    "--hypothesis-seed=0",
+                    *tests,
+                ]
+            )
+        )
     finally:
         os._exit(code)
 
@@ -234,8 +285,9 @@ def _run_tests(work: Path, tests: list[str], timeout: float) -> tuple[str, float
 
 
 def _copy_tree(dest: Path) -> None:
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
-                           capture_output=True, text=True).stdout.split()
+    files = subprocess.run(
+        ["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True, capture_output=True, text=True
+    ).stdout.split()
     for f in files:
         src = ROOT / f
         if src.is_file():
@@ -287,8 +339,12 @@ def run(modules: list[str], timeout: float, out: Path, jobs: int = 1) -> dict:
                 time.sleep(0.05)
             killed = sum(r["status"] in ("killed", "timeout") for r in rows)
             report["modules"][mod] = {
-                "tests": tests, "mutants": len(rows), "killed": killed, "survived": len(rows) - killed,
-                "seconds": round(time.perf_counter() - t_mod, 1), "rows": rows,
+                "tests": tests,
+                "mutants": len(rows),
+                "killed": killed,
+                "survived": len(rows) - killed,
+                "seconds": round(time.perf_counter() - t_mod, 1),
+                "rows": rows,
             }
             out.write_text(json.dumps(report, indent=1) + "\n")
     report["seconds"] = round(time.perf_counter() - t_all, 1)

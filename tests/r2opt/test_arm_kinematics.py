@@ -109,7 +109,9 @@ def test_jacobian_matches_finite_differences():
 
 
 def test_wrap_angle_half_open_interval():
-    np.testing.assert_allclose(r2opt.wrap_angle([math.pi, -math.pi, 3 * math.pi, 0.5]), [math.pi, math.pi, math.pi, 0.5])
+    np.testing.assert_allclose(
+        r2opt.wrap_angle([math.pi, -math.pi, 3 * math.pi, 0.5]), [math.pi, math.pi, math.pi, 0.5]
+    )
 
 
 def test_a_nan_point_is_reported_as_nan():
@@ -118,8 +120,9 @@ def test_a_nan_point_is_reported_as_nan():
     assert "np.float64" not in str(e.value)
 
 
-@pytest.mark.parametrize("p, match", [((1.0, 0.0, 0.0), "shape \\(3,\\)"), ("xy", "two numbers"),
-                                      ((1.0, "x"), "two numbers")])
+@pytest.mark.parametrize(
+    "p, match", [((1.0, 0.0, 0.0), "shape \\(3,\\)"), ("xy", "two numbers"), ((1.0, "x"), "two numbers")]
+)
 def test_as_point_refuses_anything_but_two_numbers(p, match):
     with pytest.raises(ValueError, match=match):
         r2opt.as_point(p, "start point")

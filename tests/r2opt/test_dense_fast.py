@@ -13,8 +13,18 @@ from r2opt.dense_fast import dense_figures_fast, min_time_scale
 from r2opt.spline import clamped_spline
 
 ARM = Arm()
-FIELDS = ("T", "E_a", "peak_ratio1", "peak_ratio2", "tau1_peak", "tau2_peak", "t_peak1", "t_peak2",
-          "excess_integral", "excess_max")
+FIELDS = (
+    "T",
+    "E_a",
+    "peak_ratio1",
+    "peak_ratio2",
+    "tau1_peak",
+    "tau2_peak",
+    "t_peak1",
+    "t_peak2",
+    "excess_integral",
+    "excess_max",
+)
 
 
 def _random_knots(rng, n):

@@ -73,8 +73,9 @@ def test_negative_torques_peak_by_magnitude():
 def test_excess_integral_and_maximum():
     lim1, lim2 = TAU1_PEAK - 1.0, TAU2_PEAK - 0.2
     f = r2opt.dense_figures(motion(), arm(lim1, lim2), dt=1e-3)
-    want = quad(lambda t: max(0.0, tau(t)[0] - lim1) + max(0.0, tau(t)[1] - lim2), 0.0, H, limit=200,
-                points=[T_STAR])[0]
+    want = quad(lambda t: max(0.0, tau(t)[0] - lim1) + max(0.0, tau(t)[1] - lim2), 0.0, H, limit=200, points=[T_STAR])[
+        0
+    ]
     assert f.excess_integral == pytest.approx(want, rel=1e-4)
     assert f.excess_max == pytest.approx(1.0 + 0.2, abs=1e-5)  # the grid's nearest point to t*
     assert not f.feasible and f.joint_range_ok

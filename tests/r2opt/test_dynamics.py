@@ -65,7 +65,9 @@ def test_numpy_and_casadi_agree_and_batch_equals_single():
         for k in range(len(q)):
             single = np.asarray(fn(ARM, *(a[k] for a in args)))
             np.testing.assert_allclose(batch[k], single, rtol=0, atol=0, err_msg=name)
-            np.testing.assert_allclose(np.array(cf(*(a[k] for a in args))).ravel(), np.ravel(single), rtol=1e-13, atol=1e-12, err_msg=name)
+            np.testing.assert_allclose(
+                np.array(cf(*(a[k] for a in args))).ravel(), np.ravel(single), rtol=1e-13, atol=1e-12, err_msg=name
+            )
 
 
 def test_leading_batch_shapes():

@@ -225,15 +225,20 @@ def _tau_longhand(arm, q, w, a):
     h = arm.m2 * arm.l1 * arm.l2 * s2
     g2 = arm.g * arm.m2 * arm.l2 * math.cos(q[0] + q[1])
     g1 = arm.g * (arm.m1 + arm.m2) * arm.l1 * math.cos(q[0]) + g2
-    return (m11 * a[0] + m12 * a[1] - h * (2 * w[0] * w[1] + w[1] ** 2) + g1,
-            m12 * a[0] + m22 * a[1] + h * w[0] ** 2 + g2)
+    return (
+        m11 * a[0] + m12 * a[1] - h * (2 * w[0] * w[1] + w[1] ** 2) + g1,
+        m12 * a[0] + m22 * a[1] + h * w[0] ** 2 + g2,
+    )
 
 
 def test_second_hand_case_longhand_agrees_with_the_pinned_numbers():
     tau1 = _tau_longhand(ARM2, (0.5, 0.9), (0.4, 0.9), (-0.8, 1.2))
     assert tau1 == pytest.approx(TAU2_1, abs=1e-9)
-    np.testing.assert_allclose(r2opt.inverse_dynamics(ARM2, np.array([0.5, 0.9]), np.array([0.4, 0.9]),
-                                                      np.array([-0.8, 1.2])), TAU2_1, atol=1e-9)
+    np.testing.assert_allclose(
+        r2opt.inverse_dynamics(ARM2, np.array([0.5, 0.9]), np.array([0.4, 0.9]), np.array([-0.8, 1.2])),
+        TAU2_1,
+        atol=1e-9,
+    )
 
 
 @pytest.mark.parametrize("criterion", ["time", "energy"])

@@ -79,7 +79,9 @@ def test_dense_energy_matches_work_for_a_rise_against_gravity():
 
 
 def test_dense_check_catches_violations_between_samples():
-    x = np.concatenate([[0.12], np.linspace(r2opt.inverse(ARM, [-1, -0.2]), r2opt.inverse(ARM, [1.4, 1.4]), 9)[1:-1].ravel()])
+    x = np.concatenate(
+        [[0.12], np.linspace(r2opt.inverse(ARM, [-1, -0.2]), r2opt.inverse(ARM, [1.4, 1.4]), 9)[1:-1].ravel()]
+    )
     tr = r2opt.string_trajectory(x, r2opt.inverse(ARM, [-1, -0.2]), r2opt.inverse(ARM, [1.4, 1.4]))
     fig = r2opt.dense_figures(tr, ARM)
     assert not fig.feasible and fig.excess_max > 0 and fig.peak_ratio > 1

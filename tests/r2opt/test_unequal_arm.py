@@ -85,8 +85,9 @@ def test_gravity_known_answer():
     # G = (g (m1 + m2) l1 c1 + g m2 l2 c12, g m2 l2 c12)
     q1, q2 = 0.3, 0.9
     g2 = 9.81 * 0.3 * 0.6 * math.cos(q1 + q2)
-    np.testing.assert_allclose(r2opt.gravity(ARM, np.array([q1, q2])),
-                               [9.81 * 1.1 * 1.3 * math.cos(q1) + g2, g2], rtol=1e-14)
+    np.testing.assert_allclose(
+        r2opt.gravity(ARM, np.array([q1, q2])), [9.81 * 1.1 * 1.3 * math.cos(q1) + g2, g2], rtol=1e-14
+    )
 
 
 def test_grid_on_unequal_links():

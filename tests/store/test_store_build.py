@@ -37,8 +37,16 @@ def test_journal_resume_and_identity(store16, ga_settings, tmp_path):
     assert seen[0] == (0, 30) and seen[-1] == (30, 30)
     # the whole build reuses the journal's 30 pairs and equals a build without journal
     seen.clear()
-    full = build_store(16, "time", ga_settings, seed=3, workers=0, journal=j, progress=lambda d, t: seen.append(d),
-                       settings=build_settings())
+    full = build_store(
+        16,
+        "time",
+        ga_settings,
+        seed=3,
+        workers=0,
+        journal=j,
+        progress=lambda d, t: seen.append(d),
+        settings=build_settings(),
+    )
     assert seen[0] == 30
     assert full.to_bytes() == store16.to_bytes()
     sub = Store.from_bytes(first.to_bytes())
@@ -149,7 +157,9 @@ def test_scaled_answers_meet_the_limits_and_keep_the_ga_path(tmp_path):
     for col in ("start", "goal", "x", "scale"):  # the same strings, so the same paths and tree answers
         assert np.array_equal(t_on[col], t_off[col]), col
     qs, qg = g.configs[t_off["start"][rows], 0], g.configs[t_off["goal"][rows], 0]
-    seeds = [np.random.SeedSequence(4, spawn_key=(int(s), int(e))) for s, e in zip(t_off["start"][rows], t_off["goal"][rows])]
+    seeds = [
+        np.random.SeedSequence(4, spawn_key=(int(s), int(e))) for s, e in zip(t_off["start"][rows], t_off["goal"][rows])
+    ]
     assert np.array_equal(solve_many(qs, qg, "time", gs, seeds).x, t_off["x"][rows])
     assert np.all(t_off["answer_scale"] == 1.0) and np.all(t_on["answer_scale"] >= 1.0)
     assert (~t_off["feasible"][rows]).any(), "the small GA should leave some answers infeasible"

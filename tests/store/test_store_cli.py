@@ -69,8 +69,28 @@ def test_bad_inputs(store_file, tmp_path):
 
 def test_build_verb(tmp_path, capsys):
     out = tmp_path / "b.npz"
-    assert run(["build", "--cells", "4", "--criterion", "energy", "--out", str(out), "--workers", "0",
-                "--generations", "5", "--population", "10", "--plain", "--quiet"]) == 0
+    assert (
+        run(
+            [
+                "build",
+                "--cells",
+                "4",
+                "--criterion",
+                "energy",
+                "--out",
+                str(out),
+                "--workers",
+                "0",
+                "--generations",
+                "5",
+                "--population",
+                "10",
+                "--plain",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert "wrote" in capsys.readouterr().out
     st = Store.load(out)
     assert st.n_pairs == 16 and st.criterion == "energy"

@@ -66,8 +66,13 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
         if t["scale"][row] > 1.0 and figs.feasible:
             # the factors are (nearly) the smallest ones: a limit is binding, and running faster breaks it
             assert figs.peak_ratio >= 0.98  # within one 0.5 % raise of binding
-            ts, qs = smooth_knots(store16.paths()[row], store16.grid.configs, store16.sample_period,
-                                  knots=store16.knots, factors=t["knot_scale"][row] / 1.05)
+            ts, qs = smooth_knots(
+                store16.paths()[row],
+                store16.grid.configs,
+                store16.sample_period,
+                knots=store16.knots,
+                factors=t["knot_scale"][row] / 1.05,
+            )
             faster = dense_figures(smooth_curve(ts, qs), store16.grid.arm, TEST_DENSE_DT)
             assert faster.peak_ratio > figs.peak_ratio
 
@@ -102,8 +107,9 @@ def test_query_many_answers_the_points_own_cells(planner16):
         # each answer is the stored pair of the points' own cells, snapped by the grid's rule
         cs, cg = grid.cell_of(s), grid.cell_of(g)
         assert (int(ans.cells[0]), int(ans.cells[-1])) == (cs, cg)
-        assert ans.offset == pytest.approx((np.hypot(*(s - grid.representative(cs))),
-                                            np.hypot(*(g - grid.representative(cg)))), abs=1e-12)
+        assert ans.offset == pytest.approx(
+            (np.hypot(*(s - grid.representative(cs))), np.hypot(*(g - grid.representative(cg)))), abs=1e-12
+        )
         assert ans.pair == (cs, cg)
     with pytest.raises(ValueError, match="same shape"):
         planner16.query_many(starts, goals[:3])

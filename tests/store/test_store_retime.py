@@ -43,7 +43,9 @@ def test_no_retiming_stores_the_uniform_factor(store16, ga_settings):
     from store import build_store
 
     goals = [5, 10]
-    st = build_store(16, "time", ga_settings, seed=3, workers=0, goals=goals, settings=build_settings(retime_iterations=0))
+    st = build_store(
+        16, "time", ga_settings, seed=3, workers=0, goals=goals, settings=build_settings(retime_iterations=0)
+    )
     t = st.table
     assert np.array_equal(t["knot_scale"], np.repeat(t["scale"][:, None], st.knots - 1, axis=1))
     # the same strings, paths and uniform factors as the retimed store's pairs

@@ -60,5 +60,7 @@ def test_a_fake_solver_builds_a_store_recorded_under_its_identity(tmp_path):
     args = (16, "time")
     assert store_key(*args, fake, 1, inline.grid.arm, None, build_settings()) != store_key(
         *args, FakeSolver(m=5, wiggle=0.1), 1, inline.grid.arm, None, build_settings())  # fmt: skip
-    c = cached_store(16, "time", fake, seed=1, goals=[9], directory=tmp_path / "c", workers=0, settings=build_settings())
+    c = cached_store(
+        16, "time", fake, seed=1, goals=[9], directory=tmp_path / "c", workers=0, settings=build_settings()
+    )
     assert c.meta["ga_settings"] == fake.identity

@@ -56,8 +56,11 @@ def _rewrite(data: bytes, edit_header=None, edit_arrays=None, fix_checksum=True)
     digest = _digest(hb, arrays) if fix_checksum else "0" * 64
     out = io.BytesIO()
     with zipfile.ZipFile(out, "w") as z:
-        for name, arr in [("header", np.frombuffer(hb, np.uint8)), *arrays.items(),
-                          ("checksum", np.frombuffer(digest.encode(), np.uint8))]:
+        for name, arr in [
+            ("header", np.frombuffer(hb, np.uint8)),
+            *arrays.items(),
+            ("checksum", np.frombuffer(digest.encode(), np.uint8)),
+        ]:
             b = io.BytesIO()
             np.save(b, arr, allow_pickle=False)
             z.writestr(name + ".npy", b.getvalue())

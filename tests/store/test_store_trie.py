@@ -93,8 +93,16 @@ def test_reductions_halve_the_nodes(paths64):
     assert un["nodes"] / best["nodes"] >= 2.0
 
 
-@pytest.mark.parametrize("red", [Reductions(), Reductions.none("concat"), Reductions.paper("morton"),
-                                 Reductions("goal_first", True, True, False), Reductions("morton4", False, True, True)])
+@pytest.mark.parametrize(
+    "red",
+    [
+        Reductions(),
+        Reductions.none("concat"),
+        Reductions.paper("morton"),
+        Reductions("goal_first", True, True, False),
+        Reductions("morton4", False, True, True),
+    ],
+)
 def test_compiled_build_equals_the_reference_loop(paths64, red):
     """build_tries (compiled) gives the very arrays and statistics of the pure-Python statement."""
     from store.trie import _build_tries_reference

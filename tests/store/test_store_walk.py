@@ -36,8 +36,7 @@ TRIES = build_tries(PATHS, GRID.k, Reductions())
 PAIR_ROW = np.full((16, 16), -1, dtype=np.int64)
 for _row, (_s, _e, _) in enumerate(PATHS):
     PAIR_ROW[_s, _e] = _row
-I, F = W.pack(TRIES, PAIR_ROW, GRID.configs, np.ones((len(PATHS), 8)), 0.02, R, GRID.arm.inner_reach, WIDTH,
-              GRID.side)
+I, F = W.pack(TRIES, PAIR_ROW, GRID.configs, np.ones((len(PATHS), 8)), 0.02, R, GRID.arm.inner_reach, WIDTH, GRID.side)
 
 
 def leaf_of(I, cell, key):
@@ -176,8 +175,7 @@ def test_hold_answer_repeats_each_cell_configuration_count_times():
     assert status == W.OK and PATHS[row][:2] == (s, e)
     assert len(out) == p.counts.sum()
     np.testing.assert_allclose(out[:, 0], 0.02 * np.arange(len(out)), rtol=0, atol=1e-15)
-    q = np.repeat(np.stack([GRID.config(c, -1 if b < 0 else 1) for c, b in zip(p.cells, p.branches)]),
-                  p.counts, axis=0)
+    q = np.repeat(np.stack([GRID.config(c, -1 if b < 0 else 1) for c, b in zip(p.cells, p.branches)]), p.counts, axis=0)
     turns = np.repeat(p.turns, p.counts)
     q[:, 0] = np.clip(q[:, 0] + 2 * np.pi * turns, -np.pi, np.pi)
     np.testing.assert_allclose(out[:, 1:], q, atol=1e-15)

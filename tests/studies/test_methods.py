@@ -14,9 +14,11 @@ from studies.settings import CompareSettings, load_settings
 #: another arm than r2opt.Arm(): heavier tip of link 1, lighter of link 2, stronger joints
 OTHER_ARM = "[arm]\nm1 = 0.7\nm2 = 0.3\ntau1_max = 20.0\ntau2_max = 6.5\n"
 #: the tiniest compare: one pair on the 4-cell grid, minimum time, the default preset, one GA seed
-TINY = "[compare]\npairs = 1\ncells = [4]\ncriteria = ['time']\npresets = ['default']\nga_seeds = 1\n" \
-       "generations = 5\ncollocation_intervals = 12\nreference_intervals = 12\nreference_fine_intervals = 16\n" \
-       "reference_detours = false\n"
+TINY = (
+    "[compare]\npairs = 1\ncells = [4]\ncriteria = ['time']\npresets = ['default']\nga_seeds = 1\n"
+    "generations = 5\ncollocation_intervals = 12\nreference_intervals = 12\nreference_fine_intervals = 16\n"
+    "reference_detours = false\n"
+)
 
 
 class SlowSmoothstep:
@@ -37,14 +39,28 @@ class SlowSmoothstep:
 
 def test_the_default_list_is_the_documented_methods_in_row_order():
     names = [m.name for m in compare_methods(CompareSettings())]
-    assert names == ["tree-paper/plain", "tree-smoothed/plain", "tree-paper/default", "tree-smoothed/default",
-                     "ga/plain", "ga/default", "ga-nopolish/default", "reference", "collocation-cold", "collocation-warm",
-                     "collocation-best", "retime-tree", "retime-line"]
+    assert names == [
+        "tree-paper/plain",
+        "tree-smoothed/plain",
+        "tree-paper/default",
+        "tree-smoothed/default",
+        "ga/plain",
+        "ga/default",
+        "ga-nopolish/default",
+        "reference",
+        "collocation-cold",
+        "collocation-warm",
+        "collocation-best",
+        "retime-tree",
+        "retime-line",
+    ]
     ms = compare_methods(CompareSettings(presets=("default",), generations=9, collocation_intervals=12))
     assert all(isinstance(m, Method) for m in ms)
     ga_runs = [m for m in ms if isinstance(m, GARun)]
     assert [(m.name, m.settings().polish, m.settings().generations) for m in ga_runs] == [
-        ("ga/default", True, 9), ("ga-nopolish/default", False, 9)]
+        ("ga/default", True, 9),
+        ("ga-nopolish/default", False, 9),
+    ]
     colloc = [m for m in ms if isinstance(m, CollocationRun)]
     assert len({id(m.solvers) for m in colloc}) == 1 and colloc[0].solvers.settings.intervals == 12
 
@@ -65,8 +81,15 @@ def test_method_rows_one_per_seed_for_seeded_methods_and_no_figures_without_a_tr
 
     p = Problem("time", np.array([0.1, 0.2]), np.array([1.0, -0.5]))
     (row,) = method_rows(Failing(), p, seeds=3, base={"pair": 7})
-    assert row == {"pair": 7, "method": "failing", "seed": None, "status": "Infeasible", "iterations": 3,
-                   "time_s": 0.5, "solver_time_s": None}
+    assert row == {
+        "pair": 7,
+        "method": "failing",
+        "seed": None,
+        "status": "Infeasible",
+        "iterations": 3,
+        "time_s": 0.5,
+        "solver_time_s": None,
+    }
     rows = method_rows(Seeded(), p, seeds=3)
     assert [(r["seed"], r["time_s"]) for r in rows] == [(0, 0.0), (1, 1.0), (2, 2.0)]
     assert all(r["T"] == pytest.approx(3.0) and np.isfinite(r["f"]) for r in rows)
@@ -98,6 +121,7 @@ def tiny_other_arm(tmp_path_factory):
         def wrapped(*args, **kw):
             seen[kind].append(arm_of(args, kw))
             return fn(*args, **kw)
+
         return wrapped
 
     class SpyCollocation(methods_mod.Collocation):
@@ -162,13 +186,17 @@ def test_the_paper_study_takes_its_arm_from_the_settings(tmp_path, monkeypatch):
     from studies.paper import run_paper
     from studies.settings import PaperSettings
 
-    (tmp_path / "study.toml").write_text(OTHER_ARM + "[paper]\ncells = [4]\ncriteria = ['time']\n"
-                                         "presets = ['default']\ngenerations = 5\nfigures = false\n")
+    (tmp_path / "study.toml").write_text(
+        OTHER_ARM + "[paper]\ncells = [4]\ncriteria = ['time']\n"
+        "presets = ['default']\ngenerations = 5\nfigures = false\n"
+    )
     settings = load_settings(PaperSettings, tmp_path / "study.toml", "paper")
     seen = []
     solve, store = ga.solve, paper_mod.cached_store
     monkeypatch.setattr(ga, "solve", lambda *a, **kw: seen.append(("ga", kw["arm"])) or solve(*a, **kw))
-    monkeypatch.setattr(paper_mod, "cached_store", lambda *a, **kw: seen.append(("store", kw["arm"])) or store(*a, **kw))
+    monkeypatch.setattr(
+        paper_mod, "cached_store", lambda *a, **kw: seen.append(("store", kw["arm"])) or store(*a, **kw)
+    )
     run_paper(settings, tmp_path / "out", cache=tmp_path / "cache")
     other = r2opt.Arm(m1=0.7, m2=0.3, tau1_max=20.0, tau2_max=6.5)
     assert {k for k, _ in seen} == {"ga", "store"} and all(a == other for _, a in seen)

@@ -25,6 +25,7 @@ def test_importing_the_package_loads_no_study():
 
 def _studies_imports(path: Path) -> tuple[set[str], list[str]]:
     """(modules of studies imported at module level, those imported inside functions) by a studies module."""
+
     def target(node) -> list[str]:
         if isinstance(node, ast.ImportFrom):
             base = node.module or ""
@@ -37,8 +38,13 @@ def _studies_imports(path: Path) -> tuple[set[str], list[str]]:
 
     tree = ast.parse(path.read_text())
     top = {t for node in tree.body for t in target(node)}
-    local = [t for fn in ast.walk(tree) if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef))
-             for node in ast.walk(fn) for t in target(node)]
+    local = [
+        t
+        for fn in ast.walk(tree)
+        if isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef))
+        for node in ast.walk(fn)
+        for t in target(node)
+    ]
     return top, local
 
 

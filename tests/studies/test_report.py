@@ -17,12 +17,13 @@ from studies.report import (
 def _summary() -> pd.DataFrame:
     rows = []
     for n, gaps in ((4, (0.10, 2.0, 0.5)), (16, (0.20, 4.0, 0.7)), (64, (0.60, 3.0, 0.9))):
-        for (method, gap), feas in zip(zip(("ga/default", "tree-smoothed/default", "my-method"), gaps),
-                                       (0.0, 1.0, 0.5)):
-            rows.append({"criterion": "time", "n_cells": n, "method": method, "gap_median": gap,
-                         "feasible_rate": feas})
-    rows.append({"criterion": "energy", "n_cells": 4, "method": "ga/default", "gap_median": 0.027,
-                 "feasible_rate": 1.0})
+        for (method, gap), feas in zip(
+            zip(("ga/default", "tree-smoothed/default", "my-method"), gaps), (0.0, 1.0, 0.5)
+        ):
+            rows.append({"criterion": "time", "n_cells": n, "method": method, "gap_median": gap, "feasible_rate": feas})
+    rows.append(
+        {"criterion": "energy", "n_cells": 4, "method": "ga/default", "gap_median": 0.027, "feasible_rate": 1.0}
+    )
     return pd.DataFrame(rows)
 
 
@@ -32,8 +33,10 @@ def test_headline_table_takes_medians_over_the_grids_in_the_documented_order():
     assert len(lines) == 2 + 3
     # tree rows first (METHOD_LABELS order), an unlisted method last under its own name
     assert lines[2].startswith("| tree, smoothed, default store (`tree-smoothed/default`) | +300 % | 100 % | – | – |")
-    assert lines[3] == ("| GA, default (dense term, 100 generations, polish from two starts) (`ga/default`) "
-                        "| +20.0 % | 0 % | +2.7 % | 100 % |")
+    assert lines[3] == (
+        "| GA, default (dense term, 100 generations, polish from two starts) (`ga/default`) "
+        "| +20.0 % | 0 % | +2.7 % | 100 % |"
+    )
     assert lines[4] == "| my-method (`my-method`) | +70.0 % | 50 % | – | – |"
 
 
@@ -64,11 +67,15 @@ def test_report_command_prints_and_writes_the_table(tmp_path, capsys):
 
 
 def test_provenance_names_the_run_and_the_report_command_finds_the_manifest(tmp_path, capsys):
-    manifest = {"settings": {"pairs": 6, "cells": [4, 16], "ga_seeds": 3, "generations": None, "seed": 0},
-                "commit": "0123456789abcdef"}
+    manifest = {
+        "settings": {"pairs": 6, "cells": [4, 16], "ga_seeds": 3, "generations": None, "seed": 0},
+        "commit": "0123456789abcdef",
+    }
     line = provenance(manifest)
-    assert line == ("*`r2opt study compare`: 6 pairs per grid, n_C ∈ {4, 16}, 3 GA seeds, each preset’s "
-                    "generations, seed 0; commit 0123456.*\n")
+    assert line == (
+        "*`r2opt study compare`: 6 pairs per grid, n_C ∈ {4, 16}, 3 GA seeds, each preset’s "
+        "generations, seed 0; commit 0123456.*\n"
+    )
     assert "40 generations" in provenance({**manifest, "settings": {**manifest["settings"], "generations": 40}})
     import json
 

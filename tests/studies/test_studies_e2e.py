@@ -75,8 +75,19 @@ def test_compare_quick(tmp_path):
     df = pd.read_csv(tmp_path / "compare.csv")
     per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 1 + 3 + 2
     assert len(df) == len(s.cells) * len(s.criteria) * s.pairs * per_pair
-    assert {"pair", "criterion", "n_cells", "method", "seed", "status", "iterations", "time_s", "offset_start",
-            "offset_goal", *FIGURE_COLUMNS} <= set(df.columns)
+    assert {
+        "pair",
+        "criterion",
+        "n_cells",
+        "method",
+        "seed",
+        "status",
+        "iterations",
+        "time_s",
+        "offset_start",
+        "offset_goal",
+        *FIGURE_COLUMNS,
+    } <= set(df.columns)
     summ = pd.read_csv(tmp_path / "compare_summary.csv")
     assert {"gap_median", "feasible_rate", "time_ratio_to_tree"} <= set(summ.columns)
     assert len(summ) == len(s.cells) * len(s.criteria) * df["method"].nunique()
@@ -85,8 +96,11 @@ def test_compare_quick(tmp_path):
     assert ok["f"].notna().all()
     # minimum-time collocation and references that succeeded are verified: a limit is reached (bang-bang)
     # and met on the 1 ms grid to 1 + 1e-3; the default arm needs 0.3-4 s for pairs inside its 2 m disc
-    coll = df[(df["criterion"] == "time") & (df["method"].str.startswith("collocation") | (df["method"] == "reference"))
-              & (df["status"] == "Solve_Succeeded")]
+    coll = df[
+        (df["criterion"] == "time")
+        & (df["method"].str.startswith("collocation") | (df["method"] == "reference"))
+        & (df["status"] == "Solve_Succeeded")
+    ]
     assert len(coll) > 0 and (coll["method"] == "reference").any()
     peak = coll[["peak_ratio1", "peak_ratio2"]].max(axis=1)
     assert ((peak >= 0.99) & (peak <= 1.0 + 1e-3)).all()
@@ -100,8 +114,7 @@ def test_compare_quick(tmp_path):
 
 def test_cli_solve_ga_writes_csv(tmp_path, capsys):
     csv = tmp_path / "traj.csv"
-    rc = main(["solve", "--from=-1,-0.2", "--to=1.4,1.4", "--method", "ga", "--generations", "20",
-               "--csv", str(csv)])
+    rc = main(["solve", "--from=-1,-0.2", "--to=1.4,1.4", "--method", "ga", "--generations", "20", "--csv", str(csv)])
     assert rc == 0
     info = json.loads(capsys.readouterr().out)
     assert info["figures"]["T"] > 0

@@ -11,7 +11,7 @@ def test_defaults_and_quick():
 
 def test_toml_then_flags(tmp_path):
     f = tmp_path / "s.toml"
-    f.write_text('[paper]\nseed = 5\ncells = [4, 16]\n[compare]\npairs = 3\n')
+    f.write_text("[paper]\nseed = 5\ncells = [4, 16]\n[compare]\npairs = 3\n")
     s = load_settings(PaperSettings, f, "paper", overrides={"seed": 9, "generations": None})
     assert s.seed == 9 and s.cells == (4, 16) and s.generations is None
     c = load_settings(CompareSettings, f, "compare")
@@ -19,12 +19,15 @@ def test_toml_then_flags(tmp_path):
     assert settings_dict(s)["cells"] == [4, 16]
 
 
-@pytest.mark.parametrize("text, msg", [
-    ("[paper]\nsed = 1\n", "unknown keys"),
-    ("[paper]\ncells = [4, 8]\n", "power of 4"),
-    ("[paper]\ncriteria = ['speed']\n", "neither"),
-    ("[paper\n", "not valid TOML"),
-])
+@pytest.mark.parametrize(
+    "text, msg",
+    [
+        ("[paper]\nsed = 1\n", "unknown keys"),
+        ("[paper]\ncells = [4, 8]\n", "power of 4"),
+        ("[paper]\ncriteria = ['speed']\n", "neither"),
+        ("[paper\n", "not valid TOML"),
+    ],
+)
 def test_bad_settings_are_clear_errors(tmp_path, text, msg):
     f = tmp_path / "bad.toml"
     f.write_text(text)
@@ -57,8 +60,10 @@ def test_arm_table_sets_the_arm_of_every_study_with_one(tmp_path):
     from studies.settings import BenchSettings
 
     f = tmp_path / "arm.toml"
-    f.write_text("[arm]\nl1 = 0.8\nl2 = 0.6\nm2 = 1\ntau1_max = 20.0\n[compare]\npairs = 2\n"
-                 "[compare.arm]\ntau2_max = 7.5\n[bench]\nseed = 3\n")
+    f.write_text(
+        "[arm]\nl1 = 0.8\nl2 = 0.6\nm2 = 1\ntau1_max = 20.0\n[compare]\npairs = 2\n"
+        "[compare.arm]\ntau2_max = 7.5\n[bench]\nseed = 3\n"
+    )
     p = load_settings(PaperSettings, f, "paper")
     assert p.arm == Arm(l1=0.8, l2=0.6, m2=1.0, tau1_max=20.0)
     assert isinstance(p.arm.m2, float)
@@ -70,17 +75,20 @@ def test_arm_table_sets_the_arm_of_every_study_with_one(tmp_path):
     assert load_settings(PaperSettings, None, "paper").arm == Arm() == PaperSettings().arm == CompareSettings().arm
 
 
-@pytest.mark.parametrize("text, msg", [
-    ("[arm]\nl3 = 1.0\n", r"\[arm\]: unknown keys l3"),
-    ("[arm]\nm1 = -0.5\n", r"\[arm\]: Arm.m1 must be positive"),
-    ("[arm]\ntau2_max = 0\n", r"\[arm\]: Arm.tau2_max must be positive"),
-    ("[arm]\ng = -9.81\n", r"\[arm\]: Arm.g must be non-negative"),
-    ("[arm]\nl1 = 'long'\n", r"\[arm\]: l1 must be a number"),
-    ("[arm]\nl1 = true\n", r"\[arm\]: l1 must be a number"),
-    ("[arm]\ndt_min = 2.0\n", r"\[arm\]: Arm.dt_min .* must not exceed"),
-    ("arm = 3\n", r"\[arm\] must be a table"),
-    ("[compare.arm]\nm1 = 0\n", r"\[compare.arm\]: Arm.m1 must be positive"),
-])
+@pytest.mark.parametrize(
+    "text, msg",
+    [
+        ("[arm]\nl3 = 1.0\n", r"\[arm\]: unknown keys l3"),
+        ("[arm]\nm1 = -0.5\n", r"\[arm\]: Arm.m1 must be positive"),
+        ("[arm]\ntau2_max = 0\n", r"\[arm\]: Arm.tau2_max must be positive"),
+        ("[arm]\ng = -9.81\n", r"\[arm\]: Arm.g must be non-negative"),
+        ("[arm]\nl1 = 'long'\n", r"\[arm\]: l1 must be a number"),
+        ("[arm]\nl1 = true\n", r"\[arm\]: l1 must be a number"),
+        ("[arm]\ndt_min = 2.0\n", r"\[arm\]: Arm.dt_min .* must not exceed"),
+        ("arm = 3\n", r"\[arm\] must be a table"),
+        ("[compare.arm]\nm1 = 0\n", r"\[compare.arm\]: Arm.m1 must be positive"),
+    ],
+)
 def test_bad_arm_tables_are_clear_errors(tmp_path, text, msg):
     f = tmp_path / "bad_arm.toml"
     f.write_text(text)
@@ -100,7 +108,9 @@ def test_presets_live_with_the_settings():
 
     assert PRESETS == ("plain", "default")
     assert ga_settings_for("plain") == GASettings.paper() and ga_settings_for("default") == GASettings.default()
-    assert ga_settings_for("default", 7).generations == 7 and ga_settings_for("plain", 7) == GASettings.paper(generations=7)
+    assert ga_settings_for("default", 7).generations == 7 and ga_settings_for("plain", 7) == GASettings.paper(
+        generations=7
+    )
     assert build_settings_for("default") == BuildSettings() and build_settings_for("plain") == BuildSettings.plain()
     for fn in (ga_settings_for, build_settings_for):
         with pytest.raises(ValueError, match="unknown GA preset 'fancy'"):
