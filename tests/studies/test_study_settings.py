@@ -49,10 +49,15 @@ def test_docs_toml_example_loads(tmp_path):
     block = next(b for b in re.findall(r"```toml\n(.*?)```", doc, re.S) if "[paper]" in b and "[compare]" in b)
     f = tmp_path / "my-study.toml"
     f.write_text(block)
+    from r2opt import Arm
+
     p = load_settings(PaperSettings, f, "paper")
-    assert p.cells == (4, 16, 64) and p.presets == ("default",) and p.generations == 500 and p.seed == 1
+    assert p.cells == (4, 16, 64, 256) and p.presets == ("plain", "default") and p.generations is None
+    assert p.seed == 0 and p.start == (-1.0, -0.2) and p.arm == Arm(m1=0.7, m2=0.3, tau1_max=20.0, tau2_max=6.5)
     c = load_settings(CompareSettings, f, "compare")
-    assert c.pairs == 10 and c.ga_seeds == 5 and c.criteria == ("time",)
+    assert c.pairs == 6 and c.ga_seeds == 3 and c.criteria == ("time", "energy")
+    assert (c.reference_intervals, c.reference_fine_intervals, c.reference_detours) == (40, 80, True)
+    assert c.arm == Arm(m1=0.7, m2=0.3, tau1_max=24.0, tau2_max=6.5)  # [compare.arm] over [arm]
 
 
 def test_arm_table_sets_the_arm_of_every_study_with_one(tmp_path):
