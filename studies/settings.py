@@ -151,7 +151,8 @@ class CompareSettings:
 
     ``arm`` is the arm of every method, store and score of the study. ``reference_intervals`` and
     ``reference_fine_intervals`` are the coarse and fine transcriptions of the reference optimum
-    (:class:`baselines.ReferenceSettings`: 40 and 80), ``reference_detours`` its detour starts.
+    (:class:`baselines.ReferenceSettings`: 40 and 80; a reference coarser than ``collocation_intervals``
+    can lie above the collocation answers it measures), ``reference_detours`` its detour starts.
     """
 
     seed: int = 0
@@ -192,8 +193,7 @@ class CompareSettings:
                 "cells": (4, 16),
                 "ga_seeds": 2,
                 "generations": 40,
-                "reference_intervals": 20,
-                "reference_fine_intervals": 30,
+                # the reference keeps its transcriptions, never coarser than the collocation it measures
                 "reference_detours": False,
                 **kw,
             }
