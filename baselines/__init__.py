@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import logging
 
-from .collocation import Collocation, CollocationSettings, cold_guess, collocate
+from .collocation import Collocation, CollocationSettings, cold_guess, collocate, shared_collocation
 from .layout import NLPLayout
 from .paths import straight_line
 from .reference import ReferenceResult, ReferenceSettings, StartOutcome, detour_start, reference
@@ -46,5 +46,6 @@ __all__ = [
     "detour_start",
     "reference",
     "retime",
+    "shared_collocation",
     "straight_line",
 ]

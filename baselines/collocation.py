@@ -51,7 +51,7 @@ from .result import CollocationResult, DenseCheck, SolveStage
 from .verify import QUADRATURE_STATUS, RESOLVE_LIMIT_STATUS, VerifySettings, interval_peaks
 from .warm import Bounds, RunOutput, run_chain
 
-__all__ = ["CollocationSettings", "Collocation", "collocate", "cold_guess"]
+__all__ = ["CollocationSettings", "Collocation", "collocate", "cold_guess", "shared_collocation"]
 
 logger = logging.getLogger(__name__)
 
@@ -668,6 +668,18 @@ class Collocation:
 _CACHE: dict[tuple[Arm, str, CollocationSettings], Collocation] = {}
 
 
+def shared_collocation(arm: Arm, criterion: str, settings: CollocationSettings) -> Collocation:
+    """The process's one :class:`Collocation` for (arm, criterion, settings), built on first use.
+
+    :func:`collocate` and :func:`baselines.reference` solve on these, so each NLP is built once per process
+    (CasADi solvers do not pickle: every worker process builds its own).
+    """
+    key = (arm, criterion, settings)
+    if key not in _CACHE:
+        _CACHE[key] = Collocation(arm, criterion, settings)
+    return _CACHE[key]
+
+
 def collocate(
     start: np.ndarray,
     goal: np.ndarray,
@@ -708,10 +720,8 @@ def collocate(
         check_point(arm, np.asarray(goal, float), "goal")
         q_start = inverse(arm, np.asarray(start, float), branch=branch)
         q_goal = inverse(arm, np.asarray(goal, float), branch=branch)
-    key = (arm, criterion, settings)
-    if key not in _CACHE:
-        _CACHE[key] = Collocation(arm, criterion, settings)
+    colloc = shared_collocation(arm, criterion, settings)
     if len(multistart):
         warm = [warm_start] if warm_start is not None else []
-        return _CACHE[key].solve_best(q_start, q_goal, T_guesses=tuple(multistart), warm_starts=warm)
-    return _CACHE[key].solve(q_start, q_goal, warm_start)
+        return colloc.solve_best(q_start, q_goal, T_guesses=tuple(multistart), warm_starts=warm)
+    return colloc.solve(q_start, q_goal, warm_start)

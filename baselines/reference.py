@@ -40,7 +40,7 @@ import numpy as np
 
 from r2opt import Arm, Trajectory, check_point, inverse
 
-from .collocation import Collocation, CollocationSettings, _check_configuration
+from .collocation import CollocationSettings, _check_configuration, shared_collocation
 from .result import CollocationResult
 
 __all__ = ["ReferenceSettings", "ReferenceResult", "StartOutcome", "reference", "detour_start", "WIDE_STARTS"]
@@ -193,16 +193,6 @@ def detour_start(
     return Trajectory.from_samples(sigma * T, q, label="detour")
 
 
-_NLP_CACHE: dict[tuple[Arm, str, CollocationSettings], Collocation] = {}
-
-
-def _nlp(arm: Arm, criterion: str, settings: CollocationSettings) -> Collocation:
-    key = (arm, criterion, settings)
-    if key not in _NLP_CACHE:
-        _NLP_CACHE[key] = Collocation(arm, criterion, settings)
-    return _NLP_CACHE[key]
-
-
 def _better(a: CollocationResult, b: CollocationResult | None) -> bool:
     ok = a.success and a.verified and math.isfinite(a.objective)
     return ok and (b is None or a.objective < b.objective)
@@ -237,7 +227,7 @@ def reference(
         Unreachable or non-finite points, configurations outside the joint range, bad criterion.
     """
     t0 = time.perf_counter()
-    coarse = _nlp(arm, criterion, settings.coarse)  # checks the criterion
+    coarse = shared_collocation(arm, criterion, settings.coarse)  # checks the criterion
     if configurations:
         lim = settings.coarse.joint_limit
         q_start = _check_configuration(start, "q_start", lim)
@@ -270,7 +260,7 @@ def reference(
     else:
         result = best
         if settings.fine is not None:
-            fine = _nlp(arm, criterion, settings.fine).solve(q_start, q_goal, warm_start=best.trajectory)
+            fine = shared_collocation(arm, criterion, settings.fine).solve(q_start, q_goal, warm_start=best.trajectory)
             if fine.success and fine.verified and fine.objective <= best.objective * (1 + 1e-9):
                 result, refined = fine, True
             else:

@@ -196,6 +196,8 @@ def _figure_cols(r) -> dict:
         "E_a": f.E_a if f else np.nan,
         "node_energy": r.node_energy,
         "peak_ratio": f.peak_ratio if f else np.nan,
+        "dense_feasible": bool(f is not None and f.feasible),
+        "verified": getattr(r, "verified", None),
     }
 
 
@@ -680,6 +682,7 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
         "solve_time_median",
         "solver_time_median",
         "overhead_ratio",
+        "dense_feasible",
     ):  # columns some row kinds lack (start_T_ratio: the full bench's start-gap rows)
         if col not in solved:
             solved[col] = np.nan
@@ -697,6 +700,7 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
         objective_gap_median=("objective_gap", "median"),
         start_T_ratio_median=("start_T_ratio", "median"),
         peak_ratio_max=("peak_ratio", "max"),
+        dense_feasible_rate=("dense_feasible", "mean"),
         solve_time_median=("solve_time_median", "median"),
         solver_time_median=("solver_time_median", "median"),
         overhead_ratio_median=("overhead_ratio", "median"),

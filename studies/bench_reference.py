@@ -32,7 +32,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 import pandas as pd
 
-from baselines import Collocation, CollocationSettings, ReferenceSettings, reference
+from baselines import CollocationSettings, ReferenceSettings, reference, shared_collocation
 from r2opt import Arm, inverse
 
 __all__ = ["random_points", "run", "summarise", "pair_rows", "DEFAULT_PAIRS"]
@@ -56,17 +56,12 @@ def random_points(arm: Arm, n: int, seed: int) -> np.ndarray:
     return np.stack([r * np.cos(th), r * np.sin(th)], axis=-1)
 
 
-_SINGLE: dict[tuple[Arm, str], Collocation] = {}
-
-
 def pair_rows(arm: Arm, criterion: str, a: np.ndarray, b: np.ndarray, pair: int) -> tuple[dict, list[dict]]:
     """The pair row and start rows of one pair (module docstring)."""
     qa, qb = inverse(arm, a), inverse(arm, b)
-    key = (arm, criterion)
-    if key not in _SINGLE:
-        _SINGLE[key] = Collocation(arm, criterion, CollocationSettings())
-    single = _SINGLE[key].solve(qa, qb, verify=False)
-    verified = _SINGLE[key].solve(qa, qb)
+    colloc = shared_collocation(arm, criterion, CollocationSettings())
+    single = colloc.solve(qa, qb, verify=False)
+    verified = colloc.solve(qa, qb)
     wide = reference(qa, qb, criterion, arm, ReferenceSettings.wide(fine=None), configurations=True)
     default = ReferenceSettings()
     names = {f"line-{t:g}" for t in default.T_guesses} | {f"detour-{d[0]:+g},{d[1]:+g}" for d in default.detours}
