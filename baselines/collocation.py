@@ -239,6 +239,17 @@ def _check_configuration(q: Any, what: str, limit: float) -> np.ndarray:
     return q
 
 
+def end_configurations(
+    arm: Arm, start: Any, goal: Any, configurations: bool, branch: int, joint_limit: float = math.pi
+) -> tuple[np.ndarray, np.ndarray]:
+    """The (q_start, q_goal) of a request: checked configurations, or the IK of reachable points on ``branch``."""
+    if configurations:
+        return (_check_configuration(start, "q_start", joint_limit), _check_configuration(goal, "q_goal", joint_limit))
+    q_start = inverse(arm, check_point(arm, np.asarray(start, float), "start"), branch=branch)
+    q_goal = inverse(arm, check_point(arm, np.asarray(goal, float), "goal"), branch=branch)
+    return q_start, q_goal
+
+
 def cold_guess(q_start: np.ndarray, q_goal: np.ndarray, T: float, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Node values of the cold guess: the joint line on s(σ) = 3σ² − 2σ³ over T (module docstring)."""
     sigma = np.linspace(0.0, 1.0, n + 1)[:, None]
@@ -713,13 +724,7 @@ def collocate(
     """
     if criterion not in CRITERIA:
         raise ValueError(f"criterion must be one of {CRITERIA}, got {criterion!r}")
-    if configurations:
-        q_start, q_goal = np.asarray(start, float), np.asarray(goal, float)
-    else:
-        check_point(arm, np.asarray(start, float), "start")
-        check_point(arm, np.asarray(goal, float), "goal")
-        q_start = inverse(arm, np.asarray(start, float), branch=branch)
-        q_goal = inverse(arm, np.asarray(goal, float), branch=branch)
+    q_start, q_goal = end_configurations(arm, start, goal, configurations, branch, settings.joint_limit)
     colloc = shared_collocation(arm, criterion, settings)
     if len(multistart):
         warm = [warm_start] if warm_start is not None else []

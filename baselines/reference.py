@@ -38,9 +38,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from r2opt import Arm, Trajectory, check_point, inverse
+from r2opt import Arm, Trajectory
 
-from .collocation import CollocationSettings, _check_configuration, shared_collocation
+from .collocation import CollocationSettings, end_configurations, shared_collocation
 from .result import CollocationResult
 
 __all__ = ["ReferenceSettings", "ReferenceResult", "StartOutcome", "reference", "detour_start", "WIDE_STARTS"]
@@ -95,6 +95,10 @@ class ReferenceSettings:
             raise ValueError(f"detour_T must be a positive finite duration, got {self.detour_T!r}")
         if not (T or d):
             raise ValueError("a reference needs at least one line or detour start")
+
+    def start_names(self) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """The names of the line starts (``line-T``) and of the detour starts (``detour-δ1,δ2``)."""
+        return (tuple(f"line-{T:g}" for T in self.T_guesses), tuple(f"detour-{a:+g},{b:+g}" for a, b in self.detours))
 
     @classmethod
     def wide(cls, **kw) -> ReferenceSettings:
@@ -228,24 +232,21 @@ def reference(
     """
     t0 = time.perf_counter()
     coarse = shared_collocation(arm, criterion, settings.coarse)  # checks the criterion
-    if configurations:
-        lim = settings.coarse.joint_limit
-        q_start = _check_configuration(start, "q_start", lim)
-        q_goal = _check_configuration(goal, "q_goal", lim)
-    else:
-        q_start = inverse(arm, check_point(arm, np.asarray(start, float), "start"), branch=branch)
-        q_goal = inverse(arm, check_point(arm, np.asarray(goal, float), "goal"), branch=branch)
+    q_start, q_goal = end_configurations(arm, start, goal, configurations, branch, settings.coarse.joint_limit)
     for w in warm_starts:
         if not isinstance(w, Trajectory):
             raise ValueError(f"warm_starts must hold r2opt.Trajectory objects, got {type(w).__name__}")
-    jobs: list[tuple[str, dict]] = [(f"line-{T:g}", {"T_guess": T}) for T in settings.T_guesses]
-    for d in settings.detours:
-        traj = detour_start(q_start, q_goal, d, settings.detour_T, settings.coarse.joint_limit)
-        jobs.append((f"detour-{d[0]:+g},{d[1]:+g}", {"warm_start": traj}))
+    line_names, detour_names = settings.start_names()
+    jobs: list[tuple[str, dict]] = [(n, {"T_guess": T}) for n, T in zip(line_names, settings.T_guesses)]
+    for n, d in zip(detour_names, settings.detours):
+        jobs.append(
+            (n, {"warm_start": detour_start(q_start, q_goal, d, settings.detour_T, settings.coarse.joint_limit)})
+        )
     jobs += [(f"warm-{j}", {"warm_start": w}) for j, w in enumerate(warm_starts)]
-    outcomes, best, best_name = [], None, ""
+    outcomes, best, best_name, first = [], None, "", None
     for name, kw in jobs:
         r = coarse.solve(q_start, q_goal, **kw)
+        first = r if first is None else first
         ok = bool(r.success and r.verified)
         outcomes.append(StartOutcome(name, r.status, ok, r.objective if ok else math.nan, r.iterations, r.solve_time))
         if _better(r, best):
@@ -253,9 +254,7 @@ def reference(
     refined = False
     coarse_obj = best.objective if best is not None else math.nan
     if best is None:
-        # nothing verified: report the first start's result, never a reference
-        first = coarse.solve(q_start, q_goal, T_guess=settings.T_guesses[0] if settings.T_guesses else None)
-        result = first
+        result = first  # nothing verified: the first start's result is reported, never a reference
         logger.warning("reference (%s) %s -> %s: no start verified", criterion, q_start, q_goal)
     else:
         result = best

@@ -64,7 +64,7 @@ def pair_rows(arm: Arm, criterion: str, a: np.ndarray, b: np.ndarray, pair: int)
     verified = colloc.solve(qa, qb)
     wide = reference(qa, qb, criterion, arm, ReferenceSettings.wide(fine=None), configurations=True)
     default = ReferenceSettings()
-    names = {f"line-{t:g}" for t in default.T_guesses} | {f"detour-{d[0]:+g},{d[1]:+g}" for d in default.detours}
+    names = set().union(*default.start_names())
     ok = {s.name: s.objective for s in wide.starts if s.success}
     wide_best = min(ok.values()) if ok else math.nan
     sub = {n: v for n, v in ok.items() if n in names}
