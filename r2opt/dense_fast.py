@@ -31,7 +31,7 @@ from .kernel_ops import eval_piece, sincos, torque
 from .kernel_params import PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX, arm_params
 from .trajectory import DEFAULT_DENSE_DT, Trajectory
 
-__all__ = ["dense_figures_fast", "min_time_scale", "piece_bounds", "FIG_ROWS"]
+__all__ = ["dense_figures_fast", "min_time_scale", "piece_bounds", "torques", "torque_bound", "FIG_ROWS"]
 
 #: entries of the compiled scan's output vector, in order
 FIG_ROWS = (
@@ -100,8 +100,9 @@ def _points(x, c, dt, k):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _torques(prm, V, gravity_too):
-    """τ (2, N) along V, and G (2, N) = τ(q, 0, 0) if asked: one branch-free loop (it vectorises)."""
+def torques(prm, V, gravity_too):
+    """τ (2, N) along V (6, N: q1, q2, q̇1, q̇2, q̈1, q̈2), and G (2, N) = τ(q, 0, 0) if asked: eq. (9) in one
+    branch-free loop (it vectorises). ``prm``: :func:`r2opt.kernel_params.arm_params` or longer."""
     l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
     N = V.shape[1]
     tau = np.empty((2, N))
@@ -143,7 +144,7 @@ def _left_limits(x, c, prm, k):
         W[3, j - 1] = v[3] / k
         W[4, j - 1] = v[4] / (k * k)
         W[5, j - 1] = v[5] / (k * k)
-    return _torques(prm, W, True)
+    return torques(prm, W, True)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -155,14 +156,14 @@ def piece_bounds(x, c, prm, dt, margin):
     lim1 = tm1 * (1.0 - margin)
     lim2 = tm2 * (1.0 - margin)
     t, V, piece = _points(x, c, dt, 1.0)
-    tau, G = _torques(prm, V, True)
+    tau, G = torques(prm, V, True)
     u = np.full(x.shape[0] - 1, np.inf)
     for i in range(t.shape[0]):
         j = piece[i]
-        u[j] = _bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u[j])
+        u[j] = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u[j])
     tl, Gl = _left_limits(x, c, prm, 1.0)
     for j in range(tl.shape[1]):
-        u[j] = _bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u[j])
+        u[j] = torque_bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u[j])
     return u
 
 
@@ -174,7 +175,7 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
     """
     tm1, tm2 = prm[PRM_TAU1_MAX], prm[PRM_TAU2_MAX]
     t, V, _ = _points(x, c, dt, k)
-    tau, G = _torques(prm, V, want_bound)
+    tau, G = torques(prm, V, want_bound)
     N = t.shape[0]
     e_int = 0.0
     x_int = 0.0
@@ -217,10 +218,10 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
         lim1 = tm1 * (1.0 - margin)
         lim2 = tm2 * (1.0 - margin)
         for i in range(N):
-            u = _bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u)
+            u = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u)
         tl, Gl = _left_limits(x, c, prm, k)
         for j in range(tl.shape[1]):
-            u = _bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u)
+            u = torque_bound(Gl[0, j], Gl[1, j], tl[0, j], tl[1, j], lim1, lim2, u)
     res[0] = e_int
     res[1] = pk1
     res[2] = pk2
@@ -236,7 +237,7 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def _bound(g1, g2, t1, t2, lim1, lim2, u):
+def torque_bound(g1, g2, t1, t2, lim1, lim2, u):
     """u ← min(u, largest u' with |G_i + (τ_i − G_i) u'| ≤ lim_i); −1 when gravity alone breaks a limit."""
     if u < 0.0 or abs(g1) > lim1 or abs(g2) > lim2:
         return -1.0

@@ -11,18 +11,22 @@ from __future__ import annotations
 
 import logging
 
+from .adapt import crosses_pi, neighbourhood, substore_goals
 from .build import BuildSettings, build_store
 from .cache import cached_store
 from .grid import Grid
 from .journal import JournalMismatchError
 from .paths import CellPath, cell_path, erase_loops
 from .planner import (
+    METHODS,
     Answer,
+    AnswerSettings,
     CycleError,
     MissingKeyError,
     PairNotStoredError,
     Planner,
     PlannerStore,
+    Refinement,
     StepLimitError,
     WalkError,
 )
@@ -34,7 +38,13 @@ from .trie import KEY_ORDERS, Reductions, Tries, build_tries
 logging.getLogger(__name__).addHandler(logging.NullHandler())
 
 __all__ = [
+    "METHODS",
     "Answer",
+    "AnswerSettings",
+    "Refinement",
+    "crosses_pi",
+    "neighbourhood",
+    "substore_goals",
     "BatchSolver",
     "BuildSettings",
     "CellPath",

@@ -1,9 +1,22 @@
-"""The real-time planner: queries by points or cells answered by the compiled walk.
+"""The real-time planner: queries by points, configurations or cells, answered by compiled code.
 
-``Planner.query`` hands the two points straight to :func:`store.walk.query_points`, which checks
-them, snaps them to their cells and walks the trees; the answer's times and configurations come
-back as arrays. Everything else an :class:`Answer` offers (the continuous trajectory, the visited
-cells, what the store knows of the pair, the snapping offset) is computed on first access.
+Three methods answer a query (``method=``):
+
+* ``"adapted"`` (the default) — the motion between the requested points themselves: the stored
+  answer of their cells' pair, adapted to the exact end configurations and timed to meet the
+  limits (:mod:`store.adapt`, compiled, no solver). It starts and ends at rest exactly at the
+  requested configurations.
+* ``"smoothed"`` — the tree reconstruction of section 7 made smooth: the visited cells'
+  configurations resampled at K knots and timed (:mod:`store.reconstruct`); it runs between the
+  cells' representative points.
+* ``"paper"`` — the paper's own reconstruction: each visited cell's configuration held for its
+  sample count (impulsive where it jumps between cells); between representative points too.
+
+The tree methods hand the two points to :func:`store.walk.query_points`, which checks them, snaps
+them to their cells and walks the trees. Everything else an :class:`Answer` offers (the
+continuous trajectory, the visited cells, what the store knows of the pair, the offsets) is
+computed on first access. :meth:`Planner.refine` polishes an adapted answer for callers that can
+wait milliseconds.
 
 A planner reads its store through :class:`PlannerStore` (what :class:`store.Store` offers), so this
 module does not import the store's: :mod:`store.store` imports this one (``Store.planner``).
@@ -11,20 +24,90 @@ module does not import the store's: :mod:`store.store` imports this one (``Store
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from scipy.interpolate import PPoly
 
-from r2opt import Trajectory, as_point, check_point
+from r2opt import DEFAULT_DENSE_DT, Trajectory, as_point, check_point, dense_figures_fast
+from r2opt.kernel_params import arm_params
+from r2opt.sampling import SAMPLE_FIELDS, sample_into, sample_one
 
+from . import adapt as AD
 from . import walk as W
 from .grid import Grid
 from .reconstruct import smooth_curve
 
 __all__ = [
-    "Planner", "PlannerStore", "Answer", "WalkError", "MissingKeyError", "CycleError", "StepLimitError",
-    "PairNotStoredError",
+    "Planner", "PlannerStore", "Answer", "AnswerSettings", "Refinement", "METHODS", "WalkError", "MissingKeyError",
+    "CycleError", "StepLimitError", "PairNotStoredError",
 ]  # fmt: skip
+
+#: the methods of :meth:`Planner.query`, the default first
+METHODS = ("adapted", "smoothed", "paper")
+#: ``Answer.method`` of a refined answer
+REFINED = "refined"
+
+
+@dataclass(frozen=True)
+class AnswerSettings:
+    """How an adapted answer is timed (:mod:`store.adapt`, step 3).
+
+    Parameters
+    ----------
+    points : int
+        Instants checked per knot interval (both ends included), 16 by default.
+    margin : float
+        μ: the torque limits aimed at are τ_max (1 − μ). With ``points`` = 16 the default 0.004
+        covers what the 1 ms dense check finds between the checked instants (``r2opt study bench
+        --components answers`` measures it; every answer of that benchmark is checked densely).
+    iterations : int
+        Damped per-interval timing steps under minimum time (0: the uniform timing only).
+    path_step : float
+        The checked instants of a knot interval are at most this far apart along the path [rad, joint
+        space]: a long or slow interval gets more than ``points`` of them (0: ``points`` only).
+    """
+
+    points: int = 16
+    margin: float = 0.004
+    iterations: int = 5
+    path_step: float = 0.05
+
+    def __post_init__(self) -> None:
+        if isinstance(self.points, bool) or not (isinstance(self.points, int) and 1 <= self.points <= 10_000):
+            raise ValueError(f"AnswerSettings.points must be an integer in [1, 10000], got {self.points!r}")
+        if not (isinstance(self.margin, (int, float)) and 0.0 <= self.margin < 0.5):
+            raise ValueError(f"AnswerSettings.margin must be a number in [0, 0.5), got {self.margin!r}")
+        if isinstance(self.iterations, bool) or not (isinstance(self.iterations, int) and self.iterations >= 0):
+            raise ValueError(f"AnswerSettings.iterations must be an integer >= 0, got {self.iterations!r}")
+        if not (isinstance(self.path_step, (int, float)) and np.isfinite(self.path_step) and self.path_step >= 0):
+            raise ValueError(f"AnswerSettings.path_step must be a number >= 0, got {self.path_step!r}")
+
+
+@dataclass(frozen=True)
+class Refinement:
+    """What :meth:`Planner.refine` did.
+
+    Attributes
+    ----------
+    status : str
+        The polisher's return status ("Solve_Succeeded", "Maximum_Iterations_Exceeded", ...).
+    improved : bool
+        The refined motion replaced the answer it started from (feasible, and shorter under minimum
+        time or lower dense E_a under minimum energy); otherwise the refined answer is that answer.
+    objective_before, objective_after : float
+        T [s] or dense E_a [J] of the answer before and of the one returned.
+    time : float
+        Wall time of the refinement [s] (polish, timing and both dense checks).
+    """
+
+    status: str
+    improved: bool
+    objective_before: float
+    objective_after: float
+    time: float
 
 
 class PlannerStore(Protocol):
@@ -63,6 +146,10 @@ class StepLimitError(WalkError):
     """The walk took more steps than there are cells."""
 
 
+#: Δt of a cell's pair with itself under minimum energy (the GA's upper bound; :mod:`store.adapt`)
+_TRIVIAL_DT = 1.6
+
+
 class PairNotStoredError(ValueError):
     """The store holds no answer for this pair of cells (for example a goal outside a sub-store)."""
 
@@ -72,43 +159,62 @@ class Answer:
 
     Attributes
     ----------
+    method : str
+        "adapted", "refined" (:meth:`Planner.refine`), "smoothed" or "paper" (:data:`METHODS`).
     t : ndarray (k,)
-        Times [s]: the knots of the smoothed reconstruction (time-scaled if stored so), or the
-        N sample instants j δ of the paper's hold reconstruction.
+        Times [s]: the knots of the motion (adapted, refined, smoothed), or the N sample instants
+        j δ of the paper's reconstruction.
     q : ndarray (k, 2)
-        Configurations at ``t``.
-    smooth : bool
+        Configurations at ``t``; an adapted answer's first and last rows are the requested start
+        and goal configurations exactly.
     """
 
-    __slots__ = ("t", "q", "smooth", "_planner", "_row", "_points", "_cells", "_cache")
+    __slots__ = ("t", "q", "method", "_planner", "_row", "_points", "_cells", "_cache", "_out", "_ends", "_refinement")
 
-    def __init__(self, out: np.ndarray, smooth: bool, planner: Planner, row: int, points, cells) -> None:
-        self.t = out[:, 0]
-        self.q = out[:, 1:]
-        self.smooth = smooth
+    def __init__(self, method: str, planner: Planner, row: int, points, cells, out: np.ndarray, ends=None) -> None:
+        self.method = method
         self._planner = planner
         self._row = row
         self._points = points
         self._cells = cells
         self._cache = None
+        self._ends = ends
+        self._refinement = None
+        if method in ("adapted", REFINED):
+            K = AD.knot_count(planner._A)
+            o = len(AD.HEADER)
+            self._out = out
+            self.t = out[o : o + K]
+            self.q = out[o + K : o + 3 * K].reshape(K, 2)
+        else:
+            self._out = None
+            self.t = out[:, 0]
+            self.q = out[:, 1:]
 
     def __repr__(self) -> str:
-        kind = "smooth" if self.smooth else "hold"
         s, g = self.pair
-        return f"Answer({kind}, cells {s}->{g}, {len(self.t)} points, T={self.duration:.3f} s)"
+        return f"Answer({self.method}, cells {s}->{g}, {len(self.t)} points, T={self.duration:.3f} s)"
 
     @property
     def duration(self) -> float:
-        """T of the reconstruction [s]."""
+        """T of the motion [s]."""
         return float(self.t[-1])
 
     @property
     def pair(self) -> tuple[int, int]:
-        """(start cell, goal cell)."""
+        """(start cell, goal cell) of the query."""
         if self._cells is None:
             grid = self._planner.store.grid
-            self._cells = (grid.cell_of(self._points[0]), grid.cell_of(self._points[1]))
+            self._cells = tuple(int(grid.cell_of(p)) for p in self._tips())
         return self._cells
+
+    def _tips(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._points is not None:
+            return np.asarray(self._points[0], float), np.asarray(self._points[1], float)
+        arm = self._planner.store.grid.arm
+        from r2opt import forward
+
+        return forward(arm, self.q[0]), forward(arm, self.q[-1])
 
     def _lazy(self) -> dict:
         if self._cache is None:
@@ -116,22 +222,102 @@ class Answer:
         return self._cache
 
     @property
-    def trajectory(self) -> Trajectory:
-        """The continuous motion through (t, q).
+    def how(self) -> dict:
+        """How the answer was made.
 
-        Hold: the clamped cubic spline through the samples (r2opt's rule for samples). Smoothed:
+        Adapted and refined answers: ``seed`` (the stored pair of cells adapted), ``adaptation``,
+        ``curve`` ("spline" or "hermite", :mod:`store.adapt`), ``time_scale`` (T over the seed
+        string's own duration at its stored Δt), ``timing`` and, for a refined answer, its
+        :class:`Refinement`. Tree answers: the pair walked and the reconstruction.
+        """
+        if self._out is None:
+            return {"method": self.method, "seed": self.pair, "reconstruction": self.method}
+        h = dict(zip(AD.HEADER, self._out[: len(AD.HEADER)].tolist()))
+        crit = self._planner.store.criterion
+        out = {
+            "method": self.method,
+            "seed": (int(h["seed_start"]), int(h["seed_goal"])) if h["seed_start"] >= 0 else None,
+            "adaptation": "end offsets blended by each joint's travel" if self.method == "adapted" else "polished",
+            "curve": "spline" if int(h["curve"]) == AD.CURVE_SPLINE else "hermite",
+            "time_scale": float(h["k"]),
+            "timing": "per-interval" if crit == "time" and self._planner.answer.iterations else "uniform",
+        }
+        if self._refinement is not None:
+            out["refinement"] = self._refinement
+        return out
+
+    @property
+    def refinement(self) -> Refinement | None:
+        """What :meth:`Planner.refine` did (None for an answer that was not refined)."""
+        return self._refinement
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The continuous motion.
+
+        Adapted and refined: the answer's own piecewise cubic (its coefficient table). Paper: the
+        clamped cubic spline through the samples (r2opt's rule for samples). Smoothed:
         :func:`store.reconstruct.smooth_curve` (that spline, or a shape-preserving Hermite curve
         where the spline would leave the joint range).
         """
         c = self._lazy()
         if "trajectory" not in c:
             s, g = self.pair
-            label = f"store {'smooth' if self.smooth else 'hold'} {s}->{g}"
-            if self.smooth:
+            label = f"store {self.method} {s}->{g}"
+            if self._out is not None:
+                if self.duration <= 0.0:
+                    c["trajectory"] = Trajectory.hold(self.q[0], 0.0, label)
+                else:
+                    c["trajectory"] = Trajectory(PPoly(self._coefficients().copy(), self.t.copy()), label)
+            elif self.method == "smoothed":
                 c["trajectory"] = smooth_curve(self.t, self.q, label=label)
             else:
                 c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
         return c["trajectory"]
+
+    def _coefficients(self) -> np.ndarray:
+        K = len(self.t)
+        return self._out[len(AD.HEADER) + 3 * K :].reshape(4, K - 1, 2)
+
+    def _poly(self) -> tuple[np.ndarray, np.ndarray]:
+        c = self._lazy()
+        if "poly" not in c:
+            if self._out is not None:
+                c["poly"] = (self.t, self._coefficients())
+            else:
+                poly = self.trajectory.poly
+                c["poly"] = (np.ascontiguousarray(poly.x, float), np.ascontiguousarray(poly.c, float))
+        return c["poly"]
+
+    def sample(self, t):
+        """The motion at control instants, compiled: rows of :data:`r2opt.sampling.SAMPLE_FIELDS`.
+
+        ``t`` a number: one tuple (t, q1, q2, q̇1, q̇2, q̈1, q̈2, τ1, τ2), τ the feed-forward torque of
+        eq. (9). ``t`` an array (N,): an array (N, 9). Instants outside [0, T] are clipped to it (the
+        arm at rest at its ends).
+        """
+        x, c = self._poly()
+        prm = self._planner._A
+        if isinstance(t, (float, int)) and not isinstance(t, bool):
+            return sample_one(x, c, prm, float(t))
+        ts = np.ascontiguousarray(t, dtype=float)
+        if ts.ndim != 1:
+            raise ValueError(f"sample takes one instant or an array (N,) of them, got shape {ts.shape}")
+        out = np.empty((ts.shape[0], len(SAMPLE_FIELDS)))
+        sample_into(x, c, prm, ts, out)
+        return out
+
+    def export(self, period: float = DEFAULT_DENSE_DT) -> np.ndarray:
+        """The motion sampled every ``period`` seconds from 0, the end T included: an array (N, 9) of
+        :data:`r2opt.sampling.SAMPLE_FIELDS` (what a controller plays back)."""
+        if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
+            raise ValueError(f"the export period must be a positive number, got {period!r}")
+        T = self.duration
+        n = int(np.floor(T / period + 1e-9))
+        ts = np.arange(n + 1) * float(period)
+        if ts[-1] < T:
+            ts = np.append(ts, T)
+        return self.sample(ts)
 
     def _walk(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         c = self._lazy()
@@ -141,7 +327,7 @@ class Answer:
 
     @property
     def cells(self) -> np.ndarray:
-        """The visited cells, start to goal."""
+        """The visited cells of the pair's tree walk, start to goal."""
         return self._walk()[0]
 
     @property
@@ -161,20 +347,55 @@ class Answer:
 
     @property
     def stored(self) -> dict:
-        """What the store knows of the pair (its GA answer's figures and the time-scaling factor)."""
+        """What the store knows of the pair answered (an adapted answer's seed pair): its stored
+        answer's figures and time-scaling factors."""
         return self._planner.store.stored(self._row)
 
     @property
     def offset(self) -> tuple[float, float]:
-        """Distances [m] between the requested start/goal points and their cells' representative points."""
-        if self._points is None:
+        """Distances [m] between the requested start/goal points and where the answer starts and ends:
+        0 for adapted and refined answers, the cells' representative points for the tree answers."""
+        if self._out is not None or (self._points is None and self._ends is None):
             return (0.0, 0.0)
         grid = self._planner.store.grid
         s, g = self.pair
+        a, b = self._tips()
         return (
-            float(np.hypot(*(np.asarray(self._points[0], float) - grid.representative(s)))),
-            float(np.hypot(*(np.asarray(self._points[1], float) - grid.representative(g)))),
+            float(np.hypot(*(a - grid.representative(s)))),
+            float(np.hypot(*(b - grid.representative(g)))),
         )
+
+
+def _method(method: str) -> str:
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(repr(m) for m in METHODS)}, got {method!r}")
+    return method
+
+
+def _branch_pair(branch) -> tuple[int, int]:
+    b = (branch, branch) if isinstance(branch, (int, np.integer)) and not isinstance(branch, bool) else branch
+    try:
+        b0, b1 = (int(v) for v in b)
+    except (TypeError, ValueError):
+        raise ValueError(f"branch must be +1, -1 or a pair of them, got {branch!r}") from None
+    if b0 not in (1, -1) or b1 not in (1, -1):
+        raise ValueError(f"branch must be +1 (q2 >= 0), -1 (q2 <= 0) or a pair of them, got {branch!r}")
+    return b0, b1
+
+
+def _configuration(q, what: str) -> tuple[float, float]:
+    try:
+        a = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be two angles (q1, q2), got {q!r}") from None
+    if a.shape != (2,):
+        raise ValueError(f"{what} must be two angles (q1, q2), got shape {a.shape}: {q!r}")
+    q1, q2 = float(a[0]), float(a[1])
+    if not (np.isfinite(q1) and np.isfinite(q2)):
+        raise ValueError(f"{what} ({q1}, {q2}) is not finite (NaN or inf)")
+    if not (-np.pi < q1 <= np.pi and -np.pi < q2 <= np.pi):
+        raise ValueError(f"{what} ({q1:.6g}, {q2:.6g}) lies outside the joint range ]-pi, pi]")
+    return q1, q2
 
 
 class Planner:
@@ -186,48 +407,96 @@ class Planner:
     ----------
     store : Store (any :class:`PlannerStore`)
     layout : "flat" | "trie"
-        ``"trie"`` walks the trees at every query (the paper's six steps, :mod:`store.walk`);
-        ``"flat"`` (default) walks every stored pair once when the planner is made and keeps the
-        walks' output as per-pair flat answers, so a query reads one contiguous run of memory.
-        Both give identical answers (tested); the benchmark measures both.
+        How the tree methods walk: ``"trie"`` walks the trees at every query (the paper's six
+        steps, :mod:`store.walk`); ``"flat"`` (default) walks every stored pair once when the
+        planner is made and keeps the walks' output as per-pair flat answers, so a query reads one
+        contiguous run of memory. Both give identical answers (tested).
+    answer : AnswerSettings
+        How adapted answers are timed.
     """
 
-    def __init__(self, store: PlannerStore, layout: str = "flat") -> None:
+    def __init__(self, store: PlannerStore, layout: str = "flat", answer: AnswerSettings = AnswerSettings()) -> None:
         if layout not in ("flat", "trie"):
             raise ValueError(f"layout must be 'flat' or 'trie', got {layout!r}")
+        if not isinstance(answer, AnswerSettings):
+            raise ValueError(f"answer must be a store.AnswerSettings, got {type(answer).__name__}")
         self.store = store
         self.layout = layout
+        self.answer = answer
         I, self._F = store.packed()
         if layout == "flat":
             I = W.with_flat_answers(I, store.table["start"], store.table["goal"])
         self._I = I
+        strings = np.array(store.table["x"], dtype=float)
+        strings[:, 0] *= store.table["answer_scale"]
+        self._speed = store.criterion == "time"
+        self._A = AD.answer_table(arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step))
+        self._args = (self._speed, answer.points, float(answer.margin), answer.iterations)
 
     def __repr__(self) -> str:
         return f"Planner({self.store!r}, layout={self.layout!r})"
 
     # ------------------------------------------------------------------ queries
-    def query(self, start, goal, smooth: bool = True) -> Answer:
-        """Answer a query between two points (x, y) [m]; each is snapped to its cell.
+    def query(self, start, goal, method: str = "adapted", branch=1) -> Answer:
+        """Answer a query between two points (x, y) [m].
 
-        A point that is NaN, inf or out of reach is a ``ValueError``; a pair the store does not
-        hold is a :class:`PairNotStoredError`; broken trees raise a :class:`WalkError`.
+        ``method`` (:data:`METHODS`): "adapted" (default) runs between the points themselves, at rest
+        at both, on elbow branch ``branch`` (+1: q2 ≥ 0, −1, or a pair for start and goal);
+        "smoothed" and "paper" are the tree reconstructions between the points' cells'
+        representative points (branch +1). A point that is NaN, inf or out of reach is a
+        ``ValueError``; a pair the store does not hold is a :class:`PairNotStoredError`; broken
+        trees raise a :class:`WalkError`.
         """
         x0, y0 = as_point(start, "start point")
         x1, y1 = as_point(goal, "goal point")
-        status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, bool(smooth))
+        if method == "adapted":
+            b0, b1 = (1, 1) if type(branch) is int and branch == 1 else _branch_pair(branch)
+            status, row, out = AD.adapt_points(self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args)
+            if status:
+                self._raise(status, row, points=(start, goal))
+            return Answer("adapted", self, row, (start, goal), None, out)
+        status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
             self._raise(status, row, points=(start, goal))
-        return Answer(out, smooth, self, row, (start, goal), None)
+        return Answer(method, self, row, (start, goal), None, out)
 
-    def query_cells(self, c_start: int, c_goal: int, smooth: bool = True) -> Answer:
-        """Answer a query between two cells (indices, i.e. codes read in binary)."""
+    def query_configurations(self, q_start, q_goal, method: str = "adapted") -> Answer:
+        """Answer a query between two joint configurations (q1, q2) [rad], each in ]−π, π], on either
+        elbow branch: the answer starts and ends at them exactly, so answers chain. Their cells are those
+        of their tips; the tree methods answer between those cells' representative points."""
+        qa = _configuration(q_start, "start configuration")
+        qb = _configuration(q_goal, "goal configuration")
+        if _method(method) != "adapted":
+            from r2opt import forward
+
+            arm = self.store.grid.arm
+            return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method)
+        status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args)
+        if status:
+            self._raise(status, row, ends=(qa, qb))
+        return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
+
+    def query_cells(self, c_start: int, c_goal: int, method: str = "smoothed") -> Answer:
+        """Answer a query between two cells (indices, i.e. codes read in binary) by a tree method
+        ("smoothed" by default, or "paper"); "adapted" answers between the cells' representative
+        configurations."""
         s, g = int(c_start), int(c_goal)
-        status, row, out = W.query_cells(self._I, self._F, s, g, bool(smooth))
+        if method == "adapted":
+            grid = self.store.grid
+            for c, name in ((s, "start"), (g, "goal")):
+                if not (0 <= c < grid.n_cells and grid.is_reachable(c)):
+                    raise PairNotStoredError(f"{name} cell {c} is not a reachable cell of the {grid.n_cells}-cell grid")
+            qa, qb = grid.config(s), grid.config(g)
+            status, row, out = AD.adapt_cells(self._I, self._F, self._A, s, g, *qa, *qb, *self._args)
+            if status:
+                self._raise(status, row, cells=(s, g))
+            return Answer("adapted", self, row, None, (s, g), out)
+        status, row, out = W.query_cells(self._I, self._F, s, g, _method(method) == "smoothed")
         if status:
             self._raise(status, row, cells=(s, g))
-        return Answer(out, smooth, self, row, None, (s, g))
+        return Answer(method, self, row, None, (s, g), out)
 
-    def query_many(self, starts, goals, smooth: bool = True) -> list[Answer]:
+    def query_many(self, starts, goals, method: str = "adapted", branch=1) -> list[Answer]:
         """Answer K queries between points, ``starts`` and ``goals`` of shape (K, 2)."""
         starts = np.asarray(starts, dtype=float)
         goals = np.asarray(goals, dtype=float)
@@ -237,7 +506,54 @@ class Planner:
             )
         check_point(self.store.grid.arm, starts, "start point")
         check_point(self.store.grid.arm, goals, "goal point")
-        return [self.query(s, g, smooth) for s, g in zip(starts.tolist(), goals.tolist())]
+        _method(method)
+        return [self.query(s, g, method, branch) for s, g in zip(starts.tolist(), goals.tolist())]
+
+    def refine(self, answer: Answer, spec=None, polisher=None) -> Answer:
+        """A refined answer: the adapted string polished for its exact end configurations, then timed.
+
+        The adapted answer's knot configurations with its mean knot step form a GA string between its
+        own end configurations; the compiled barrier polisher (``polisher``: a :class:`ga.polish.PolisherBase`,
+        by default :func:`ga.polish.get_polisher` for ``spec``, the store's own
+        ``GASettings.default().spec(criterion)`` unless given) polishes it, and the polished string
+        is timed like an adapted answer (:func:`store.adapt.time_string`). Both motions are checked
+        densely (1 ms); the refined one is kept when it is feasible and better (shorter under minimum
+        time, lower dense E_a under minimum energy), or feasible where the answer was not. Never
+        worse than ``answer``; the result's :attr:`Answer.refinement` holds the polisher's status.
+        Milliseconds, not microseconds.
+        """
+        if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
+            raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
+        from ga import GASettings
+        from ga.polish import get_polisher
+
+        t0 = time.perf_counter()
+        arm = self.store.grid.arm
+        crit = self.store.criterion
+        if polisher is None:
+            polisher = get_polisher(arm, spec if spec is not None else GASettings.default().spec(crit))
+        K = len(answer.t)
+        qa, qb = answer.q[0].copy(), answer.q[-1].copy()
+        lo, hi = polisher.box
+        x0 = np.concatenate([[answer.duration / (K - 1)], answer.q[1:-1].reshape(-1)])
+        x0 = np.clip(x0, lo, hi)
+        res = polisher.polish(x0, qa, qb)
+        status, out = AD.time_string(self._A, np.ascontiguousarray(res.x), *qa, *qb, *self._args)
+        before = self._objective(answer.trajectory, crit)
+        best, after, improved = answer, before, False
+        if status == W.OK:
+            cand = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, ends=answer._ends)
+            obj = self._objective(cand.trajectory, crit)
+            if obj[0] and (not before[0] or obj[1] < before[1]):
+                best, after, improved = cand, obj, True
+        if not improved:
+            best = Answer(REFINED, self, answer._row, answer._points, answer._cells, answer._out.copy(), answer._ends)
+        best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
+        return best
+
+    def _objective(self, traj: Trajectory, criterion: str) -> tuple[bool, float]:
+        f = dense_figures_fast(traj, self.store.grid.arm)
+        return f.feasible, (f.T if criterion == "time" else f.E_a)
 
     def walk(self, s: int, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(cells, counts, branches ±1, turns) visited from cell s to cell g, walking the trees."""
@@ -252,8 +568,14 @@ class Planner:
         )
 
     # ------------------------------------------------------------------ errors
-    def _raise(self, status: int, info: int, points=None, cells=None) -> None:
+    def _raise(self, status: int, info: int, points=None, cells=None, ends=None) -> None:
         grid = self.store.grid
+        if status == AD.ERR_GRAVITY:
+            raise ValueError("gravity alone breaks a torque limit on the adapted path: no timing makes it feasible")
+        if ends is not None:
+            from r2opt import forward
+
+            points = tuple(forward(grid.arm, np.array(q)) for q in ends)
         if status == W.ERR_START:
             check_point(grid.arm, np.asarray(points[0], dtype=float), "start point")
             raise ValueError(f"start point {points[0]!r} is not a valid point")

@@ -46,7 +46,7 @@ from r2opt import Arm
 
 from .grid import Grid
 from .paths import CellPath
-from .planner import Planner
+from .planner import AnswerSettings, Planner
 from .records import PAIR_COLUMNS
 from .trie import Reductions, Tries, build_tries, key_tables
 from .walk import pack, walk_cells
@@ -183,9 +183,10 @@ class Store:
             )  # fmt: skip
         return self._cache["packed"]
 
-    def planner(self, layout: str = "flat") -> Planner:
-        """A :class:`store.Planner` over this store (``layout``: "flat" or "trie", see there)."""
-        return Planner(self, layout)
+    def planner(self, layout: str = "flat", answer: AnswerSettings | None = None) -> Planner:
+        """A :class:`store.Planner` over this store (``layout``: "flat" or "trie"; ``answer``: how adapted
+        answers are timed, :class:`store.AnswerSettings`; see there)."""
+        return Planner(self, layout, AnswerSettings() if answer is None else answer)
 
     def paths(self) -> list[CellPath]:
         """Every stored pair's cell path, in table order, read back from the tries."""

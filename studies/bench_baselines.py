@@ -170,7 +170,7 @@ def tree_answers(
         settings=build_settings_for(TREE_GA),
     )
     planner = st.planner()
-    return {name: planner.query(a, b, smooth=True).trajectory for name, a, b in queries}
+    return {name: planner.query(a, b, "smoothed").trajectory for name, a, b in queries}
 
 
 def ga_answer(q_start: np.ndarray, q_goal: np.ndarray, criterion: str, arm: Arm):

@@ -47,16 +47,16 @@ def _random_points(rng: np.random.Generator, k: int, reach: float) -> np.ndarray
     return np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
 
 
-def _latency(planner, starts: np.ndarray, goals: np.ndarray, smooth: bool) -> np.ndarray:
+def _latency(planner, starts: np.ndarray, goals: np.ndarray, method: str) -> np.ndarray:
     q = planner.query
     pts = list(zip(map(tuple, starts.tolist()), map(tuple, goals.tolist())))
     for a, b in pts[:50]:  # warm up (compilation, caches)
-        q(a, b, smooth)
+        q(a, b, method)
     out = np.empty(len(pts))
     clock = time.perf_counter_ns
     for i, (a, b) in enumerate(pts):
         t0 = clock()
-        q(a, b, smooth)
+        q(a, b, method)
         out[i] = clock() - t0
     return out / 1e3
 
@@ -107,9 +107,9 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
         goals = _random_points(rng, n_queries, st.grid.arm.reach)
         for layout in ("flat", "trie"):
             pl = st.planner(layout)
-            for smooth in (True, False):
-                lat = _latency(pl, starts, goals, smooth)
-                variant = f"{layout} {'smooth' if smooth else 'hold'}"
+            for method in ("smoothed", "paper"):
+                lat = _latency(pl, starts, goals, method)
+                variant = f"{layout} {method}"
                 for metric, value in (
                     ("median_us", np.median(lat)),
                     ("p99_us", np.percentile(lat, 99)),
@@ -262,13 +262,13 @@ def measure(store, n_queries: int = 20000, n_checked: int = 400, seed: int = 0) 
     out: dict = {"n_cells": store.grid.n_cells, "pairs": store.n_pairs, "file_bytes": len(store.to_bytes())}
     for layout in ("flat", "trie"):
         pl = store.planner(layout)
-        for smooth in (True, False):
-            lat = _latency(pl, starts, goals, smooth)
-            key = f"{layout}_{'smooth' if smooth else 'hold'}"
+        for method in ("smoothed", "paper"):
+            lat = _latency(pl, starts, goals, method)
+            key = f"{layout}_{method}"
             out[f"{key}_median_us"] = float(np.median(lat))
             out[f"{key}_p99_us"] = float(np.percentile(lat, 99))
     pl = store.planner()
-    ok = sum(dense_figures(pl.query(a, b).trajectory, store.grid.arm).feasible
+    ok = sum(dense_figures(pl.query(a, b, "smoothed").trajectory, store.grid.arm).feasible
              for a, b in zip(starts[:n_checked].tolist(), goals[:n_checked].tolist()))  # fmt: skip
     out["random_answers_feasible_1ms"] = ok / n_checked
     t = store.table

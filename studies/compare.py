@@ -1,23 +1,27 @@
 """``r2opt study compare``: tree answers scored against locally optimal continuous solutions.
 
 For each grid n_C and criterion, ``pairs`` seeded random start/goal points (uniform on the reachable
-disc, in distinct cells; the same points for both criteria). Every method goes between the
-representative configurations of the two cells (the problem the store solved for that pair), and
-every answer is scored by the one scorer with the criterion's default spec (dense torque term):
+disc, in distinct cells; the same points for both criteria). The problem is the one a user asks:
+a rest-to-rest motion between the requested points themselves (their configurations on the elbow
+branch q2 ≥ 0). Every answer is scored by the one scorer with the criterion's default spec (dense
+torque term); the tree reconstructions run between the cells' representative points instead, and
+their rows say how far off they end (``offset_start``, ``offset_goal`` [m]):
 
 ===========================  ==============================================================
 method                       what
 ===========================  ==============================================================
-tree-paper/<preset>          the store's answer, the paper's reconstruction (held cells)
-tree-smoothed/<preset>       the store's answer, smoothed (and time-scaled where stored)
-ga/<preset>                  the GA on that cell pair, ``ga_seeds`` seeds (plain = no polish)
+tree-adapted/<preset>        the planner's answer between the points (:mod:`store.adapt`)
+tree-refined/default         that answer refined (:meth:`store.Planner.refine`); ``time_s`` its wall time
+tree-paper/<preset>          the paper's reconstruction (held cells), between representative points
+tree-smoothed/<preset>       the smoothed reconstruction (time-scaled where stored), likewise
+ga/<preset>                  the GA between the points, ``ga_seeds`` seeds (plain = no polish)
 ga-nopolish/default          the default GA with its polish switched off
 reference                    the reference optimum (:func:`baselines.reference`, the GA's answer as one
                              more start): the verified multistart, polished; every gap's reference
 collocation-cold             CasADi/IPOPT direct collocation from its documented cold guess (verified)
-collocation-warm             the same, warm-started from tree-smoothed/default
+collocation-warm             the same, warm-started from tree-adapted/default
 collocation-best             the best of cold starts over several durations and the warm start
-retime-tree                  TOPP-RA along the path of tree-smoothed/default
+retime-tree                  TOPP-RA along the path of tree-adapted/default
 retime-line                  TOPP-RA along the straight joint line
 ===========================  ==============================================================
 
@@ -47,7 +51,7 @@ import pandas as pd
 
 import r2opt
 from baselines import CollocationSettings
-from store import Grid, cached_store
+from store import Grid, cached_store, substore_goals
 
 from .manifest import write_manifest
 from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, ReferenceRun, RetimeRun, TreeAnswer
@@ -80,7 +84,12 @@ def compare_methods(settings: CompareSettings) -> list[Method]:
     criterion), with ``settings.collocation_intervals`` when it is given.
     """
     presets = list(dict.fromkeys(settings.presets))
-    methods: list[Method] = [TreeAnswer(p, smooth) for p in presets for smooth in (False, True)]
+    methods: list[Method] = []
+    for p in presets:
+        methods.append(TreeAnswer(p, "adapted"))
+        if p == "default":
+            methods.append(TreeAnswer(p, "adapted", refine=True))
+        methods += [TreeAnswer(p, "paper"), TreeAnswer(p, "smoothed")]
     for preset in settings.presets:
         methods.append(GARun(f"ga/{preset}", preset, settings.generations))
         if preset == "default":
@@ -153,9 +162,9 @@ def run_compare(
 
     ``methods`` defaults to :func:`compare_methods` of ``settings``. Per grid and criterion, the
     stores of ``settings.presets`` are built (the pairs into the goal cells of the random pairs);
-    per pair, the problem goes between the ends of the smoothed tree answer of the default preset
-    (the first preset's without it): the representative configurations of the two cells, with that
-    answer as its warm start. Every method, store and score uses ``settings.arm``.
+    per pair, the problem goes between the requested points' configurations (elbow branch q2 ≥ 0), with
+    the adapted answer of the default preset (the first preset's without it) as its warm start. Every
+    method, store and score uses ``settings.arm``.
     """
     started = time.time()
     out_dir = Path(out_dir)
@@ -170,7 +179,7 @@ def run_compare(
     for n in settings.cells:
         grid = Grid(n, arm)
         pairs = random_pairs(arm, grid, n, settings.pairs, settings.seed)
-        goals = sorted({grid.cell_of(b) for _, b in pairs})
+        goals = substore_goals(grid, [b for _, b in pairs])
         for crit in settings.criteria:
             planners = {}
             for preset in settings.presets:
@@ -202,8 +211,9 @@ def run_compare(
                     start_cell=grid.code(ca),
                     goal_cell=grid.code(cb),
                 )
-                warm = planners[reference].query(a, b, smooth=True).trajectory
-                problem = Problem(crit, warm.start, warm.end, arm, start=a, goal=b, warm_start=warm, planners=planners)
+                warm = planners[reference].query(a, b).trajectory
+                qa, qb = r2opt.inverse(arm, a), r2opt.inverse(arm, b)
+                problem = Problem(crit, qa, qb, arm, start=a, goal=b, warm_start=warm, planners=planners)
                 for method in methods:
                     rows += method_rows(method, problem, settings.ga_seeds, base)
                 done += 1

@@ -147,27 +147,41 @@ def median_latency(fn: Callable[[], Any], repeats: int = LATENCY_REPEATS) -> flo
 
 @dataclass(frozen=True)
 class TreeAnswer:
-    """The store's answer to the problem's points: ``problem.planners[preset].query(start, goal, smooth)``.
+    """The store's answer to the problem's points: ``problem.planners[preset].query(start, goal, method)``.
 
-    ``smooth=False`` is the paper's reconstruction (each visited cell's configuration held for its
-    sample count), ``smooth=True`` r2opt's smoothed curve (time-scaled where the store says so).
-    ``time_s`` is the median latency of ``repeats`` queries; column ``scale`` the stored time scaling.
+    ``method`` (:data:`store.METHODS`): "adapted", the answer between the points themselves;
+    "smoothed", r2opt's smoothed tree reconstruction (time-scaled where the store says so); "paper",
+    the paper's reconstruction (each visited cell's configuration held for its sample count); the
+    last two run between the cells' representative points. ``refine=True`` (adapted only) scores
+    :meth:`store.Planner.refine` of the answer, ``time_s`` then its wall time. ``time_s`` is
+    otherwise the median latency of ``repeats`` queries; columns ``scale`` (the stored time scaling)
+    and ``end_offset_m`` (the larger of the two distances between the requested points and the
+    answer's ends).
     """
 
     preset: str
-    smooth: bool
+    method: str = "adapted"
     repeats: int = LATENCY_REPEATS
+    refine: bool = False
 
     @property
     def name(self) -> str:
-        return f"tree-{'smoothed' if self.smooth else 'paper'}/{self.preset}"
+        if self.refine:
+            return f"tree-refined/{self.preset}"
+        return f"tree-{self.method}/{self.preset}"
 
     def solve(self, problem: Problem) -> tuple[Trajectory, Stats]:
         planner = problem.planners[self.preset]
-        ans = planner.query(problem.start, problem.goal, smooth=self.smooth)
-        latency = median_latency(lambda: planner.query(problem.start, problem.goal, smooth=self.smooth), self.repeats)
+        ans = planner.query(problem.start, problem.goal, method=self.method)
+        latency = median_latency(lambda: planner.query(problem.start, problem.goal, method=self.method), self.repeats)
+        status = "ok"
+        if self.refine:
+            ans = planner.refine(ans)
+            latency = ans.refinement.time
+            status = ans.refinement.status
         scale = ans.stored.get("scale") if isinstance(ans.stored, dict) else None
-        return ans.trajectory, Stats(time_s=latency, extra={"scale": scale})
+        extra = {"scale": scale, "end_offset_m": max(ans.offset)}
+        return ans.trajectory, Stats(time_s=latency, status=status, extra=extra)
 
 
 @dataclass(frozen=True)

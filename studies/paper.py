@@ -6,8 +6,10 @@ and from the straight joint line):
 
 * the continuous answer (the GA on A → B itself, the paper's "n_C = ∞"),
 * the tree answers for n_C ∈ ``cells``: the paper's reconstruction (each visited cell's
-  configuration held for its sample count) and r2opt's smoothed one, from stores of the pairs into
-  B's cell (every pair such a query can visit; answers are those of the full store),
+  configuration held for its sample count), r2opt's smoothed one (both between the cells'
+  representative points) and the planner's adapted answer between A and B themselves, from stores
+  of the pairs into B's cell (and its neighbours where the adapted answer may seed from them:
+  :func:`store.substore_goals`; answers are those of the full store),
 * every answer scored by the one scorer (f and its six parts, T, E_a, the dense torque check) and
   the energy error criteria of Tables 2–3 against the continuous answer.
 
@@ -28,7 +30,7 @@ import pandas as pd
 
 import ga
 import r2opt
-from store import Grid, cached_store
+from store import Grid, cached_store, substore_goals
 
 from . import paper_values as PV
 from .figures import paper_figures
@@ -139,13 +141,12 @@ def run_paper(
             curves = {"n_C=∞ (GA)": cont.trajectory}
             for n in settings.cells:
                 grid = Grid(n, arm)
-                goal_cell = grid.cell_of(B)
                 st = cached_store(
                     n,
                     criterion,
                     gs,
                     settings.seed,
-                    goals=[goal_cell],
+                    goals=substore_goals(grid, [B]),
                     arm=arm,
                     workers=settings.workers,
                     directory=cache,
@@ -153,9 +154,9 @@ def run_paper(
                     progress=prog(f"build n_C={n} {criterion} {preset}"),
                 )
                 planner = st.planner()
-                for recon, smooth in (("paper", False), ("smoothed", True)):
+                for recon in ("paper", "smoothed", "adapted"):
                     t0 = time.perf_counter()
-                    ans = planner.query(A, B, smooth=smooth)
+                    ans = planner.query(A, B, method=recon)
                     latency = time.perf_counter() - t0
                     traj = ans.trajectory
                     brk = PV.TORQUE_BREAKS[criterion].get(n, (np.nan, np.nan))
@@ -184,10 +185,10 @@ def run_paper(
                             **{f"paper_{k}": PV.ENERGY_ERRORS[criterion][k].get(n, np.nan) for k in eec},
                         }
                     )
-                    if smooth:
+                    if recon == "adapted":
                         curves[f"n_C={n}"] = traj
             if settings.figures:
-                title = f"{criterion} optimisation, {preset} GA (trees: smoothed reconstruction)"
+                title = f"{criterion} optimisation, {preset} GA (trees: adapted answers)"
                 figures += [p.name for p in paper_figures(curves, arm, out_dir, f"{criterion}_{preset}", title)]
     fitness = pd.DataFrame(rows)
     fitness["n_cells"] = fitness["n_cells"].astype("Int64")

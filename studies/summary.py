@@ -81,7 +81,9 @@ def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[
         "continuous by the clamped spline, every cell change is a step within one 0.02 s sample, so its "
         "torques are impulsive); *smoothed* is r2opt's curve through the visited cells, timed by the "
         "store's factors so that it meets the limits (one uniform factor for the plain preset and under "
-        "energy, one per knot interval for the default minimum-time stores). f is each preset's own "
+        "energy, one per knot interval for the default minimum-time stores); both run between the cells' "
+        "representative points. *adapted* is the planner's default answer: the stored motion adapted to "
+        "A and B themselves and timed to meet the limits (`store.adapt`). f is each preset's own "
         "fitness of the "
         "answer's string (m + 2 = 9 instants); the feasibility columns are the 1 ms dense check.\n\n"
     )

@@ -44,7 +44,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     q.add_argument("--to", dest="goal", required=True, help="goal point X,Y [m]")
     q.add_argument("--format", choices=("csv", "json"), default="csv")
-    q.add_argument("--hold", action="store_true", help="the paper's hold reconstruction instead of the smoothed one")
+    q.add_argument(
+        "--method",
+        choices=("adapted", "smoothed", "paper"),
+        default="adapted",
+        help="adapted (default): between the points themselves; smoothed / paper: the tree reconstructions "
+        "between the cells' representative points",
+    )
+    q.add_argument("--refine", action="store_true", help="polish the adapted answer for its end points (ms)")
     q.add_argument("--dt", type=float, default=0.01, help="sampling step of the printed samples [s]")
     q.set_defaults(func=run_query)
 
@@ -107,7 +114,12 @@ def run_query(args: argparse.Namespace) -> int:
     st = _load(args.file)
     if not (args.dt > 0 and np.isfinite(args.dt)):
         raise ValueError(f"--dt must be positive, got {args.dt}")
-    ans = st.planner().query(parse_point(args.start), parse_point(args.goal), smooth=not args.hold)
+    if args.refine and args.method != "adapted":
+        raise ValueError("--refine polishes an adapted answer: it needs --method adapted")
+    planner = st.planner()
+    ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method)
+    if args.refine:
+        ans = planner.refine(ans)
     traj = ans.trajectory
     arm = st.grid.arm
     samples = samples_table(traj, arm, args.dt)
@@ -117,7 +129,8 @@ def run_query(args: argparse.Namespace) -> int:
         "start_cell": int(ans.pair[0]),
         "goal_cell": int(ans.pair[1]),
         "codes": [st.grid.code(ans.pair[0]), st.grid.code(ans.pair[1])],
-        "reconstruction": "hold" if args.hold else "smooth",
+        "method": ans.method,
+        "how": {k: v for k, v in ans.how.items() if k != "refinement"},
         "cells": ans.cells.tolist(),
         "T": figs.T,
         "E_a": figs.E_a,
@@ -125,6 +138,7 @@ def run_query(args: argparse.Namespace) -> int:
         "peak_ratio_2": figs.peak_ratio2,
         "feasible": figs.feasible,
         "offset": list(ans.offset),
+        "refinement": vars(ans.refinement) if ans.refinement is not None else None,
         "stored": stored,
     }
     if args.format == "json":

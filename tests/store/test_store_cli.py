@@ -31,14 +31,34 @@ def test_query_csv(store_file, capsys):
     assert lines[-1].startswith("# cells ")
     rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:-1]])
     assert rows[0, 0] == 0.0 and np.all(np.diff(rows[:, 0]) > 0)
-    assert np.allclose(rows[-1, 3:5], [2**0.5, 2**0.5], atol=1e-5)  # ends at B's representative point
+    assert np.allclose(rows[0, 3:5], [-1.0, -0.2], atol=1e-9)  # the adapted answer starts at A itself
+    assert np.allclose(rows[-1, 3:5], [1.4, 1.4], atol=1e-9)  # and ends at B itself
 
 
-def test_query_json_and_hold(store_file, store16, capsys):
-    assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--format", "json", "--hold"]) == 0
+def test_query_smoothed_ends_at_the_representative_point(store_file, capsys):
+    assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--method", "smoothed"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:-1]])
+    assert np.allclose(rows[-1, 3:5], [2**0.5, 2**0.5], atol=1e-5)  # B's cell's representative point
+
+
+def test_query_refine_json(store_file, capsys):
+    assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--format", "json", "--refine"]) == 0
+    s = json.loads(capsys.readouterr().out)["summary"]
+    assert s["method"] == "refined" and s["offset"] == [0.0, 0.0] and s["feasible"]
+    assert s["refinement"]["objective_after"] <= s["refinement"]["objective_before"]
+    assert s["T"] == pytest.approx(s["refinement"]["objective_after"], rel=1e-12)
+    with pytest.raises(ValueError, match="--refine"):
+        run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--method", "paper", "--refine"])
+
+
+def test_query_json_and_paper_method(store_file, store16, capsys):
+    assert (
+        run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--format", "json", "--method", "paper"]) == 0
+    )
     out = json.loads(capsys.readouterr().out)
     s = out["summary"]
-    assert s["reconstruction"] == "hold" and s["cells"][0] == s["start_cell"] and s["cells"][-1] == s["goal_cell"]
+    assert s["method"] == "paper" and s["cells"][0] == s["start_cell"] and s["cells"][-1] == s["goal_cell"]
     assert set(out["samples"]) == {"t", "q1", "q2", "x", "y", "tau1", "tau2"}
     assert s["stored"]["f"] == store16.stored(store16.row_of(s["start_cell"], s["goal_cell"]))["f"]
 

@@ -103,6 +103,6 @@ def test_revisiting_trajectory_is_stored_and_answered_loop_erased():
             "build": {"sample_period": 0.02, "dense_dt": 1e-3, "knots": 9, "reductions": {}}}  # fmt: skip
     st = Store.from_paths(g, meta, table, [path], Reductions())
     for layout in ("flat", "trie"):
-        ans = st.planner(layout).query_cells(s, e, smooth=False)
+        ans = st.planner(layout).query_cells(s, e, "paper")
         assert ans.cells.tolist() == path.cells.tolist() == [s, e]
         assert len(ans.t) == path.n_samples  # the erased samples are kept: the duration is unchanged

@@ -35,7 +35,7 @@ def test_every_pair_follows_its_loop_erased_ga_path(store16, planner16):
         assert ans.turns.tolist() == path.turns.tolist()
         ts, qs = smooth_knots(path, g.configs, st.sample_period, knots=st.knots, factors=t["knot_scale"][row])
         assert np.array_equal(ans.t, ts) and np.array_equal(ans.q, qs)
-        hold = pl.query_cells(s, e, smooth=False)
+        hold = pl.query_cells(s, e, "paper")
         th, qh = hold_samples(path, g.configs, st.sample_period)
         assert np.array_equal(hold.t, th) and np.array_equal(hold.q, qh)
         assert len(hold.t) == path.n_samples
@@ -50,8 +50,8 @@ def test_pruned_and_unpruned_tries_answer_the_same(store16):
         assert other.tries.stats["nodes"] >= store16.tries.stats["nodes"]
         pl = other.planner()
         for s, e in zip(store16.table["start"].tolist(), store16.table["goal"].tolist()):
-            for smooth in (True, False):
-                a, b = full.query_cells(s, e, smooth), pl.query_cells(s, e, smooth)
+            for method in ("smoothed", "paper"):
+                a, b = full.query_cells(s, e, method), pl.query_cells(s, e, method)
                 assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q)
 
 
@@ -79,7 +79,7 @@ def test_scaled_smooth_answers_pass_the_dense_check(store16, planner16):
 
 def test_answers_are_scoreable_and_carry_what_the_store_knows(store16, planner16):
     arm = store16.grid.arm
-    a = planner16.query((-1.0, -0.2), (1.4, 1.4))
+    a = planner16.query((-1.0, -0.2), (1.4, 1.4), "smoothed")
     s, e = a.pair
     assert (s, e) == (store16.grid.cell_of(np.array([-1.0, -0.2])), store16.grid.cell_of(np.array([1.4, 1.4])))
     fb = r2opt.score_trajectory(a.trajectory, arm)
@@ -89,7 +89,7 @@ def test_answers_are_scoreable_and_carry_what_the_store_knows(store16, planner16
     assert info["f"] == store16.table["f"][row] and info["scale"] == store16.table["scale"][row]
     assert set(info) >= {"f", "T", "E_a", "peak_ratio_1", "peak_ratio_2", "feasible", "scale"}
     assert a.offset == pytest.approx((np.hypot(-1.0 + 1.5, -0.2 + 0.5), np.hypot(1.4 - 2**0.5, 1.4 - 2**0.5)))
-    hold = planner16.query((-1.0, -0.2), (1.4, 1.4), smooth=False)
+    hold = planner16.query((-1.0, -0.2), (1.4, 1.4), "paper")
     assert hold.trajectory.duration == pytest.approx(hold.t[-1])
     assert hold.cells.tolist() == a.cells.tolist()
 
@@ -100,7 +100,7 @@ def test_query_many_answers_the_points_own_cells(planner16):
     a = rng.uniform(-np.pi, np.pi, (20, 2))
     starts = np.stack([r[:, 0] * np.cos(a[:, 0]), r[:, 0] * np.sin(a[:, 0])], axis=1)
     goals = np.stack([r[:, 1] * np.cos(a[:, 1]), r[:, 1] * np.sin(a[:, 1])], axis=1)
-    many = planner16.query_many(starts, goals)
+    many = planner16.query_many(starts, goals, "smoothed")
     assert len(many) == 20
     grid = planner16.store.grid
     for ans, s, g in zip(many, starts, goals):
@@ -179,8 +179,8 @@ def test_walk_errors_say_which(store16):
 def test_flat_answers_equal_the_walk(store16):
     flat, trie = store16.planner("flat"), store16.planner("trie")
     for s, e in zip(store16.table["start"].tolist(), store16.table["goal"].tolist()):
-        for smooth in (True, False):
-            a, b = flat.query_cells(s, e, smooth), trie.query_cells(s, e, smooth)
+        for method in ("smoothed", "paper"):
+            a, b = flat.query_cells(s, e, method), trie.query_cells(s, e, method)
             assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q)
     with pytest.raises(ValueError, match="layout"):
         store16.planner("dict")
@@ -202,8 +202,8 @@ def test_sub_store_answers_like_the_full_store(store16, ga_settings):
     assert sub.n_pairs == len(store16.grid.cells)
     full_pl, sub_pl = store16.planner(), sub.planner()
     for s in store16.grid.cells.tolist():
-        for smooth in (True, False):
-            a, b = full_pl.query_cells(s, g, smooth), sub_pl.query_cells(s, g, smooth)
+        for method in ("smoothed", "paper"):
+            a, b = full_pl.query_cells(s, g, method), sub_pl.query_cells(s, g, method)
             assert np.array_equal(a.t, b.t) and np.array_equal(a.q, b.q)
         assert a.stored == b.stored
     with pytest.raises(PairNotStoredError, match="built for goal cells \\[14\\] only"):

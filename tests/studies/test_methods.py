@@ -40,8 +40,11 @@ class SlowSmoothstep:
 def test_the_default_list_is_the_documented_methods_in_row_order():
     names = [m.name for m in compare_methods(CompareSettings())]
     assert names == [
+        "tree-adapted/plain",
         "tree-paper/plain",
         "tree-smoothed/plain",
+        "tree-adapted/default",
+        "tree-refined/default",
         "tree-paper/default",
         "tree-smoothed/default",
         "ga/plain",
@@ -149,15 +152,19 @@ def test_a_users_method_is_one_entry_in_the_list_and_shows_up_in_the_tables(tiny
     assert len(mine) == settings.pairs and mine["seed"].isna().all() and (mine["status"] == "ok").all()
     assert mine["T"].to_numpy() == pytest.approx(3.0) and np.isfinite(mine["f"]).all()
     assert (mine["user_note"] == "ok").all() and mine["time_s"].eq(1e-3).all()
-    # it goes between the same ends as every other method (the cells' representatives)
-    tree = df[df["method"] == "tree-smoothed/default"]
-    np.testing.assert_allclose(mine[["offset_start", "offset_goal"]], tree[["offset_start", "offset_goal"]], atol=1e-9)
+    # it goes between the requested points, as the adapted answer does; the smoothed one ends at the cells'
+    # representative points, off by its end offsets
+    tree = df[df["method"] == "tree-adapted/default"]
+    np.testing.assert_allclose(mine[["offset_start", "offset_goal"]], 0.0, atol=1e-9)
+    np.testing.assert_allclose(tree[["offset_start", "offset_goal"]], 0.0, atol=1e-9)
+    smoothed = df[df["method"] == "tree-smoothed/default"]
+    assert (smoothed["offset_goal"] > 1e-3).all()
     summary = pd.read_csv(out / "compare_summary.csv")
     row = summary[summary["method"] == "user-smoothstep"]
     assert len(row) == 1 and row["rows"].iloc[0] == settings.pairs and np.isfinite(row["gap_median"].iloc[0])
     assert "user-smoothstep" in (out / "summary.md").read_text()
     man = json.loads((out / "manifest.json").read_text())
-    assert man["methods"][-1] == "user-smoothstep" and man["methods"][0] == "tree-paper/default"
+    assert man["methods"][-1] == "user-smoothstep" and man["methods"][0] == "tree-adapted/default"
 
 
 @pytest.mark.slow

@@ -27,12 +27,12 @@ def test_paper_quick_files_and_rows(paper_quick):
     s, out, tables = paper_quick
     n_c, n_cr, n_p = len(s.cells), len(s.criteria), len(s.presets)
     fit = pd.read_csv(out / "fitness.csv")
-    assert len(fit) == n_cr * n_p * (1 + 2 * n_c)
+    assert len(fit) == n_cr * n_p * (1 + 3 * n_c)
     assert set(FIGURE_COLUMNS) <= set(fit.columns)
     assert {"criterion", "preset", "case", "reconstruction", "n_cells", "paper_f", "time_s"} <= set(fit.columns)
     assert np.all(np.isfinite(fit["f"])) and np.all(fit["T"] > 0)
     err = pd.read_csv(out / "energy_errors.csv")
-    assert len(err) == n_cr * n_p * 2 * n_c
+    assert len(err) == n_cr * n_p * 3 * n_c
     assert {"QEIC", "TQEIC", "AIEC", "TAIEC", "paper_QEIC"} <= set(err.columns)
     assert (err[["QEIC", "TQEIC", "AIEC", "TAIEC"]] >= 0).all().all()
     t1 = pd.read_csv(out / "table1.csv", dtype={"code_A": str, "code_B": str})
@@ -49,6 +49,10 @@ def test_paper_quick_files_and_rows(paper_quick):
     ok = smooth[smooth["feasible"]]
     assert len(ok) > 0
     assert (ok[["peak_ratio1", "peak_ratio2"]].max(axis=1) <= 1.0 + 1e-3).all()
+    # the adapted answers: every one dense-feasible, from A to B themselves
+    adapted = fit[(fit["case"] == "tree") & (fit["reconstruction"] == "adapted")]
+    assert len(adapted) == n_cr * n_p * n_c and adapted["feasible"].all()
+    assert (adapted[["peak_ratio1", "peak_ratio2"]].max(axis=1) <= 1.0 + 1e-3).all()
     # the continuous GA answer's T is n Δt, Δt inside the string's bounds
     cont = fit[fit["case"] == "continuous"]
     assert ((cont["dt"] >= 0.05) & (cont["dt"] <= 1.6)).all()
@@ -73,7 +77,7 @@ def test_compare_quick(tmp_path):
     s = CompareSettings.quick()
     run_compare(s, tmp_path, cache=tmp_path / "cache")
     df = pd.read_csv(tmp_path / "compare.csv")
-    per_pair = 2 * len(s.presets) + s.ga_seeds * (len(s.presets) + 1) + 1 + 3 + 2
+    per_pair = 3 * len(s.presets) + 1 + s.ga_seeds * (len(s.presets) + 1) + 1 + 3 + 2
     assert len(df) == len(s.cells) * len(s.criteria) * s.pairs * per_pair
     assert {
         "pair",
@@ -110,6 +114,16 @@ def test_compare_quick(tmp_path):
     assert refs["success"].astype(bool).all() and refs["feasible"].astype(bool).all()
     gap = summ[summ["method"] == "reference"]["gap_median"]
     assert np.allclose(gap, 0.0) and (summ["reference_failures"] == 0).all()
+    # the planner's answers run between the requested points and meet the limits; refining never loses
+    adapted = df[df["method"].isin(["tree-adapted/default", "tree-adapted/plain", "tree-refined/default"])]
+    assert adapted["feasible"].astype(bool).all()
+    np.testing.assert_allclose(adapted[["offset_start", "offset_goal"]], 0.0, atol=1e-9)
+    value = np.where(df["criterion"] == "time", df["T"], df["E_a_dense"])
+    key = ["criterion", "n_cells", "pair"]
+    a = df.assign(v=value)[df["method"] == "tree-adapted/default"].set_index(key)["v"]
+    r = df.assign(v=value)[df["method"] == "tree-refined/default"].set_index(key)["v"]
+    assert (r <= a * (1 + 1e-9)).all()
+    assert (df[df["method"] == "tree-smoothed/default"]["offset_goal"] > 1e-3).any()
 
 
 def test_cli_solve_ga_writes_csv(tmp_path, capsys):

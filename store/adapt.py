@@ -1,0 +1,537 @@
+r"""The planner's answer between the requested points: a stored motion adapted to them and timed, compiled.
+
+A store holds, for every pair of cells (s, g), the answer of its optimiser between the cells'
+representative configurations q̄_s and q̄_g: a string [Δt, q^1 … q^m] whose clamped cubic spline
+through q^0 = q̄_s, q^1 … q^m, q^{m+1} = q̄_g at t_j = j Δt is the motion (the stored answer, Δt
+already multiplied by the pair's ``answer_scale``). A query between a start configuration q_A
+and a goal configuration q_B (the requested points' inverse kinematics, or configurations given
+as such) is answered in three steps, with no solver and no full dense check:
+
+1. **Seed.** The pair of the points' cells, (s, g). Where q_A's q1 lies more than π from q̄_s's
+   (a cell crossed by the ±π line of q1: the stored motion ends on the other side of the joint
+   range's end; likewise for the goal), the seed is the pair of the neighbouring cells (the 3 × 3
+   blocks around s and g) whose configurations lie nearest to q_A and q_B, so that no adaptation
+   swings q1 through 2π.
+2. **Adapt.** The offsets d_A = q_A − q̄_s and d_B = q_B − q̄_g are blended along the string::
+
+       Q_j = q^j + (1 − λ_j) d_A + λ_j d_B,   λ_j = j / (m + 1),   j = 0 … m + 1,
+
+   so Q_0 = q_A and Q_{m+1} = q_B exactly (the ends are assigned, not computed); interior knots are
+   kept inside [−π, π]. The motion is the clamped cubic spline through Q_j at t_j = j Δt. A pair
+   of a cell with itself holds Δt = 0 and q^j = q̄_s: its adaptation is the straight joint line
+   from q_A to q_B, at a nominal Δt (1 s under minimum time, the GA's upper bound under minimum
+   energy) that the timing then sets. q_A = q_B is the arm held for zero time.
+3. **Time.** Running the spline k times slower scales τ − G by 1/k² exactly (τ_k = G + (τ − G)/k²,
+   :mod:`store.reconstruct`), so with u = 1/k² every checked instant gives a linear bound
+   |G_i + (τ_i − G_i) u| ≤ τ_i,max (1 − μ) (:func:`r2opt.dense_fast.piece_bounds`' rule). The
+   instants are ``points`` per knot interval and the end (the spline is C², so τ is continuous);
+   μ, the ``margin``, covers what the dense 1 ms check finds between them. The largest u gives
+   k = u^(−1/2): under minimum time the motion is sped up or slowed down to it (the fastest
+   uniform timing of the adapted shape); under minimum energy it is only slowed down (k ≥ 1:
+   faster costs energy).
+
+The joint range is certified exactly: the extrema of each cubic piece (the roots of its
+derivative) must lie in [−π, π]. Where the spline overshoots it (interior knots near ±π, or q2
+near the folded arm), the knots are joined instead by the shape-preserving cubic Hermite curve
+(Fritsch–Carlson slopes, zero end slopes), whose every piece stays between its two knot values;
+it is C¹, so the timing also checks each piece's end (where q̈ jumps).
+
+Under minimum time the uniform timing is then refined per knot interval (``iterations`` damped
+steps h_j ← h_j clip(u_j, 10⁻⁴, 4)^(−1/4), the whole curve rescaled to the smallest u_j each time,
+the shortest candidate kept: :mod:`store._retime`'s iteration on the sampled bounds).
+
+The answer is one flat array (:data:`HEADER`, then the K knot times, the K configurations and
+the coefficient table (4, K − 1, 2) of :class:`scipy.interpolate.PPoly`), read by
+:class:`store.planner.Answer`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numba as nb
+import numpy as np
+
+from r2opt import inverse, reachable
+from r2opt.dense_fast import torque_bound, torques
+from r2opt.kernel_ops import eval_piece
+from r2opt.kernel_params import ARM_PARAMS, PRM_L1, PRM_L2, PRM_TAU1_MAX, PRM_TAU2_MAX
+from r2opt.spline import clamped_coefficients
+
+from .grid import Grid
+from .walk import ERR_GOAL, ERR_PAIR, ERR_START, OK, _cell_of, _point_ok
+
+__all__ = [
+    "CURVE_SPLINE",
+    "CURVE_HERMITE",
+    "ERR_GRAVITY",
+    "HEADER",
+    "answer_table",
+    "adapt_cells",
+    "adapt_points",
+    "adapt_configurations",
+    "knot_count",
+    "time_string",
+    "substore_goals",
+    "neighbourhood",
+    "crosses_pi",
+]
+
+#: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
+ERR_GRAVITY = 7
+
+#: fields at the head of an answer array: k, seed start cell, seed goal cell, T, string length
+HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve")
+#: the curve through the knots: the clamped cubic spline, or the shape-preserving Hermite curve
+CURVE_SPLINE = 0
+CURVE_HERMITE = 1
+_OH = len(HEADER)
+_AH = ARM_PARAMS + 3  # answer table header: arm params, string length L, Δt of a trivial seed, path step
+_STEP = ARM_PARAMS + 2
+_TWO_PI = 2.0 * np.pi
+
+
+def answer_table(prm_arm: np.ndarray, strings: np.ndarray, trivial_dt: float, path_step: float) -> np.ndarray:
+    """The flat answer table: [arm params (7), L, trivial Δt, path step, strings (P × L)] (module docstring).
+
+    ``strings`` (P, L) are the stored answers in table order (Δt already scaled by ``answer_scale``).
+    """
+    strings = np.ascontiguousarray(strings, dtype=float)
+    head = np.concatenate([np.asarray(prm_arm, dtype=float)[:ARM_PARAMS], [strings.shape[1], trivial_dt, path_step]])
+    return np.concatenate([head, strings.reshape(-1)])
+
+
+def knot_count(A: np.ndarray) -> int:
+    """K = m + 2 knots of the answers of table ``A``."""
+    return (int(A[ARM_PARAMS]) - 1) // 2 + 2
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _wrap(a):
+    r = a - _TWO_PI * math.ceil((a - np.pi) / _TWO_PI)
+    if r <= -np.pi:
+        return np.pi
+    return min(r, np.pi)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _ik(l1, l2, x, y, branch):
+    """r2opt.inverse for one point: (q1, q2) in ]−π, π] on elbow branch ±1."""
+    c2 = (x * x + y * y - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    q2 = branch * math.acos(min(max(c2, -1.0), 1.0))
+    q1 = math.atan2(y, x) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+    return _wrap(q1), _wrap(q2)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _row_of(I, s, g):
+    n = I[0]
+    if s < 0 or s >= n or g < 0 or g >= n:
+        return -1
+    return I[I[8] + s * n + g]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _cfg(F, cell):
+    o = int(F[6]) + 4 * cell
+    return F[o], F[o + 1]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _seed(I, F, s, g, qa1, qa2, qb1, qb2):
+    """The seed pair (s', g') and its row: (s, g) unless an end's q1 lies more than π from its cell's."""
+    row = _row_of(I, s, g)
+    c1, c2 = _cfg(F, s)
+    d1, d2 = _cfg(F, g)
+    if row < 0 or (abs(qa1 - c1) <= np.pi and abs(qb1 - d1) <= np.pi):
+        return s, g, row
+    side = I[9]
+    best = np.inf
+    bs, bg, br = s, g, row
+    for dsx in range(-1, 2):
+        for dsy in range(-1, 2):
+            sx = s // side + dsx
+            sy = s % side + dsy
+            if sx < 0 or sx >= side or sy < 0 or sy >= side:
+                continue
+            s2 = sx * side + sy
+            e1, e2 = _cfg(F, s2)
+            ca = (qa1 - e1) ** 2 + (qa2 - e2) ** 2
+            if abs(qa1 - e1) > np.pi:
+                ca += 100.0
+            for dgx in range(-1, 2):
+                for dgy in range(-1, 2):
+                    gx = g // side + dgx
+                    gy = g % side + dgy
+                    if gx < 0 or gx >= side or gy < 0 or gy >= side:
+                        continue
+                    g2 = gx * side + gy
+                    r = _row_of(I, s2, g2)
+                    if r < 0:
+                        continue
+                    f1, f2 = _cfg(F, g2)
+                    cost = ca + (qb1 - f1) ** 2 + (qb2 - f2) ** 2
+                    if abs(qb1 - f1) > np.pi:
+                        cost += 100.0
+                    if cost < best:
+                        best = cost
+                        bs, bg, br = s2, g2, r
+    return bs, bg, br
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _range_ok(x, c):
+    """Every cubic piece of (x, c) inside [−π, π], its extrema included (roots of q')."""
+    for j in range(x.shape[0] - 1):
+        h = x[j + 1] - x[j]
+        for i in range(2):
+            a = c[0, j, i]
+            b = c[1, j, i]
+            s = c[2, j, i]
+            y = c[3, j, i]
+            if abs(y) > np.pi or abs(((a * h + b) * h + s) * h + y) > np.pi:
+                return False
+            # q'(τ) = 3a τ² + 2b τ + s
+            A3 = 3.0 * a
+            if abs(A3) > 1e-300:
+                disc = b * b - A3 * s
+                if disc >= 0.0:
+                    r = math.sqrt(disc)
+                    for tau in ((-b - r) / A3, (-b + r) / A3):
+                        if 0.0 < tau < h and abs(((a * tau + b) * tau + s) * tau + y) > np.pi:
+                            return False
+            elif abs(b) > 1e-300:
+                tau = -s / (2.0 * b)
+                if 0.0 < tau < h and abs((b * tau + s) * tau + y) > np.pi:
+                    return False
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _pchip_coefficients(t, y, c):
+    """Fill ``c`` (4, n−1, 2) with the shape-preserving cubic Hermite through (t, y), zero end slopes.
+
+    Interior slopes (Fritsch–Carlson, as :func:`store.reconstruct.pchip_curve`): 0 where the chords
+    d_{i−1}, d_i differ in sign, else (w1 + w2)/(w1/d_{i−1} + w2/d_i), w1 = 2h_i + h_{i−1},
+    w2 = h_i + 2h_{i−1}. Each piece stays between its two knot values.
+    """
+    n = t.shape[0]
+    for i in range(2):
+        mp = 0.0  # slope at the left knot of the piece
+        for j in range(n - 1):
+            h = t[j + 1] - t[j]
+            d = (y[j + 1, i] - y[j, i]) / h
+            mn = 0.0
+            if j < n - 2:
+                h2 = t[j + 2] - t[j + 1]
+                d2 = (y[j + 2, i] - y[j + 1, i]) / h2
+                if d * d2 > 0.0:
+                    w1 = 2.0 * h2 + h
+                    w2 = h2 + 2.0 * h
+                    mn = (w1 + w2) / (w1 / d + w2 / d2)
+            c[0, j, i] = (mp + mn - 2.0 * d) / (h * h)
+            c[1, j, i] = (3.0 * d - 2.0 * mp - mn) / h
+            c[2, j, i] = mp
+            c[3, j, i] = y[j, i]
+            mp = mn
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _coefficients(t, Q, c, curve):
+    if curve == CURVE_SPLINE:
+        clamped_coefficients(t, Q, c)
+    else:
+        _pchip_coefficients(t, Q, c)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _piece_bounds(x, c, prm, points, margin, u):
+    """Per piece j the largest u_j at n_j + 1 equally spaced instants of it, both ends included:
+    n_j = max(points, ⌈chord_j / step⌉), chord_j the joint-space distance of the piece's knots.
+
+    The instants' states are evaluated first, then their torques in one branch-free loop
+    (:func:`r2opt.dense_fast.torques`), then the bounds.
+    """
+    lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
+    lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
+    step = prm[_STEP]
+    n = x.shape[0] - 1
+    nj = np.empty(n, dtype=np.int64)
+    N = 0
+    for j in range(n):
+        nj[j] = points
+        if step > 0.0:
+            h = x[j + 1] - x[j]
+            a1 = c[3, j, 0]
+            a2 = c[3, j, 1]
+            b1 = ((c[0, j, 0] * h + c[1, j, 0]) * h + c[2, j, 0]) * h + a1
+            b2 = ((c[0, j, 1] * h + c[1, j, 1]) * h + c[2, j, 1]) * h + a2
+            nj[j] = max(points, int(math.ceil(math.sqrt((b1 - a1) ** 2 + (b2 - a2) ** 2) / step)))
+        N += nj[j] + 1
+    V = np.empty((6, N))
+    v = np.empty(6)
+    i = 0
+    for j in range(n):  # each piece's end too: its left limit, where q̈ of the Hermite curve jumps
+        h = x[j + 1] - x[j]
+        for r in range(nj[j] + 1):
+            eval_piece(c, j, h * (r / nj[j]), v)
+            for k in range(6):
+                V[k, i] = v[k]
+            i += 1
+    tau, G = torques(prm, V, True)
+    i = 0
+    for j in range(n):
+        uj = np.inf
+        for _ in range(nj[j] + 1):
+            uj = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, uj)
+            i += 1
+        u[j] = uj
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _retime(t, Q, c, prm, points, margin, iterations, curve):
+    """Per-interval timing from the uniform one (t feasible on entry): h_j ← h_j clip(u_j)^(−1/4), the whole
+    curve then scaled by u_min^(−1/2) (:mod:`store._retime`'s iteration on the sampled bounds); keeps the
+    shortest candidate in t and its coefficients in c. Returns T."""
+    K = t.shape[0]
+    h = np.empty(K - 1)
+    for j in range(K - 1):
+        h[j] = t[j + 1] - t[j]
+    best = h.copy()
+    best_T = t[K - 1]
+    u = np.empty(K - 1)
+    for it in range(iterations + 1):
+        t[0] = 0.0
+        for j in range(K - 1):
+            t[j + 1] = t[j] + h[j]
+        _coefficients(t, Q, c, curve)
+        _piece_bounds(t, c, prm, points, margin, u)
+        umin = np.inf
+        for j in range(K - 1):
+            umin = min(umin, u[j])
+        if umin <= 0.0:
+            break
+        if umin < np.inf:
+            kg = 1.0 / math.sqrt(umin)
+            T = t[K - 1] * kg
+            if T < best_T or it == 0:
+                best_T = T
+                for j in range(K - 1):
+                    best[j] = h[j] * kg
+        for j in range(K - 1):
+            h[j] *= min(max(u[j], 1e-4), 4.0) ** -0.25
+    t[0] = 0.0
+    for j in range(K - 1):
+        t[j + 1] = t[j] + best[j]
+    _coefficients(t, Q, c, curve)
+    return t[K - 1]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _finish(out, A, qa1, qa2, qb1, qb2, dt, speed, points, margin, iterations):
+    """Steps 3 and the range rule of the module docstring on the knots ``Q`` already in ``out``: the curve,
+    its timing and the header. Returns OK or ERR_GRAVITY."""
+    K = (int(A[ARM_PARAMS]) - 1) // 2 + 2
+    t = out[_OH : _OH + K]
+    Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
+    c = out[_OH + 3 * K :].reshape((4, K - 1, 2))
+    if qa1 == qb1 and qa2 == qb2:  # the arm held for zero time
+        t[:] = 0.0
+        c[:] = 0.0
+        for j in range(K - 1):
+            c[3, j, 0] = qa1
+            c[3, j, 1] = qa2
+        out[0] = 1.0
+        out[3] = 0.0
+        out[4] = 0.0
+        out[5] = CURVE_SPLINE
+        return OK
+    if dt <= 0.0:  # a cell with itself: the straight joint line at a nominal Δt
+        dt = 1.0 if speed else A[ARM_PARAMS + 1]
+    out[4] = dt
+    for j in range(K):
+        t[j] = j * dt
+    curve = CURVE_SPLINE
+    clamped_coefficients(t, Q, c)
+    if not _range_ok(t, c):  # the spline overshoots the joint range: the shape-preserving curve cannot
+        curve = CURVE_HERMITE
+        _pchip_coefficients(t, Q, c)
+    u = np.empty(K - 1)
+    _piece_bounds(t, c, A, points, margin, u)
+    umin = np.inf
+    for j in range(K - 1):
+        umin = min(umin, u[j])
+    if umin <= 0.0:
+        return ERR_GRAVITY
+    k = 1.0
+    if umin < np.inf:
+        k = 1.0 / math.sqrt(umin)
+        if not speed:
+            k = max(k, 1.0)
+    for j in range(K):
+        t[j] *= k
+    _coefficients(t, Q, c, curve)
+    if speed and iterations > 0 and umin < np.inf:
+        T_uniform = t[K - 1]
+        _retime(t, Q, c, A, points, margin, iterations, curve)
+        if curve == CURVE_SPLINE and t[K - 1] < T_uniform and not _range_ok(t, c):
+            for j in range(K):  # the retimed spline leaves the range: back to the uniform timing
+                t[j] = j * dt * k
+            clamped_coefficients(t, Q, c)
+    out[5] = curve
+    out[0] = t[K - 1] / ((K - 1) * dt)
+    out[3] = t[K - 1]
+    return OK
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def time_string(A, x, qa1, qa2, qb1, qb2, speed, points, margin, iterations):
+    """(status, answer array) of the string ``x`` [Δt, q^1 … q^m] between q_A and q_B, timed as an answer
+    (step 3 and the range rule; no seed, no blend): what :meth:`store.Planner.refine` does to a polished string."""
+    L = int(A[ARM_PARAMS])
+    K = (L - 1) // 2 + 2
+    out = np.empty(_OH + K + 2 * K + 8 * (K - 1))
+    Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
+    Q[0, 0], Q[0, 1] = qa1, qa2
+    Q[K - 1, 0], Q[K - 1, 1] = qb1, qb2
+    for j in range(1, K - 1):
+        Q[j, 0] = x[2 * j - 1]
+        Q[j, 1] = x[2 * j]
+    out[1] = -1.0
+    out[2] = -1.0
+    status = _finish(out, A, qa1, qa2, qb1, qb2, x[0], speed, points, margin, iterations)
+    if status != OK:
+        return status, out[:0]
+    return OK, out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations):
+    """(status, row, out) of the query q_A → q_B seeded from the cells s, g (module docstring)."""
+    L = int(A[ARM_PARAMS])
+    m = (L - 1) // 2
+    K = m + 2
+    out = np.empty(_OH + K + 2 * K + 8 * (K - 1))
+    s2, g2, row = _seed(I, F, s, g, qa1, qa2, qb1, qb2)
+    if row < 0:
+        return ERR_PAIR, s, out[:0]
+    Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
+    o = _AH + row * L
+    dt = A[o]
+    ps1, ps2 = _cfg(F, s2)
+    pg1, pg2 = _cfg(F, g2)
+    da1, da2 = qa1 - ps1, qa2 - ps2
+    db1, db2 = qb1 - pg1, qb2 - pg2
+    # the blend weights: each joint's share of its own travel along the stored knots (module docstring)
+    w = np.empty((K, 2))
+    for i in range(2):
+        prev = ps1 if i == 0 else ps2
+        w[0, i] = 0.0
+        for j in range(1, K):
+            cur = (pg1 if i == 0 else pg2) if j == K - 1 else A[o + 2 * j - 1 + i]
+            w[j, i] = w[j - 1, i] + abs(cur - prev)
+            prev = cur
+        tot = w[K - 1, i]
+        for j in range(K):
+            w[j, i] = w[j, i] / tot if tot > 1e-9 else j / (K - 1)
+    lim = np.pi
+    for j in range(K):
+        if j == 0:
+            Q[j, 0], Q[j, 1] = qa1, qa2
+        elif j == K - 1:
+            Q[j, 0], Q[j, 1] = qb1, qb2
+        else:
+            Q[j, 0] = min(max(A[o + 2 * j - 1] + (1.0 - w[j, 0]) * da1 + w[j, 0] * db1, -lim), lim)
+            Q[j, 1] = min(max(A[o + 2 * j] + (1.0 - w[j, 1]) * da2 + w[j, 1] * db2, -lim), lim)
+    out[1] = s2
+    out[2] = g2
+    status = _finish(out, A, qa1, qa2, qb1, qb2, dt, speed, points, margin, iterations)
+    if status != OK:
+        return status, row, out[:0]
+    return OK, row, out
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations=0):
+    """(status, row or info, answer array) for configurations q_A → q_B seeded from cells s → g."""
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, iterations=0):
+    """(status, row or info, answer array) between points (x0, y0) → (x1, y1) on elbow branches b0, b1.
+
+    ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`).
+    """
+    if not _point_ok(F, x0, y0):
+        return ERR_START, -1, np.empty(0)
+    if not _point_ok(F, x1, y1):
+        return ERR_GOAL, -1, np.empty(0)
+    side = I[9]
+    l1 = A[PRM_L1]
+    l2 = A[PRM_L2]
+    qa1, qa2 = _ik(l1, l2, x0, y0, b0)
+    qb1, qb2 = _ik(l1, l2, x1, y1, b1)
+    s = _cell_of(F, side, x0, y0)
+    g = _cell_of(F, side, x1, y1)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, iterations=0):
+    """(status, row or info, answer array) between two configurations (checked by the caller: finite, in
+    ]−π, π]); their cells are those of their tips."""
+    side = I[9]
+    l1 = A[PRM_L1]
+    l2 = A[PRM_L2]
+    x0 = l1 * math.cos(qa1) + l2 * math.cos(qa1 + qa2)
+    y0 = l1 * math.sin(qa1) + l2 * math.sin(qa1 + qa2)
+    x1 = l1 * math.cos(qb1) + l2 * math.cos(qb1 + qb2)
+    y1 = l1 * math.sin(qb1) + l2 * math.sin(qb1 + qb2)
+    s = _cell_of(F, side, x0, y0)
+    g = _cell_of(F, side, x1, y1)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations)
+
+
+def substore_goals(grid: Grid, goals: Sequence[np.ndarray]) -> list[int]:
+    """The goal cells a sub-store needs so that its adapted answers to ``goals`` equal a full store's.
+
+    The cells of the goal points, and, for a cell whose points' q1 (elbow branch q2 ≥ 0) lie more
+    than π from its representative configuration's (a cell crossed by q1's ±π line, tested at its
+    corners), its 3 × 3 neighbourhood: the adapted answer may seed from a neighbour there
+    (:mod:`store.adapt`, step 1).
+    """
+    out = set()
+    for b in goals:
+        c = int(grid.cell_of(b))
+        out.add(c)
+        if crosses_pi(grid, c):
+            out.update(neighbourhood(grid, c))
+    return sorted(out)
+
+
+def neighbourhood(grid: Grid, c: int) -> list[int]:
+    """The reachable cells of the 3 × 3 block around cell ``c``, ``c`` included."""
+    ix, iy = divmod(int(c), grid.side)
+    cells = []
+    for dx in (-1, 0, 1):
+        for dy in (-1, 0, 1):
+            x, y = ix + dx, iy + dy
+            if 0 <= x < grid.side and 0 <= y < grid.side and grid.is_reachable(x * grid.side + y):
+                cells.append(x * grid.side + y)
+    return cells
+
+
+def crosses_pi(grid: Grid, c: int) -> bool:
+    """Whether a reachable point of cell ``c`` has q1 more than π from the representative's (tested at the
+    cell's corners and edge midpoints that the arm reaches)."""
+    x0, x1, y0, y1 = grid.bounds(c)
+    q_rep = grid.config(c)
+    arm = grid.arm
+    for x in (x0, 0.5 * (x0 + x1), x1):
+        for y in (y0, 0.5 * (y0 + y1), y1):
+            p = np.array([x, y])
+            if reachable(arm, p) and abs(inverse(arm, p)[0] - q_rep[0]) > np.pi:
+                return True
+    return False

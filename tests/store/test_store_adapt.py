@@ -1,0 +1,254 @@
+"""The planner's adapted answers (store.adapt): exact end points, dense feasibility, seeds, timing, refine."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from store_helpers import build_settings
+
+import r2opt
+from r2opt import dense_figures_fast, inverse
+from r2opt.sampling import SAMPLE_FIELDS
+from store import AnswerSettings, Planner, build_store, crosses_pi, neighbourhood, substore_goals
+
+END_TOL = 1e-9
+
+
+def _polar(r_frac: float, theta: float, reach: float) -> tuple[float, float]:
+    r = reach * r_frac
+    return (r * np.cos(theta), r * np.sin(theta))
+
+
+def check_answer(ans, arm, qa, qb, criterion="time"):
+    """Exact ends at rest, dense-feasible at 1 ms (torques and joint range)."""
+    assert np.max(np.abs(ans.q[0] - qa)) <= END_TOL and np.max(np.abs(ans.q[-1] - qb)) <= END_TOL
+    traj = ans.trajectory
+    assert np.allclose(traj.qd(np.array([0.0, traj.duration])), 0.0, atol=1e-12)
+    figs = dense_figures_fast(traj, arm)
+    assert figs.feasible, (figs.peak_ratio1, figs.peak_ratio2, figs.joint_range_ok)
+    return figs
+
+
+point = st.tuples(st.floats(0.0, 1.0), st.floats(-np.pi, np.pi))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(a=point, b=point)
+def test_adapted_answers_reach_the_points_and_meet_the_limits(planner16, a, b):
+    arm = planner16.store.grid.arm
+    A, B = _polar(*a, arm.reach), _polar(*b, arm.reach)
+    ans = planner16.query(A, B)
+    assert ans.method == "adapted" and ans.offset == (0.0, 0.0)
+    check_answer(ans, arm, inverse(arm, np.array(A)), inverse(arm, np.array(B)))
+
+
+def _edge_points(grid):
+    """Points on cell boundaries (both axes), on the outer reach, near the origin and on the axes."""
+    w, R = grid.width, grid.reach
+    pts = [(-R + i * w, 0.3) for i in range(1, grid.side)] + [(0.3, -R + i * w) for i in range(1, grid.side)]
+    pts += [(-R + w, -R + 2 * w), (0.0, 0.0), (1e-7, -1e-7), (0.0, R), (-R, 0.0), (R * np.cos(2.0), R * np.sin(2.0))]
+    pts += [(-1.0, 1e-9), (-1.0, -1e-9), (-1.5, 1e-3), (-1.5, -1e-3)]  # q1 on either side of ±π
+    return [p for p in pts if r2opt.reachable(grid.arm, np.array(p))]
+
+
+def test_boundary_reach_origin_and_pi_points(planner16):
+    grid = planner16.store.grid
+    arm = grid.arm
+    pts = _edge_points(grid)
+    for A in pts:
+        for B in pts:
+            ans = planner16.query(A, B)
+            check_answer(ans, arm, inverse(arm, np.array(A)), inverse(arm, np.array(B)))
+
+
+def test_goal_across_pi_from_its_cell_seeds_from_a_neighbour(planner16):
+    """A goal whose q1 lies across ±π from its cell's representative: no 2π swing of q1."""
+    grid = planner16.store.grid
+    arm = grid.arm
+    cells = [c for c in grid.cells.tolist() if crosses_pi(grid, c)]
+    assert cells, "a 16-cell grid has cells crossed by q1's ±π line"
+    rng = np.random.default_rng(5)
+    found = 0
+    for c in cells:
+        x0, x1, y0, y1 = grid.bounds(c)
+        for _ in range(200):
+            B = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+            if not r2opt.reachable(arm, B) or grid.cell_of(B) != c:
+                continue
+            qb = inverse(arm, B)
+            if abs(qb[0] - grid.config(c)[0]) <= np.pi:
+                continue
+            found += 1
+            A = np.array([0.2, 1.5])
+            ans = planner16.query(A, B)
+            seed_goal = ans.how["seed"][1]
+            assert seed_goal != c and seed_goal in neighbourhood(grid, c)
+            assert abs(qb[0] - grid.config(seed_goal)[0]) <= np.pi
+            check_answer(ans, arm, inverse(arm, A), qb)
+            # q1 travels no more than its straight distance plus the seed's own detour: never a 2π swing
+            q1 = ans.trajectory.q(np.linspace(0.0, ans.duration, 400))[:, 0]
+            assert np.ptp(q1) < 2 * np.pi - 0.5
+            break
+    assert found > 0
+
+
+def test_two_points_in_one_cell_move_between_them(planner16):
+    grid = planner16.store.grid
+    arm = grid.arm
+    c = grid.cell_of(np.array([1.2, 0.4]))
+    A, B = (1.1, 0.3), (1.3, 0.45)
+    assert grid.cell_of(np.array(B)) == c
+    ans = planner16.query(A, B)
+    assert ans.how["seed"] == (c, c) and ans.duration > 0.0
+    check_answer(ans, arm, inverse(arm, np.array(A)), inverse(arm, np.array(B)))
+    held = planner16.query(A, A)
+    assert held.duration == 0.0 and np.array_equal(held.q[0], held.q[-1])
+    assert held.sample(0.0)[7:] == pytest.approx(tuple(r2opt.gravity(arm, held.q[0])), abs=1e-12)
+
+
+def test_configuration_queries_on_either_branch_chain(planner16):
+    arm = planner16.store.grid.arm
+    q0 = inverse(arm, np.array([-1.0, -0.2]), branch=-1)
+    q1 = inverse(arm, np.array([1.4, 1.4]))
+    q2 = inverse(arm, np.array([0.3, 1.1]), branch=-1)
+    first = planner16.query_configurations(q0, q1)
+    second = planner16.query_configurations(first.q[-1], q2)
+    assert np.array_equal(first.q[-1], second.q[0])
+    check_answer(first, arm, q0, q1)
+    check_answer(second, arm, q1, q2)
+    by_points = planner16.query((-1.0, -0.2), (1.4, 1.4), branch=(-1, 1))
+    assert np.array_equal(by_points.q, first.q) and np.array_equal(by_points.t, first.t)
+
+
+@pytest.mark.parametrize(
+    "q,match",
+    [
+        ((np.nan, 0.0), "not finite"),
+        ((0.0, np.inf), "not finite"),
+        ((3.2, 0.0), "joint range"),
+        ((0.0, -np.pi), "joint range"),
+        ((0.0, 1.0, 2.0), "two angles"),
+        ("ab", "two angles"),
+    ],
+)
+def test_bad_configurations(planner16, q, match):
+    with pytest.raises(ValueError, match=match):
+        planner16.query_configurations(q, (0.0, 0.5))
+    with pytest.raises(ValueError, match=match):
+        planner16.query_configurations((0.0, 0.5), q)
+
+
+def test_bad_methods_and_branches(planner16):
+    with pytest.raises(ValueError, match="method must be one of 'adapted', 'smoothed', 'paper'"):
+        planner16.query((0.5, 0.5), (1.0, 1.0), method="hold")
+    for bad in (0, (1, 2), "x", True):
+        with pytest.raises(ValueError, match="branch"):
+            planner16.query((0.5, 0.5), (1.0, 1.0), branch=bad)
+    with pytest.raises(ValueError, match="AnswerSettings.points"):
+        AnswerSettings(points=0)
+    with pytest.raises(ValueError, match="AnswerSettings.margin"):
+        AnswerSettings(margin=-1.0)
+
+
+def test_adapted_answers_are_deterministic(store16, planner16):
+    other = Planner(store16)
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        a, b = planner16.query(A, B), other.query(tuple(A), tuple(B))
+        assert np.array_equal(a._out, b._out)
+
+
+def test_per_interval_timing_is_never_slower_than_the_uniform_one(store16):
+    uniform = store16.planner(answer=AnswerSettings(iterations=0))
+    timed = store16.planner()
+    rng = np.random.default_rng(2)
+    shorter = 0
+    for _ in range(40):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        u, t = uniform.query(A, B), timed.query(A, B)
+        assert t.duration <= u.duration * (1 + 1e-12)
+        assert np.array_equal(u.q, t.q)  # the same knots, timed differently
+        shorter += t.duration < u.duration * (1 - 1e-3)
+    assert shorter >= 10
+
+
+def test_sample_is_the_motion_and_its_inverse_dynamics(planner16):
+    arm = planner16.store.grid.arm
+    ans = planner16.query((-1.0, -0.2), (1.4, 1.4))
+    traj = ans.trajectory
+    ts = np.linspace(-0.1, ans.duration + 0.1, 57)
+    rows = ans.sample(ts)
+    assert rows.shape == (57, len(SAMPLE_FIELDS))
+    tc = np.clip(ts, 0.0, ans.duration)
+    assert np.allclose(rows[:, 1:3], traj.q(tc), atol=1e-12)
+    assert np.allclose(rows[:, 3:5], traj.qd(tc), atol=1e-10)
+    assert np.allclose(rows[:, 5:7], traj.qdd(tc), atol=1e-9)
+    tau = r2opt.inverse_dynamics(arm, traj.q(tc), traj.qd(tc), traj.qdd(tc))
+    assert np.allclose(rows[:, 7:9], tau, atol=1e-9)
+    one = ans.sample(0.37)
+    assert one == pytest.approx(tuple(ans.sample(np.array([0.37]))[0]), abs=0)
+    ex = ans.export(0.01)
+    assert ex[0, 0] == 0.0 and ex[-1, 0] == pytest.approx(ans.duration, abs=0)
+    assert np.allclose(np.diff(ex[:-1, 0]), 0.01)
+    with pytest.raises(ValueError, match="period"):
+        ans.export(0.0)
+    smooth = planner16.query((-1.0, -0.2), (1.4, 1.4), "smoothed")
+    t_s = np.linspace(0.0, smooth.duration, 11)
+    assert np.allclose(smooth.sample(t_s)[:, 1:3], smooth.trajectory.q(t_s), atol=1e-12)
+
+
+def test_refine_is_never_worse_and_reports_its_status(planner16):
+    arm = planner16.store.grid.arm
+    rng = np.random.default_rng(4)
+    improved = 0
+    for _ in range(6):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        ans = planner16.query(A, B)
+        ref = planner16.refine(ans)
+        r = ref.refinement
+        assert ref.method == "refined" and isinstance(r.status, str) and r.status
+        assert r.objective_after <= r.objective_before
+        figs = check_answer(ref, arm, ans.q[0], ans.q[-1])
+        assert figs.T == pytest.approx(r.objective_after, rel=1e-12)
+        improved += r.improved
+        assert planner16.refine(ref).refinement.objective_after <= r.objective_after
+    assert improved >= 3
+    with pytest.raises(ValueError, match="adapted answer"):
+        planner16.refine(planner16.query((0.5, 0.5), (1.0, 1.0), "smoothed"))
+
+
+@pytest.fixture(scope="module")
+def energy_store4(ga_settings):
+    return build_store(4, "energy", ga_settings, seed=2, workers=0, settings=build_settings())
+
+
+def test_energy_answers_are_only_ever_slowed_down(energy_store4):
+    pl = energy_store4.planner()
+    arm = energy_store4.grid.arm
+    rng = np.random.default_rng(8)
+    for _ in range(25):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        ans = pl.query(A, B)
+        assert ans.how["time_scale"] >= 1.0 and ans.how["timing"] == "uniform"
+        check_answer(ans, arm, inverse(arm, A), inverse(arm, B), "energy")
+
+
+def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_settings):
+    grid = store16.grid
+    crossing = [c for c in grid.cells.tolist() if crosses_pi(grid, c)]
+    B = grid.representative(crossing[0])
+    goals = substore_goals(grid, [B])
+    assert set(goals) == set(neighbourhood(grid, crossing[0]))
+    sub = build_store(16, "time", ga_settings, seed=3, workers=0, goals=goals, settings=build_settings())
+    full_pl, sub_pl = store16.planner(), sub.planner()
+    rng = np.random.default_rng(3)
+    x0, x1, y0, y1 = grid.bounds(crossing[0])
+    for _ in range(40):
+        A = rng.uniform(-1.3, 1.3, 2)
+        G = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+        if not r2opt.reachable(grid.arm, G):
+            continue
+        assert np.array_equal(full_pl.query(A, G)._out, sub_pl.query(A, G)._out)
