@@ -108,6 +108,8 @@ def check_point(arm: Arm, p: np.ndarray, what: str = "point") -> np.ndarray:
 
 def as_point(p: Any, what: str = "point") -> tuple[float, float]:
     """One Cartesian point (x, y) as two floats; anything else (three coordinates, text) is a ``ValueError``."""
+    if type(p) is tuple and len(p) == 2 and type(p[0]) is float and type(p[1]) is float:
+        return p  # the common case of a real-time query, without a numpy round trip
     try:
         a = np.asarray(p, dtype=float)
     except (TypeError, ValueError):

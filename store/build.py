@@ -53,7 +53,12 @@ from .solver import BatchSolver, batch_solver
 from .store import FORMAT_VERSION, Store
 from .trie import Reductions
 
-__all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "BatchTask"]
+__all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "BatchTask", "BUILD_VERSION", "build_identity"]
+
+#: the version of the build algorithm: part of a build's identity (the journal's and the cache key), so that
+#: a journal or a cached store made by another version of the build is refused or rebuilt, never reused.
+#: Raise it with every change of the build that changes a record of the same settings and seed.
+BUILD_VERSION = 1
 
 log = logging.getLogger(__name__)
 
@@ -168,6 +173,7 @@ def build_identity(
         "ga_settings": solver.identity,
         "seed": int(seed),
         "build": settings.to_dict(),
+        "build_version": BUILD_VERSION,
         # a journal of another record layout is refused
         "record": {"format_version": FORMAT_VERSION, "columns": record_layout()},
     }

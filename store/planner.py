@@ -146,6 +146,8 @@ class StepLimitError(WalkError):
     """The walk took more steps than there are cells."""
 
 
+_OH = len(AD.HEADER)
+
 #: Δt of a cell's pair with itself under minimum energy (the GA's upper bound; :mod:`store.adapt`)
 _TRIVIAL_DT = 1.6
 
@@ -181,11 +183,10 @@ class Answer:
         self._ends = ends
         self._refinement = None
         if method in ("adapted", REFINED):
-            K = AD.knot_count(planner._A)
-            o = len(AD.HEADER)
+            K = planner._K
             self._out = out
-            self.t = out[o : o + K]
-            self.q = out[o + K : o + 3 * K].reshape(K, 2)
+            self.t = out[_OH : _OH + K]
+            self.q = out[_OH + K : _OH + 3 * K].reshape(K, 2)
         else:
             self._out = None
             self.t = out[:, 0]
@@ -223,7 +224,7 @@ class Answer:
 
     @property
     def how(self) -> dict:
-        """How the answer was made.
+        """How the answer is made.
 
         Adapted and refined answers: ``seed`` (the stored pair of cells adapted), ``adaptation``,
         ``curve`` ("spline" or "hermite", :mod:`store.adapt`), ``time_scale`` (T over the seed
@@ -432,6 +433,7 @@ class Planner:
         self._speed = store.criterion == "time"
         self._A = AD.answer_table(arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step))
         self._args = (self._speed, answer.points, float(answer.margin), answer.iterations)
+        self._K = AD.knot_count(self._A)
 
     def __repr__(self) -> str:
         return f"Planner({self.store!r}, layout={self.layout!r})"

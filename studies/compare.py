@@ -34,7 +34,9 @@ Each row of the table is a method of :mod:`studies.methods` in the list :func:`c
 makes from the settings; ``run_compare(..., methods=[*compare_methods(s), my_method])`` adds one.
 
 Outputs: ``compare.csv`` (one row per pair, criterion, n_C, method and seed), ``compare_summary.csv``,
-``summary.md``, ``manifest.json``.
+``summary.md``, ``manifest.json``, and (``figures``) ``compare_gap.png`` (each method's median gap against n_C)
+and ``compare_query_<kind>.png`` (the answers of the first pair of the largest grid, first criterion, drawn
+over each other: path, q, q̇, τ, E_a).
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ import r2opt
 from baselines import CollocationSettings
 from store import Grid, cached_store, substore_goals
 
+from .figures import gap_figure, paper_figures
 from .manifest import write_manifest
 from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, ReferenceRun, RetimeRun, TreeAnswer
 from .scoring import trajectory_row
@@ -62,6 +65,9 @@ from .summary import compare_summary_md
 __all__ = ["run_compare", "compare_methods", "method_rows", "random_pairs", "summarise"]
 
 log = logging.getLogger(__name__)
+
+#: the methods (name up to "/") whose answers to one query the study draws over each other
+_DRAWN = ("tree-adapted", "tree-refined", "tree-smoothed", "ga", "reference", "retime-line")
 
 
 def random_pairs(arm: r2opt.Arm, grid, n_cells: int, k: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -119,14 +125,19 @@ def _end_offsets(arm: r2opt.Arm, traj: r2opt.Trajectory, a: np.ndarray, b: np.nd
 
 
 def method_rows(
-    method: Method, problem: Problem, seeds: int = 1, base: dict[str, Any] | None = None
+    method: Method,
+    problem: Problem,
+    seeds: int = 1,
+    base: dict[str, Any] | None = None,
+    keep: dict[str, r2opt.Trajectory] | None = None,
 ) -> list[dict[str, Any]]:
     """The rows of one method on one problem: one, or one per seed ``0 … seeds − 1`` for a seeded method.
 
     A row is ``base``, the method's name, seed and :class:`studies.methods.Stats`, the figure
     columns of its trajectory (scored under ``problem.arm`` with the criterion's default spec) and
     its end offsets to ``problem.start``, ``problem.goal`` (when the problem has points), then the
-    stats' extra columns. A method that returns no trajectory keeps its row without figures.
+    stats' extra columns. A method that returns no trajectory keeps its row without figures. ``keep``,
+    when given, receives the trajectory of the method's first seed under its name.
     """
     spec = r2opt.FitnessSpec(criterion=problem.criterion)
     rows = []
@@ -142,6 +153,8 @@ def method_rows(
             "solver_time_s": stats.solver_time_s,
         }
         if traj is not None:
+            if keep is not None and method.name not in keep:
+                keep[method.name] = traj
             row.update(trajectory_row(traj, problem.arm, spec))
             if problem.start is not None and problem.goal is not None:
                 row.update(_end_offsets(problem.arm, traj, problem.start, problem.goal))
@@ -176,6 +189,8 @@ def run_compare(
     n_tasks = len(settings.cells) * len(settings.criteria) * settings.pairs
     done = 0
     bar = prog("compare pairs")
+    drawn = (max(settings.cells), settings.criteria[0], 0)  # the query whose answers are drawn
+    curves: dict[str, r2opt.Trajectory] = {}
     for n in settings.cells:
         grid = Grid(n, arm)
         pairs = random_pairs(arm, grid, n, settings.pairs, settings.seed)
@@ -214,8 +229,9 @@ def run_compare(
                 warm = planners[reference].query(a, b).trajectory
                 qa, qb = r2opt.inverse(arm, a), r2opt.inverse(arm, b)
                 problem = Problem(crit, qa, qb, arm, start=a, goal=b, warm_start=warm, planners=planners)
+                keep = curves if (n, crit, i) == drawn else None
                 for method in methods:
-                    rows += method_rows(method, problem, settings.ga_seeds, base)
+                    rows += method_rows(method, problem, settings.ga_seeds, base, keep)
                 done += 1
                 if bar:
                     bar(done, n_tasks)
@@ -223,6 +239,13 @@ def run_compare(
     summary = summarise(table)
     table.to_csv(out_dir / "compare.csv", index=False)
     summary.to_csv(out_dir / "compare_summary.csv", index=False)
+    figures = []
+    if settings.figures:
+        figures.append(gap_figure(summary, out_dir).name)
+        shown = {k: v for k, v in curves.items() if k.split("/")[0] in _DRAWN}
+        n, crit, _ = drawn
+        title = f"compare, pair 0 of n_C={n}, minimum {crit}"
+        figures += [p.name for p in paper_figures(shown, arm, out_dir, "compare_query", title)]
     (out_dir / "summary.md").write_text(compare_summary_md(summary, settings))
     write_manifest(out_dir, "compare", settings_dict(settings), started, {"methods": [m.name for m in methods]})
     return {"compare": table, "compare_summary": summary}

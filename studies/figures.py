@@ -9,7 +9,7 @@ import numpy as np
 
 import r2opt
 
-__all__ = ["paper_figures", "FIGURE_KINDS"]
+__all__ = ["paper_figures", "gap_figure", "FIGURE_KINDS", "GAP_METHODS"]
 
 #: the paper's figures 3–10, per criterion: {x, y} path, q(t), q̇(t), τ(t), E_a(t)
 FIGURE_KINDS: tuple[str, ...] = ("path", "positions", "velocities", "torques", "energy")
@@ -89,3 +89,42 @@ def paper_figures(
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+#: the methods drawn by :func:`gap_figure`, when present
+GAP_METHODS: tuple[str, ...] = (
+    "tree-adapted/default",
+    "tree-refined/default",
+    "tree-smoothed/default",
+    "ga/default",
+    "collocation-cold",
+    "retime-line",
+)
+
+
+def gap_figure(summary, out_dir: Path, methods: tuple[str, ...] = GAP_METHODS) -> Path:
+    """``compare_gap.png``: per criterion, each method's median T (or dense E_a) over the reference against n_C.
+
+    ``summary`` is the compare study's summary table (columns criterion, n_cells, method, gap_median).
+    """
+    plt = _pyplot()
+    crits = [c for c in ("time", "energy") if c in set(summary["criterion"])]
+    fig, axs = plt.subplots(1, len(crits), figsize=(5.2 * len(crits), 4.0), squeeze=False)
+    for ax, crit in zip(axs[0], crits):
+        s = summary[summary["criterion"] == crit]
+        for m in methods:
+            g = s[s["method"] == m].sort_values("n_cells")
+            if len(g) and np.isfinite(g["gap_median"]).any():
+                ax.plot(g["n_cells"], 1.0 + g["gap_median"], "o-", label=m, ms=4)
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_xlabel("n_C (cells)")
+        ax.set_ylabel("median T / reference" if crit == "time" else "median dense E_a / reference")
+        ax.set_title(f"minimum {crit}")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = Path(out_dir) / "compare_gap.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -71,12 +71,11 @@ class Problem:
     arm : r2opt.Arm
         The arm of the study (its dynamics and torque limits).
     start, goal : arrays (2,) or None
-        The requested points (x, y) [m]; a store answers a query between points, snapping each to
-        its cell (in the compare study ``q_start``, ``q_goal`` are those cells' representative
-        configurations).
+        The requested points (x, y) [m] (in the compare study ``q_start``, ``q_goal`` are their
+        configurations on the elbow branch q2 ≥ 0).
     warm_start : Trajectory or None
         A motion between ``q_start`` and ``q_goal`` a method may start from or retime (in the
-        compare study: the smoothed tree answer of the default preset).
+        compare study: the adapted answer of the default preset).
     planners : mapping str → store.Planner
         The study's store planners for this problem's grid and criterion, by GA preset.
     duals : (lam_x, lam_g) or None

@@ -153,6 +153,7 @@ class CompareSettings:
     ``reference_fine_intervals`` are the coarse and fine transcriptions of the reference optimum
     (:class:`baselines.ReferenceSettings`: 40 and 80; a reference coarser than ``collocation_intervals``
     can lie above the collocation answers it measures), ``reference_detours`` its detour starts.
+    ``figures`` writes the study's PNG figures.
     """
 
     seed: int = 0
@@ -167,6 +168,7 @@ class CompareSettings:
     reference_fine_intervals: int = 80
     reference_detours: bool = True
     workers: int | None = None
+    figures: bool = True
     arm: Arm = Arm()
 
     def __post_init__(self) -> None:
@@ -205,12 +207,12 @@ class BenchSettings:
     """``r2opt study bench``: every benchmark of the project in one run."""
 
     seed: int = 0
-    components: tuple[str, ...] = ("ga", "polish", "store", "build", "baselines", "reference")
+    components: tuple[str, ...] = ("ga", "polish", "store", "build", "baselines", "reference", "answers")
     quick_components: bool = False
 
     def __post_init__(self) -> None:
         for c in self.components:
-            if c not in ("ga", "polish", "store", "build", "baselines", "reference"):
+            if c not in ("ga", "polish", "store", "build", "baselines", "reference", "answers"):
                 raise ValueError(f"components: unknown benchmark {c!r}")
 
     @classmethod

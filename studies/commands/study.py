@@ -35,7 +35,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--pairs", type=int, default=None, help="compare: random pairs per grid")
     p.add_argument("--ga-seeds", type=int, default=None, help="compare: GA seeds per pair")
     p.add_argument("--workers", type=int, default=None, help="processes for store builds")
-    p.add_argument("--components", type=_names, default=None, help="bench: ga,polish,store,build,baselines,reference")
+    p.add_argument(
+        "--components", type=_names, default=None, help="bench: ga,polish,store,build,baselines,reference,answers"
+    )
     p.add_argument(
         "--cache", type=Path, default=None, help="store cache folder (default $R2OPT_CACHE or ~/.cache/r2opt)"
     )

@@ -74,3 +74,19 @@ def test_a_journal_of_the_positional_layout_is_refused_with_a_delete_hint(ga_set
     con.close()
     with pytest.raises(JournalMismatchError, match=r"another layout \(store format 3.*delete it and build again"):
         build_store(16, "time", ga_settings, seed=3, workers=0, goals=[2], journal=j, settings=settings)
+
+
+def test_the_build_version_is_part_of_the_journal_identity_and_the_cache_key(ga_settings, tmp_path, monkeypatch):
+    import store.build as B
+    from store.cache import store_key
+
+    settings = build_settings()
+    ident = build_identity(16, "time", batch_solver(ga_settings), 3, Arm(), settings)
+    assert ident["build_version"] == B.BUILD_VERSION
+    key = store_key(16, "time", ga_settings, 3, Arm(), [2], settings)
+    j = tmp_path / "j.sqlite"
+    build_store(16, "time", ga_settings, seed=3, workers=0, goals=[2], journal=j, settings=settings)
+    monkeypatch.setattr(B, "BUILD_VERSION", B.BUILD_VERSION + 1)
+    assert store_key(16, "time", ga_settings, 3, Arm(), [2], settings) != key
+    with pytest.raises(JournalMismatchError):  # the journal of another build version is not reused
+        build_store(16, "time", ga_settings, seed=3, workers=0, goals=[2], journal=j, settings=settings)

@@ -124,6 +124,9 @@ def test_compare_quick(tmp_path):
     r = df.assign(v=value)[df["method"] == "tree-refined/default"].set_index(key)["v"]
     assert (r <= a * (1 + 1e-9)).all()
     assert (df[df["method"] == "tree-smoothed/default"]["offset_goal"] > 1e-3).any()
+    # the figures: the gap against n_C, and the answers of one query drawn over each other
+    assert (tmp_path / "compare_gap.png").stat().st_size > 10_000
+    assert len(list(tmp_path.glob("compare_query_*.png"))) == 5
 
 
 def test_cli_solve_ga_writes_csv(tmp_path, capsys):

@@ -1,0 +1,244 @@
+"""Benchmark of the planner's adapted answers: exact ends, dense feasibility, gap to the optimum, latency.
+
+For each grid n_C (full stores of the default preset, built once into the store cache) and criterion,
+on random query points (uniform on the reachable annulus, seeded; not cell representative points):
+
+* every query: the adapted answer (:meth:`store.Planner.query`), checked on the 1 ms dense grid
+  (feasibility, peak ratios, joint range) and its end configurations against the points' inverse
+  kinematics;
+* latency, all in the same run and in the same loop order: the adapted answer with the points as
+  tuples and as numpy arrays, the smoothed and the paper's tree reconstructions (tuples), and
+  sampling an answer at one instant from Python and at 10,000 instants in one call;
+* on the first ``reference_pairs`` queries: :func:`baselines.reference` between the same points,
+  the refined answer (:meth:`store.Planner.refine`, its wall time), and one barrier polish of the
+  stored GA string of the pair's cells (the cost the refinement is compared with); the gap of the
+  adapted and the refined answer to the reference (T, or dense E_a), with bootstrap 95 % intervals
+  of the medians in the summary.
+
+Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` and
+``answers_summary.csv``; :func:`run` returns the summary.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import pathlib
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pandas as pd
+
+from baselines import reference
+from r2opt import Arm, dense_figures_fast, inverse
+from store import cached_store
+
+from .bench_reference import random_points
+from .settings import build_settings_for, ga_settings_for
+
+__all__ = ["run", "summarise", "bootstrap_median"]
+
+log = logging.getLogger(__name__)
+
+#: (grids, criteria, queries, reference pairs per criterion) at the default setting and the quick one
+DEFAULT = {
+    "cells": (64, 256),
+    "criteria": ("time", "energy"),
+    "queries": 1000,
+    "reference_pairs": {"time": 30, "energy": 15},
+}
+QUICK = {
+    "cells": (16,),
+    "criteria": ("time",),
+    "queries": 40,
+    "reference_pairs": {"time": 2, "energy": 0},
+    "generations": 20,
+}
+#: the store seed of the benchmark's stores
+STORE_SEED = 0
+
+
+def bootstrap_median(x: np.ndarray, seed: int = 0, n: int = 2000) -> tuple[float, float]:
+    """The bootstrap 95 % interval (percentile method, ``n`` resamples, seeded) of the median of ``x``."""
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return (float("nan"), float("nan"))
+    rng = np.random.default_rng(seed)
+    meds = np.median(rng.choice(x, size=(n, len(x)), replace=True), axis=1)
+    lo, hi = np.percentile(meds, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
+def _latency(fn, args: list, repeats: int = 3) -> np.ndarray:
+    """Per-call wall times [µs] of ``fn(*a)`` over ``args``, the fastest of ``repeats`` passes per call."""
+    for a in args[:50]:  # compilation and caches
+        fn(*a)
+    clock = time.perf_counter_ns
+    best = np.full(len(args), np.inf)
+    for _ in range(repeats):
+        for i, a in enumerate(args):
+            t0 = clock()
+            fn(*a)
+            best[i] = min(best[i], clock() - t0)
+    return best / 1e3
+
+
+def _reference_job(job: tuple) -> dict:
+    arm, criterion, a, b = job
+    ref = reference(tuple(a), tuple(b), criterion, arm)
+    return {"ref_objective": ref.objective if ref.success else float("nan"), "ref_success": ref.success,
+            "ref_time_s": ref.total_time}  # fmt: skip
+
+
+def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: int, cache) -> tuple[list, list, list]:
+    from ga.polish import get_polisher
+
+    gs = ga_settings_for("default", cfg.get("generations"))
+    st = cached_store(n, criterion, gs, STORE_SEED, arm=arm, workers=workers, settings=build_settings_for("default"),
+                      directory=cache)  # fmt: skip
+    planner = st.planner()
+    pts = random_points(arm, 2 * cfg["queries"], seed + n + (0 if criterion == "time" else 1))
+    starts, goals = pts[0::2], pts[1::2]
+    q_rows = []
+    answers = []
+    for i, (a, b) in enumerate(zip(starts, goals)):
+        ans = planner.query(tuple(a), tuple(b))
+        answers.append(ans)
+        f = dense_figures_fast(ans.trajectory, arm)
+        qa, qb = inverse(arm, a), inverse(arm, b)
+        q_rows.append({
+            "n_cells": n, "criterion": criterion, "query": i, "T": f.T, "E_a_dense": f.E_a,
+            "peak_ratio1": f.peak_ratio1, "peak_ratio2": f.peak_ratio2, "joint_range_ok": f.joint_range_ok,
+            "feasible": f.feasible, "end_error_rad": float(max(np.abs(ans.q[0] - qa).max(), np.abs(ans.q[-1] - qb).max())),
+            "curve": ans.how["curve"], "time_scale": ans.how["time_scale"],
+            "seed_is_own_pair": ans.how["seed"] == ans.pair, "stored_T": ans.stored["T"],
+        })  # fmt: skip
+    tuples = [(tuple(a), tuple(b)) for a, b in zip(starts.tolist(), goals.tolist())]
+    arrays = [(np.array(a), np.array(b)) for a, b in tuples]
+    lat = {
+        "adapted (tuples)": _latency(planner.query, tuples),
+        "adapted (numpy points)": _latency(planner.query, arrays),
+        "smoothed (tuples)": _latency(lambda a, b: planner.query(a, b, "smoothed"), tuples),
+        "paper (tuples)": _latency(lambda a, b: planner.query(a, b, "paper"), tuples),
+        "sample one instant": _latency(lambda ans: ans.sample(0.5 * ans.duration), [(x,) for x in answers]),
+    }
+    ts = np.linspace(0.0, 1.0, 10_000)
+    vec = _latency(lambda ans: ans.sample(ts * ans.duration), [(x,) for x in answers[:100]]) / len(ts) * 1e3
+    l_rows = [{"n_cells": n, "criterion": criterion, "what": k, "median_us": float(np.median(v)),
+               "p99_us": float(np.percentile(v, 99)), "calls": len(v)} for k, v in lat.items()]  # fmt: skip
+    l_rows.append({"n_cells": n, "criterion": criterion, "what": "sample 10,000 instants, per instant (ns)",
+                   "median_us": float(np.median(vec)) / 1e3, "p99_us": float(np.percentile(vec, 99)) / 1e3,
+                   "calls": len(vec)})  # fmt: skip
+    k = cfg["reference_pairs"].get(criterion, 0)
+    jobs = [(arm, criterion, starts[i], goals[i]) for i in range(min(k, len(starts)))]
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=workers) as ex:
+            refs = list(ex.map(_reference_job, jobs))
+    else:
+        refs = [_reference_job(j) for j in jobs]
+    polisher = get_polisher(arm, gs.spec(criterion))
+    g_rows = []
+    for i, ref in enumerate(refs):
+        ans = answers[i]
+        refined = planner.refine(ans, polisher=polisher)
+        r = refined.refinement
+        s, g = ans.how["seed"]
+        row = st.row_of(s, g)
+        polish_s = float("nan")  # a cell's pair with itself holds no motion to polish
+        if s != g:
+            t0 = time.perf_counter()
+            polisher.polish(np.asarray(st.table["x"][row], dtype=float), st.grid.config(s), st.grid.config(g))
+            polish_s = time.perf_counter() - t0
+        value = q_rows[i]["T"] if criterion == "time" else q_rows[i]["E_a_dense"]
+        rf = dense_figures_fast(refined.trajectory, arm)
+        g_rows.append({
+            "n_cells": n, "criterion": criterion, "query": i, **ref, "adapted": value,
+            "refined": rf.T if criterion == "time" else rf.E_a, "refined_feasible": rf.feasible,
+            "refine_status": r.status, "refine_improved": r.improved, "refine_time_s": r.time,
+            "stored_polish_time_s": polish_s,
+            "gap_adapted": value / ref["ref_objective"] - 1.0,
+            "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0,
+        })  # fmt: skip
+    return q_rows, l_rows, g_rows
+
+
+def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) -> pd.DataFrame:
+    """One row per grid, criterion and figure: value (median where it is one), its bootstrap interval."""
+    rows = []
+    for (n, crit), q in queries.groupby(["n_cells", "criterion"]):
+        base = {"n_cells": n, "criterion": crit}
+        rows.append({**base, "figure": "dense-feasible share", "value": q["feasible"].mean(), "count": len(q)})
+        rows.append({**base, "figure": "max end error [rad]", "value": q["end_error_rad"].max(), "count": len(q)})
+        rows.append({**base, "figure": "hermite curve share", "value": (q["curve"] == "hermite").mean(),
+                     "count": len(q)})  # fmt: skip
+        lat = latency[(latency["n_cells"] == n) & (latency["criterion"] == crit)].set_index("what")
+        ref_med = lat.loc["smoothed (tuples)", "median_us"]
+        for what, r in lat.iterrows():
+            rows.append(
+                {**base, "figure": f"latency median [µs]: {what}", "value": r["median_us"], "count": r["calls"]}
+            )
+            rows.append({**base, "figure": f"latency p99 [µs]: {what}", "value": r["p99_us"], "count": r["calls"]})
+        for what in ("adapted (tuples)", "adapted (numpy points)"):
+            rows.append({**base, "figure": f"latency median ratio to smoothed: {what}",
+                         "value": lat.loc[what, "median_us"] / ref_med, "count": lat.loc[what, "calls"]})  # fmt: skip
+        g = gaps[(gaps["n_cells"] == n) & (gaps["criterion"] == crit)] if len(gaps) else gaps
+        ok = g[g["ref_success"].astype(bool)] if len(g) else g
+        for col, label in (("gap_adapted", "adapted"), ("gap_refined", "refined")):
+            if len(ok) == 0:
+                continue
+            ratio = 1.0 + ok[col].to_numpy()
+            lo, hi = bootstrap_median(ratio)
+            rows.append({**base, "figure": f"{label} / reference: median", "value": float(np.median(ratio)),
+                         "ci_low": lo, "ci_high": hi, "count": len(ok)})  # fmt: skip
+            rows.append({**base, "figure": f"{label} / reference: 90th percentile",
+                         "value": float(np.percentile(ratio, 90)), "count": len(ok)})  # fmt: skip
+        if len(ok):
+            rows.append(
+                {
+                    **base,
+                    "figure": "refine time / one barrier polish of the stored string: median",
+                    "value": float(np.median(ok["refine_time_s"] / ok["stored_polish_time_s"])),
+                    "count": len(ok),
+                }
+            )
+            rows.append({**base, "figure": "refine time [ms]: median", "value": 1e3 * float(ok["refine_time_s"].median()),
+                         "count": len(ok)})  # fmt: skip
+            rows.append({**base, "figure": "refined answers dense-feasible", "value": ok["refined_feasible"].mean(),
+                         "count": len(ok)})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def run(
+    out_dir: pathlib.Path,
+    quick: bool = False,
+    progress: Callable[[int, int], None] | None = None,
+    seed: int = 2026,
+    workers: int | None = None,
+    arm: Arm = Arm(),
+    cache=None,
+    config: dict | None = None,
+) -> pd.DataFrame:
+    """Run the benchmark (module docstring) into ``out_dir``; returns the summary rows."""
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    cfg = config or (QUICK if quick else DEFAULT)
+    workers = min(2, os.cpu_count() or 1) if workers is None else workers
+    q_all, l_all, g_all = [], [], []
+    tasks = [(n, c) for n in cfg["cells"] for c in cfg["criteria"]]
+    for i, (n, crit) in enumerate(tasks):
+        q, lat, g = _grid_rows(n, crit, cfg, seed, arm, workers, cache)
+        q_all += q
+        l_all += lat
+        g_all += g
+        if progress:
+            progress(i + 1, len(tasks))
+    queries, latency, gaps = pd.DataFrame(q_all), pd.DataFrame(l_all), pd.DataFrame(g_all)
+    queries.to_csv(out_dir / "answers_queries.csv", index=False)
+    latency.to_csv(out_dir / "answers_latency.csv", index=False)
+    gaps.to_csv(out_dir / "answers_gaps.csv", index=False)
+    summary = summarise(queries, latency, gaps)
+    summary.to_csv(out_dir / "answers_summary.csv", index=False)
+    return summary

@@ -1,0 +1,42 @@
+"""The answers benchmark: its quick run and its statistics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from studies import bench_answers as B
+
+
+def test_bootstrap_interval_brackets_the_median_and_is_seeded():
+    x = np.random.default_rng(0).lognormal(size=200)
+    lo, hi = B.bootstrap_median(x, seed=1)
+    assert lo < np.median(x) < hi and hi - lo < 0.5
+    assert B.bootstrap_median(x, seed=1) == (lo, hi)
+    assert np.isnan(B.bootstrap_median(np.array([np.nan]))[0])
+
+
+def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path):
+    summary = B.run(tmp_path, quick=True, workers=1, cache=tmp_path / "cache")
+    for name in ("answers_queries", "answers_latency", "answers_gaps", "answers_summary"):
+        assert (tmp_path / f"{name}.csv").exists()
+    fig = summary.set_index("figure")["value"]
+    assert fig["dense-feasible share"] == 1.0
+    assert fig["max end error [rad]"] <= 1e-9
+    queries = pd.read_csv(tmp_path / "answers_queries.csv")
+    assert len(queries) == B.QUICK["queries"] and queries["feasible"].all()
+    assert (queries[["peak_ratio1", "peak_ratio2"]].max(axis=1) <= 1 + 1e-3).all()
+    lat = pd.read_csv(tmp_path / "answers_latency.csv").set_index("what")
+    assert {"adapted (tuples)", "adapted (numpy points)", "smoothed (tuples)", "paper (tuples)"} <= set(lat.index)
+    assert (lat["median_us"] > 0).all() and (lat["p99_us"] >= lat["median_us"]).all()
+    gaps = pd.read_csv(tmp_path / "answers_gaps.csv")
+    assert len(gaps) == B.QUICK["reference_pairs"]["time"]
+    ok = gaps[gaps["ref_success"]]
+    # no answer beats the verified reference, and refining never loses
+    assert (ok["gap_adapted"] >= -1e-3).all() and (ok["gap_refined"] <= ok["gap_adapted"] + 1e-12).all()
+    med = summary[summary["figure"] == "adapted / reference: median"].iloc[0]
+    assert med["ci_low"] <= med["value"] <= med["ci_high"]
+    assert fig["latency median ratio to smoothed: adapted (tuples)"] == pytest.approx(
+        lat.loc["adapted (tuples)", "median_us"] / lat.loc["smoothed (tuples)", "median_us"]
+    )
