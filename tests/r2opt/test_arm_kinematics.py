@@ -127,3 +127,26 @@ def test_as_point_refuses_anything_but_two_numbers(p, match):
     with pytest.raises(ValueError, match=match):
         r2opt.as_point(p, "start point")
     assert r2opt.as_point(np.array([1, 2])) == (1.0, 2.0)
+
+
+@pytest.mark.parametrize("arm", [ARM, Arm(l1=1.3, l2=0.6)], ids=["equal", "unequal"])
+def test_workspace_slack_is_one_part_in_1e12_and_its_edges_are_reachable(arm):
+    """|p| ≤ R (1 + 1e-12) and |p| ≥ r (1 − 1e-12) − 1e-12, both edges included; IK stays finite there."""
+    outer = arm.reach * (1.0 + 1e-12)
+    inside = [outer, arm.reach * (1.0 + 0.9e-12)]
+    outside = [arm.reach * (1.0 + 1.5e-12), arm.reach * (1.0 + 3e-12)]
+    if arm.inner_reach > 0:
+        inner = arm.inner_reach * (1.0 - 1e-12) - 1e-12
+        inside += [inner, arm.inner_reach - 1.2e-12]
+        outside += [arm.inner_reach - 2.5e-12, arm.inner_reach * (1.0 - 1e-9)]
+    for r in inside:
+        for p in ([r, 0.0], [0.0, -r]):
+            assert r2opt.reachable(arm, p), r
+            for branch in (1, -1):
+                q = r2opt.inverse(arm, p, branch)
+                assert np.all(np.isfinite(q)), (r, branch, q)
+                np.testing.assert_allclose(r2opt.forward(arm, q), p, atol=1e-7)
+    for r in outside:
+        assert not r2opt.reachable(arm, [r, 0.0]), r
+        with pytest.raises(ValueError, match="out of reach"):
+            r2opt.inverse(arm, [r, 0.0])
