@@ -108,3 +108,14 @@ def test_inverse_dynamics_callable_for_toppra():
     assert inv(q, qd, qdd).shape == (7, 2)
     assert inv(q[0], qd[0], qdd[0]).shape == (2,)
     np.testing.assert_array_equal(inv(q, qd, qdd), r2opt.inverse_dynamics(ARM, q, qd, qdd))
+
+
+@pytest.mark.parametrize("q, qd", [((0.0, 0.0), (0.0, 0.0)), ((0.0, 0.7), (0.0, -1.5)), ((-1.1, 0.0), (2.0, 0.0))])
+def test_gravity_and_coriolis_of_casadi_numbers_equal_numpy_at_zero_entries(q, qd):
+    """A CasADi DM (a number, not a symbol) takes the CasADi branch; zeros in q or q̇ stay finite."""
+    q, qd = np.array(q), np.array(qd)
+    g = np.array(r2opt.gravity(ARM, ca.DM(q))).reshape(-1)
+    c = np.array(r2opt.coriolis(ARM, ca.DM(q), ca.DM(qd))).reshape(-1)
+    np.testing.assert_allclose(g, r2opt.gravity(ARM, q), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(c, r2opt.coriolis(ARM, q, qd), rtol=1e-15, atol=0)
+    assert np.abs(g).max() > 1.0
