@@ -260,3 +260,31 @@ def test_second_hand_case_paper_torque_term_sees_the_inner_torque():
     x, qs, qg = hand_string2()
     b = r2opt.evaluate_strings(x, qs, qg, arm, FitnessSpec("time", ONES, "paper", m=1))
     assert b.f_ot == pytest.approx((TAU2_1[0] - 9.0) + (TAU2_1[1] - 0.3), abs=1e-9)
+
+
+@pytest.mark.parametrize("length", [0, 1, 2, 4, 6, 8])
+def test_string_configurations_refuses_lengths_that_are_not_one_plus_2m(length):
+    with pytest.raises(ValueError, match=r"1 \+ 2m entries, got last axis"):
+        r2opt.string_configurations(np.zeros((2, length)), np.zeros(2), np.zeros(2))
+
+
+@pytest.mark.parametrize("n, per_interval", [(2, 0), (2, 1), (8, 3), (5, 4)])
+def test_spline_stencil_points_are_every_interval_cut_in_s_plus_one(n, per_interval):
+    s, W0, W1, W2 = r2opt.spline_stencil(n, per_interval)
+    np.testing.assert_allclose(s, np.linspace(0.0, n, n * (per_interval + 1) + 1), rtol=0, atol=1e-15)
+    assert W0.shape == W1.shape == W2.shape == (n * (per_interval + 1) + 1, n + 1)
+    # W0 interpolates: the rows at the knots s = 0, 1, …, n are the identity
+    np.testing.assert_allclose(W0[:: per_interval + 1], np.eye(n + 1), atol=1e-14)
+
+
+@pytest.mark.parametrize("per_interval", [1, 3, 6])
+def test_dense_torque_term_is_the_mean_excess_per_interval_on_the_spline(per_interval):
+    """f_ot (dense) = Σ over the n(S + 1) + 1 spline points of the excess torque, divided by S + 1."""
+    x, qs, qg = hand_string()  # its spline's torque at t = 0 exceeds both limits
+    spec = FitnessSpec(torque_term="dense", points_per_interval=per_interval, m=1)
+    f_ot = r2opt.evaluate_strings(x, qs, qg, ARM, spec).f_ot
+    t = np.linspace(0.0, spec.n * x[0], spec.n * (per_interval + 1) + 1)
+    tau = r2opt.string_trajectory(x, qs, qg).torques(ARM, t=t)
+    excess = np.maximum(np.abs(tau) - np.array(ARM.tau_max), 0.0).sum()
+    assert excess > 10.0
+    assert f_ot == pytest.approx(excess / (per_interval + 1), rel=1e-12)
