@@ -104,3 +104,43 @@ def test_other_arm_changes_the_grid():
     for c in g.cells.tolist():
         r = np.hypot(*g.representative(c))
         assert 0.5 - 1e-9 <= r <= 1.5 + 1e-12
+
+
+def test_a_grid_of_4_to_the_8_cells_has_8_bits_per_axis(monkeypatch):
+    """The power-of-four parse past 4^7 (only k is under test: the representatives are skipped)."""
+    monkeypatch.setattr(Grid, "_representative", lambda self, c: None)
+    for k in (7, 8, 9):
+        g = Grid(4**k)
+        assert (g.k, g.side, g.n_cells) == (k, 2**k, 4**k)
+        assert g.width == 4.0 / 2**k and len(g.cells) == 0
+        assert g.code(4**k - 1) == "1" * (2 * k)
+
+
+@pytest.mark.parametrize("n", [4, 16, 64, 1024])
+def test_indices_are_clipped_to_the_grid_at_the_slack_edge_and_beyond(n):
+    g = Grid(n)
+    outer = g.arm.reach * (1.0 + 1e-12)  # reachable (the workspace slack), past the last boundary
+    assert g.axis_index(outer) == g.side - 1 and g.axis_index(-outer) == 0
+    np.testing.assert_array_equal(g.axis_index([10.0, 2.0 * outer, -10.0]), [g.side - 1, g.side - 1, 0])
+    assert g.cell_of(np.array([outer, 0.0])) == (g.side - 1) * g.side + g.side // 2 - 1
+    assert g.cell_of(np.array([0.0, outer])) == (g.side // 2 - 1) * g.side + g.side - 1
+    assert g.cells_of_unchecked(np.array([[outer, outer], [-outer, -outer]])).tolist() == [n - 1, 0]
+
+
+def test_cell_of_one_point_is_an_int_and_of_a_batch_an_array():
+    g = Grid(16)
+    c = g.cell_of(np.array([0.3, 0.4]))
+    assert type(c) is int and c == 10
+    pts = np.array([[0.3, 0.4], [-1.5, -0.5], [1.4, 1.4]])
+    one = g.cell_of(pts[:1])
+    assert isinstance(one, np.ndarray) and one.shape == (1,) and one.tolist() == [10]
+    many = g.cell_of(pts)
+    assert isinstance(many, np.ndarray) and many.shape == (3,) and many.tolist() == [10, 1, 15]
+    grid = g.cell_of(np.stack([pts, -pts]))
+    assert grid.shape == (2, 3) and grid[0].tolist() == [10, 1, 15]
+
+
+@pytest.mark.parametrize("code", ["", "000", "00000", "01001", "0a01", "01 0", 5, None, b"0100"])
+def test_cell_from_code_refuses_anything_but_2k_binary_digits(code):
+    with pytest.raises(ValueError, match="is 4 binary digits, got"):
+        Grid(16).cell_from_code(code)
