@@ -11,9 +11,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from r2opt import Arm
 from store import Grid, Reductions, build_tries
 from store import walk as W
-from store.paths import cell_path_of_samples
+from store.paths import CellPath, cell_path_of_samples
 
 GRID = Grid(16)
 R, WIDTH = GRID.reach, GRID.width
@@ -133,6 +134,8 @@ def test_a_redirected_next_pointer_is_a_missing_key_never_a_wrong_path():
             if leaf_of(J, c, key_of(s, e)) is not None:  # the descent found a leaf: refused by its check bits
                 assert status == W.ERR_MISSING and info == c
                 found += 1
+            else:  # the descent ends on nothing (−1): a missing key at c, after the start cell
+                assert status == W.ERR_MISSING and info == c and cells.tolist() == [s]
     assert tried > 500 and found > 100
 
 
@@ -179,3 +182,110 @@ def test_hold_answer_repeats_each_cell_configuration_count_times():
     turns = np.repeat(p.turns, p.counts)
     q[:, 0] = np.clip(q[:, 0] + 2 * np.pi * turns, -np.pi, np.pi)
     np.testing.assert_allclose(out[:, 1:], q, atol=1e-15)
+
+
+def _two_pair_store(reductions):
+    """Pairs 5 → 6 (cells 5, 6) and 5 → 7 (cells 5, 6, 7) under the paper's key [s:g]: their keys
+    0101 0110 and 0101 0111 differ in the last bit only, and both leaves of cell 5 hold (3 samples,
+    next 6), so merge joins them one level up and absorb then lifts that leaf to the root with the
+    7 bits above the merge as check bits. Pair rows also for (5, 4) and (5, 5), which no tree holds."""
+    one = np.ones(3, dtype=np.int64)
+    paths = [
+        (5, 6, CellPath(np.array([5, 6]), np.array([3, 2]), one[:2])),
+        (5, 7, CellPath(np.array([5, 6, 7]), np.array([3, 2, 4]), one)),
+    ]
+    tries = build_tries(paths, GRID.k, reductions)
+    rows = np.full((16, 16), -1, dtype=np.int64)
+    rows[5, 6], rows[5, 7], rows[5, 4], rows[5, 5] = 0, 1, 2, 3
+    return W.pack(tries, rows, GRID.configs, np.ones((4, 8)), 0.02, R, GRID.arm.inner_reach, WIDTH, GRID.side)[0]
+
+
+def test_a_merged_leaf_compares_the_check_bits_above_its_merged_subtree():
+    J = _two_pair_store(Reductions(key_order="concat"))
+    root = J[J[3] + 5]
+    assert root <= -2  # cell 5's tree is one leaf
+    chk = J[J[5] + 3 * (-2 - root) + 2]
+    assert chk & 31 == 7 and chk >> 5 == 0b0101011  # 7 check bits, the key bit under them not checked
+    for g, cells in ((6, [5, 6]), (7, [5, 6, 7])):
+        status, info, c, n, _ = W.walk_cells(J, 5, g)
+        assert (status, c.tolist(), n.tolist()) == (W.OK, cells, [3, 2, 4][: len(cells)])
+    for g in (4, 5):  # 0101 0100, 0101 0101: refused by the check bits at the start cell
+        assert W.walk_cells(J, 5, g)[:2] == (W.ERR_MISSING, 5)
+
+
+def test_a_key_without_a_branch_in_the_tree_is_a_missing_key():
+    J = _two_pair_store(Reductions(key_order="concat", merge=False, absorb=False))
+    for g in (4, 5):  # cell 5's tree splits at the last key bit only: 0101 010x ends on nothing (−1)
+        status, info, cells, counts, _ = W.walk_cells(J, 5, g)
+        assert (status, info, len(cells)) == (W.ERR_MISSING, 5, 0)
+        assert W.query_cells(J, F, 5, g, False)[:2] == (W.ERR_MISSING, 5)
+    # a next pointer to a cell without a tree (cell 0) and to cells past the grid
+    s, e, p = max(PATHS, key=lambda t: len(t[2].cells))
+    leaf = leaf_of(I, s, key_of(s, e))
+    for nxt in (16, 17, 1000):
+        K = I.copy()
+        K[leaf + 1] = nxt
+        assert W.walk_cells(K, s, e)[:2] == (W.ERR_MISSING, nxt)
+    assert W.walk_cells(J, 5, 7)[0] == W.OK
+    K = J.copy()
+    K[leaf_of(J, 5, 5 << 4 | 7) + 1] = 0  # cell 5's leaf of 5 → 7 now points at cell 0
+    assert W.walk_cells(K, 5, 7)[:2] == (W.ERR_MISSING, 0)
+
+
+def test_cells_past_the_grid_are_not_a_pair():
+    for s, g in ((16, 0), (16, 15), (0, 16), (15, 16), (16, 16), (-1, 0), (0, -1)):
+        assert W.walk_cells(I, s, g)[0] == W.ERR_PAIR, (s, g)
+        assert W.query_cells(I, F, s, g, False)[0] == W.ERR_PAIR, (s, g)
+
+
+# the same tries on the grid of an arm with unequal links: R = 1.9, w = 0.95, inner radius 0.7
+GRID2 = Grid(16, Arm(l1=1.3, l2=0.6))
+I2, F2 = W.pack(
+    TRIES,
+    PAIR_ROW,
+    GRID2.configs,
+    np.ones((len(PATHS), 8)),
+    0.02,
+    GRID2.reach,
+    GRID2.arm.inner_reach,
+    GRID2.width,
+    GRID2.side,
+)
+
+
+def _snapped_pair2(p0, p1):
+    status, row, _ = W.query_points(I2, F2, p0[0], p0[1], p1[0], p1[1], False)
+    assert status == W.OK, (p0, p1, status)
+    return PATHS[row][:2]
+
+
+@st.composite
+def annulus_points(draw):
+    r = draw(st.floats(0.7, 1.9))
+    a = draw(st.floats(-math.pi, math.pi))
+    return np.array([r * math.cos(a), r * math.sin(a)])
+
+
+@settings(max_examples=100, deadline=None)
+@given(annulus_points(), annulus_points())
+def test_points_snap_like_the_grid_of_an_arm_with_unequal_links(p0, p1):
+    if not (GRID2.arm.inner_reach <= math.hypot(*p0) <= GRID2.arm.reach):
+        p0 = p0 * (1 - 1e-9) if math.hypot(*p0) > 1 else p0 * (1 + 1e-9)
+    if not (GRID2.arm.inner_reach <= math.hypot(*p1) <= GRID2.arm.reach):
+        p1 = p1 * (1 - 1e-9) if math.hypot(*p1) > 1 else p1 * (1 + 1e-9)
+    assert _snapped_pair2(p0, p1) == (GRID2.cell_of(p0), GRID2.cell_of(p1))
+
+
+def test_the_workspace_slack_edges_are_valid_points_and_snap_into_the_grid():
+    arm = GRID2.arm
+    outer, inner = arm.reach * (1 + 1e-12), arm.inner_reach * (1 - 1e-12) - 1e-12
+    assert (F2[4], F2[5]) == (outer, inner)
+    goal = np.array([0.3, 0.9])
+    edges = [(outer, 0.0), (0.0, outer), (-outer, 0.0), (0.0, -outer), (inner, 0.0), (0.0, -inner)]
+    for p in map(np.array, edges):
+        assert _snapped_pair2(p, goal) == (GRID2.cell_of(p), GRID2.cell_of(goal)), p
+        assert _snapped_pair2(goal, p) == (GRID2.cell_of(goal), GRID2.cell_of(p)), p
+    assert GRID2.cell_of(np.array([outer, 0.0])) == 13 and GRID2.cell_of(np.array([0.0, outer])) == 7
+    for p in ((arm.reach * (1 + 3e-12), 0.0), (0.0, arm.inner_reach - 3e-12), (0.0, 0.0), (0.2, -0.3)):
+        assert W.query_points(I2, F2, *p, *goal, False)[0] == W.ERR_START, p
+        assert W.query_points(I2, F2, *goal, *p, True)[0] == W.ERR_GOAL, p
