@@ -289,3 +289,31 @@ def test_the_workspace_slack_edges_are_valid_points_and_snap_into_the_grid():
     for p in ((arm.reach * (1 + 3e-12), 0.0), (0.0, arm.inner_reach - 3e-12), (0.0, 0.0), (0.2, -0.3)):
         assert W.query_points(I2, F2, *p, *goal, False)[0] == W.ERR_START, p
         assert W.query_points(I2, F2, *goal, *p, True)[0] == W.ERR_GOAL, p
+
+
+def test_a_descent_ending_on_nothing_never_reads_the_entries_ahead_of_the_leaves():
+    """On the tries of the first 134 pairs the last child entry is a node reference ≡ 0 mod 32, i.e. the
+    three int32 ahead of the leaf section look like a leaf without check bits: a descent that ends on
+    nothing (−1) is still a missing key at that cell, with only the cells walked so far."""
+    sub = PATHS[:134]
+    tries = build_tries(sub, GRID.k, Reductions())
+    assert tries.child[-1] >= 0 and tries.child[-1] & 31 == 0
+    rows = np.full((16, 16), -1, dtype=np.int64)
+    for row, (s, e, _) in enumerate(sub):
+        rows[s, e] = row
+    J = W.pack(tries, rows, GRID.configs, np.ones((len(sub), 8)), 0.02, R, GRID.arm.inner_reach, WIDTH, GRID.side)[0]
+    tried = 0
+    for s, e, p in sub:
+        if len(p.cells) < 2:
+            continue
+        key = key_of(s, e)
+        leaf = leaf_of(J, s, key)
+        for c in sorted(set(GRID.cells.tolist()) - set(p.cells.tolist())):
+            if leaf_of(J, c, key) is not None:
+                continue
+            K = J.copy()
+            K[leaf + 1] = c
+            status, info, cells, counts, _ = W.walk_cells(K, s, e)
+            assert (status, info, cells.tolist(), counts.tolist()) == (W.ERR_MISSING, c, [s], [p.counts[0]])
+            tried += 1
+    assert tried > 100
