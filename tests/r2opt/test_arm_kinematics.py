@@ -150,3 +150,13 @@ def test_workspace_slack_is_one_part_in_1e12_and_its_edges_are_reachable(arm):
         assert not r2opt.reachable(arm, [r, 0.0]), r
         with pytest.raises(ValueError, match="out of reach"):
             r2opt.inverse(arm, [r, 0.0])
+
+
+def test_as_point_returns_two_python_floats_whatever_the_input():
+    from r2opt import as_point
+
+    for p in ((1.0, 2.0), (1, 2.0), (1.0, 2), [1.0, 2.0], np.array([1.0, 2.0]), (np.float32(1.0), 2.0)):
+        x, y = as_point(p)
+        assert (x, y) == (1.0, 2.0) and type(x) is float and type(y) is float
+    with pytest.raises(ValueError, match="two numbers"):
+        as_point((1.0,))
