@@ -36,13 +36,16 @@ near the folded arm), the knots are joined instead by the shape-preserving cubic
 (Fritsch–Carlson slopes, zero end slopes), whose every piece stays between its two knot values;
 it is C¹, so the timing also checks each piece's end (where q̈ jumps).
 
-Under minimum time the uniform timing is then refined per knot interval (``iterations`` damped
-steps h_j ← h_j clip(u_j, 10⁻⁴, 4)^(−1/4), the whole curve rescaled to the smallest u_j each time,
-the shortest candidate kept: :mod:`store._retime`'s iteration on the sampled bounds).
+Under minimum time the motion is then timed along its path (:mod:`store.path_timing`: the fastest
+time law s(t) whose torques meet the limits at ``segments`` grid points per knot interval, TOPP-RA's
+interpolation scheme, compiled), and certified between the grid points by the same sampled bound
+(at least two instants per segment), slowed down uniformly where that bound asks for it. The
+path is the one the uniform timing runs; only its time law changes, so the range certificate holds.
+The timed motion is piecewise polynomial of degree 6 (a cubic path of a quadratic time law).
 
-The answer is one flat array (:data:`HEADER`, then the K knot times, the K configurations and
-the coefficient table (4, K − 1, 2) of :class:`scipy.interpolate.PPoly`), read by
-:class:`store.planner.Answer`.
+The answer is one flat array (:data:`HEADER`, then the K knot times, the K configurations, the
+motion's ``pieces`` + 1 breakpoints and its coefficient table (``order``, ``pieces``, 2) of
+:class:`scipy.interpolate.PPoly`), read by :class:`store.planner.Answer`.
 """
 
 from __future__ import annotations
@@ -60,6 +63,7 @@ from r2opt.kernel_params import ARM_PARAMS, PRM_L1, PRM_L2, PRM_TAU1_MAX, PRM_TA
 from r2opt.spline import clamped_coefficients
 
 from .grid import Grid
+from .path_timing import DEGREE, END_REFINE, time_path
 from .walk import ERR_GOAL, ERR_PAIR, ERR_START, OK, _cell_of, _point_ok
 
 __all__ = [
@@ -78,11 +82,15 @@ __all__ = [
     "crosses_pi",
 ]
 
+#: the timed motion's certificate checks at least one instant every _CERT_DT seconds
+_CERT_DT = 0.01
+#: rounds of the timed motion's certificate (each slows it down by what its instants ask for)
+_CERT_ROUNDS = 4
 #: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
 ERR_GRAVITY = 7
 
 #: fields at the head of an answer array: k, seed start cell, seed goal cell, T, string length
-HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve")
+HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", "order", "path_timed")
 #: the curve through the knots: the clamped cubic spline, or the shape-preserving Hermite curve
 CURVE_SPLINE = 0
 CURVE_HERMITE = 1
@@ -238,17 +246,10 @@ def _pchip_coefficients(t, y, c):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _coefficients(t, Q, c, curve):
-    if curve == CURVE_SPLINE:
-        clamped_coefficients(t, Q, c)
-    else:
-        _pchip_coefficients(t, Q, c)
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _piece_bounds(x, c, prm, points, margin, u):
+def _piece_bounds(x, c, prm, points, margin, u, tstep):
     """Per piece j the largest u_j at n_j + 1 equally spaced instants of it, both ends included:
-    n_j = max(points, ⌈chord_j / step⌉), chord_j the joint-space distance of the piece's knots.
+    n_j = max(points, ⌈chord_j / step⌉, ⌈h_j / tstep⌉), chord_j the joint-space distance of the piece's
+    knots, h_j its duration (``tstep`` 0: no time rule).
 
     The instants' states are evaluated first, then their torques in one branch-free loop
     (:func:`r2opt.dense_fast.torques`), then the bounds.
@@ -258,19 +259,19 @@ def _piece_bounds(x, c, prm, points, margin, u):
     step = prm[_STEP]
     n = x.shape[0] - 1
     nj = np.empty(n, dtype=np.int64)
+    v = np.empty(6)
     N = 0
     for j in range(n):
         nj[j] = points
         if step > 0.0:
-            h = x[j + 1] - x[j]
-            a1 = c[3, j, 0]
-            a2 = c[3, j, 1]
-            b1 = ((c[0, j, 0] * h + c[1, j, 0]) * h + c[2, j, 0]) * h + a1
-            b2 = ((c[0, j, 1] * h + c[1, j, 1]) * h + c[2, j, 1]) * h + a2
-            nj[j] = max(points, int(math.ceil(math.sqrt((b1 - a1) ** 2 + (b2 - a2) ** 2) / step)))
+            eval_piece(c, j, 0.0, v)
+            a1, a2 = v[0], v[1]
+            eval_piece(c, j, x[j + 1] - x[j], v)
+            nj[j] = max(points, int(math.ceil(math.sqrt((v[0] - a1) ** 2 + (v[1] - a2) ** 2) / step)))
+        if tstep > 0.0:
+            nj[j] = max(nj[j], int(math.ceil((x[j + 1] - x[j]) / tstep)))
         N += nj[j] + 1
     V = np.empty((6, N))
-    v = np.empty(6)
     i = 0
     for j in range(n):  # each piece's end too: its left limit, where q̈ of the Hermite curve jumps
         h = x[j + 1] - x[j]
@@ -289,53 +290,52 @@ def _piece_bounds(x, c, prm, points, margin, u):
         u[j] = uj
 
 
-@nb.njit(cache=True, error_model="numpy")
-def _retime(t, Q, c, prm, points, margin, iterations, curve):
-    """Per-interval timing from the uniform one (t feasible on entry): h_j ← h_j clip(u_j)^(−1/4), the whole
-    curve then scaled by u_min^(−1/2) (:mod:`store._retime`'s iteration on the sampled bounds); keeps the
-    shortest candidate in t and its coefficients in c. Returns T."""
-    K = t.shape[0]
-    h = np.empty(K - 1)
-    for j in range(K - 1):
-        h[j] = t[j + 1] - t[j]
-    best = h.copy()
-    best_T = t[K - 1]
-    u = np.empty(K - 1)
-    for it in range(iterations + 1):
-        t[0] = 0.0
-        for j in range(K - 1):
-            t[j + 1] = t[j] + h[j]
-        _coefficients(t, Q, c, curve)
-        _piece_bounds(t, c, prm, points, margin, u)
-        umin = np.inf
-        for j in range(K - 1):
-            umin = min(umin, u[j])
-        if umin <= 0.0:
-            break
-        if umin < np.inf:
-            kg = 1.0 / math.sqrt(umin)
-            T = t[K - 1] * kg
-            if T < best_T or it == 0:
-                best_T = T
-                for j in range(K - 1):
-                    best[j] = h[j] * kg
-        for j in range(K - 1):
-            h[j] *= min(max(u[j], 1e-4), 4.0) ** -0.25
-    t[0] = 0.0
-    for j in range(K - 1):
-        t[j + 1] = t[j] + best[j]
-    _coefficients(t, Q, c, curve)
-    return t[K - 1]
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _answer_size(K, segments):
+    """Length of an answer array for K knots and ``segments`` timing segments per knot interval."""
+    n = K - 1 if segments <= 0 else segments * (K - 1 + 2 * (END_REFINE - 1))
+    order = 4 if segments <= 0 else DEGREE + 1
+    return _OH + 3 * K + (max(n, K - 1) + 1) + max(order * n, 4 * (K - 1)) * 2
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _finish(out, A, qa1, qa2, qb1, qb2, dt, speed, points, margin, iterations):
-    """Steps 3 and the range rule of the module docstring on the knots ``Q`` already in ``out``: the curve,
+def _smallest_u(x, c, prm, points, margin, tstep):
+    u = np.empty(x.shape[0] - 1)
+    _piece_bounds(x, c, prm, points, margin, u, tstep)
+    umin = np.inf
+    for j in range(u.shape[0]):
+        umin = min(umin, u[j])
+    return umin
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _write_motion(out, K, breaks, coef, k):
+    """The motion's breakpoints and coefficients into ``out``, run k times slower (power p scaled by k^−p)."""
+    n = coef.shape[1]
+    order = coef.shape[0]
+    out[6] = n
+    out[7] = order
+    o = _OH + 3 * K
+    for j in range(n + 1):
+        out[o + j] = breaks[j] * k
+    o += n + 1
+    for r in range(order):
+        f = k ** -(order - 1 - r)
+        for j in range(n):
+            for i in range(2):
+                out[o + (r * n + j) * 2 + i] = coef[r, j, i] * f
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _finish(out, A, dt, speed, points, margin, segments):
+    """Step 3 and the range rule of the module docstring on the knots ``Q`` already in ``out``: the curve,
     its timing and the header. Returns OK or ERR_GRAVITY."""
     K = (int(A[ARM_PARAMS]) - 1) // 2 + 2
     t = out[_OH : _OH + K]
     Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
-    c = out[_OH + 3 * K :].reshape((4, K - 1, 2))
+    c = np.empty((4, K - 1, 2))
+    qa1, qa2, qb1, qb2 = Q[0, 0], Q[0, 1], Q[K - 1, 0], Q[K - 1, 1]
+    out[5] = CURVE_SPLINE
     if qa1 == qb1 and qa2 == qb2:  # the arm held for zero time
         t[:] = 0.0
         c[:] = 0.0
@@ -345,7 +345,7 @@ def _finish(out, A, qa1, qa2, qb1, qb2, dt, speed, points, margin, iterations):
         out[0] = 1.0
         out[3] = 0.0
         out[4] = 0.0
-        out[5] = CURVE_SPLINE
+        _write_motion(out, K, t, c, 1.0)
         return OK
     if dt <= 0.0:  # a cell with itself: the straight joint line at a nominal Δt
         dt = 1.0 if speed else A[ARM_PARAMS + 1]
@@ -357,11 +357,8 @@ def _finish(out, A, qa1, qa2, qb1, qb2, dt, speed, points, margin, iterations):
     if not _range_ok(t, c):  # the spline overshoots the joint range: the shape-preserving curve cannot
         curve = CURVE_HERMITE
         _pchip_coefficients(t, Q, c)
-    u = np.empty(K - 1)
-    _piece_bounds(t, c, A, points, margin, u)
-    umin = np.inf
-    for j in range(K - 1):
-        umin = min(umin, u[j])
+    out[5] = curve
+    umin = _smallest_u(t, c, A, points, margin, 0.0)
     if umin <= 0.0:
         return ERR_GRAVITY
     k = 1.0
@@ -369,29 +366,58 @@ def _finish(out, A, qa1, qa2, qb1, qb2, dt, speed, points, margin, iterations):
         k = 1.0 / math.sqrt(umin)
         if not speed:
             k = max(k, 1.0)
+    if speed and segments > 0 and umin < np.inf:
+        # the time law aims twice the margin inside the limits: it rides them from grid point to grid point
+        status, br, co = time_path(t, c, A, segments, 2.0 * margin)
+        if status == 0:
+            # certify between the grid points: the sampled bound on the timed motion, slowed down where needed
+            per = max(6, points // segments)
+            k2 = 1.0
+            u2 = _smallest_u(br, co, A, per, margin, _CERT_DT)
+            for _ in range(_CERT_ROUNDS):  # the checked instants follow the timing: check the slowed motion again
+                if u2 <= 0.0 or u2 >= 1.0:
+                    break
+                k2 /= math.sqrt(u2)
+                for j in range(br.shape[0]):
+                    br[j] /= math.sqrt(u2)
+                o = co.shape[0]
+                for r in range(o):
+                    f = u2 ** (0.5 * (o - 1 - r))
+                    for j in range(co.shape[1]):
+                        co[r, j, 0] *= f
+                        co[r, j, 1] *= f
+                u2 = _smallest_u(br, co, A, per, margin, _CERT_DT)
+            if u2 >= 1.0:
+                k2 = 1.0
+                if br[br.shape[0] - 1] * k2 < t[K - 1] * k:
+                    # the knots' times: the grid points where the pieces of the path start
+                    g = 0
+                    for j in range(K - 1):
+                        tj = br[g] * k2
+                        g += segments * END_REFINE if (j == 0 or j == K - 2) else segments
+                        t[j] = tj
+                    t[K - 1] = br[br.shape[0] - 1] * k2
+                    _write_motion(out, K, br, co, k2)
+                    out[0] = t[K - 1] / ((K - 1) * dt)
+                    out[3] = t[K - 1]
+                    out[8] = 1.0
+                    return OK
+    _write_motion(out, K, t, c, k)
     for j in range(K):
         t[j] *= k
-    _coefficients(t, Q, c, curve)
-    if speed and iterations > 0 and umin < np.inf:
-        T_uniform = t[K - 1]
-        _retime(t, Q, c, A, points, margin, iterations, curve)
-        if curve == CURVE_SPLINE and t[K - 1] < T_uniform and not _range_ok(t, c):
-            for j in range(K):  # the retimed spline leaves the range: back to the uniform timing
-                t[j] = j * dt * k
-            clamped_coefficients(t, Q, c)
-    out[5] = curve
-    out[0] = t[K - 1] / ((K - 1) * dt)
+    out[0] = k
     out[3] = t[K - 1]
+    out[8] = 0.0
     return OK
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def time_string(A, x, qa1, qa2, qb1, qb2, speed, points, margin, iterations):
+def time_string(A, x, qa1, qa2, qb1, qb2, speed, points, margin, segments):
     """(status, answer array) of the string ``x`` [Δt, q^1 … q^m] between q_A and q_B, timed as an answer
     (step 3 and the range rule; no seed, no blend): what :meth:`store.Planner.refine` does to a polished string."""
     L = int(A[ARM_PARAMS])
     K = (L - 1) // 2 + 2
-    out = np.empty(_OH + K + 2 * K + 8 * (K - 1))
+    out = np.zeros(_answer_size(K, segments))
     Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
     Q[0, 0], Q[0, 1] = qa1, qa2
     Q[K - 1, 0], Q[K - 1, 1] = qb1, qb2
@@ -400,19 +426,19 @@ def time_string(A, x, qa1, qa2, qb1, qb2, speed, points, margin, iterations):
         Q[j, 1] = x[2 * j]
     out[1] = -1.0
     out[2] = -1.0
-    status = _finish(out, A, qa1, qa2, qb1, qb2, x[0], speed, points, margin, iterations)
+    status = _finish(out, A, x[0], speed, points, margin, segments)
     if status != OK:
         return status, out[:0]
     return OK, out
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations):
+def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments):
     """(status, row, out) of the query q_A → q_B seeded from the cells s, g (module docstring)."""
     L = int(A[ARM_PARAMS])
     m = (L - 1) // 2
     K = m + 2
-    out = np.empty(_OH + K + 2 * K + 8 * (K - 1))
+    out = np.zeros(_answer_size(K, segments))
     s2, g2, row = _seed(I, F, s, g, qa1, qa2, qb1, qb2)
     if row < 0:
         return ERR_PAIR, s, out[:0]
@@ -446,20 +472,20 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations)
             Q[j, 1] = min(max(A[o + 2 * j] + (1.0 - w[j, 1]) * da2 + w[j, 1] * db2, -lim), lim)
     out[1] = s2
     out[2] = g2
-    status = _finish(out, A, qa1, qa2, qb1, qb2, dt, speed, points, margin, iterations)
+    status = _finish(out, A, dt, speed, points, margin, segments)
     if status != OK:
         return status, row, out[:0]
     return OK, row, out
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations=0):
+def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0):
     """(status, row or info, answer array) for configurations q_A → q_B seeded from cells s → g."""
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, iterations=0):
+def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0):
     """(status, row or info, answer array) between points (x0, y0) → (x1, y1) on elbow branches b0, b1.
 
     ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`).
@@ -475,11 +501,11 @@ def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, iterati
     qb1, qb2 = _ik(l1, l2, x1, y1, b1)
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, iterations=0):
+def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0):
     """(status, row or info, answer array) between two configurations (checked by the caller: finite, in
     ]−π, π]); their cells are those of their tips."""
     side = I[9]
@@ -491,7 +517,7 @@ def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, ite
     y1 = l1 * math.sin(qb1) + l2 * math.sin(qb1 + qb2)
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, iterations)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments)
 
 
 def substore_goals(grid: Grid, goals: Sequence[np.ndarray]) -> list[int]:

@@ -63,8 +63,10 @@ class AnswerSettings:
         μ: the torque limits aimed at are τ_max (1 − μ). With ``points`` = 16 the default 0.004
         covers what the 1 ms dense check finds between the checked instants (``r2opt study bench
         --components answers`` measures it; every answer of that benchmark is checked densely).
-    iterations : int
-        Damped per-interval timing steps under minimum time (0: the uniform timing only).
+    segments : int
+        Under minimum time, the grid segments per knot interval of the time-optimal timing along the
+        path (:mod:`store.path_timing`; four times as many in the first and last interval); 0 keeps
+        the uniform timing.
     path_step : float
         The checked instants of a knot interval are at most this far apart along the path [rad, joint
         space]: a long or slow interval gets more than ``points`` of them (0: ``points`` only).
@@ -72,7 +74,7 @@ class AnswerSettings:
 
     points: int = 16
     margin: float = 0.004
-    iterations: int = 5
+    segments: int = 6
     path_step: float = 0.05
 
     def __post_init__(self) -> None:
@@ -80,8 +82,8 @@ class AnswerSettings:
             raise ValueError(f"AnswerSettings.points must be an integer in [1, 10000], got {self.points!r}")
         if not (isinstance(self.margin, (int, float)) and 0.0 <= self.margin < 0.5):
             raise ValueError(f"AnswerSettings.margin must be a number in [0, 0.5), got {self.margin!r}")
-        if isinstance(self.iterations, bool) or not (isinstance(self.iterations, int) and self.iterations >= 0):
-            raise ValueError(f"AnswerSettings.iterations must be an integer >= 0, got {self.iterations!r}")
+        if isinstance(self.segments, bool) or not (isinstance(self.segments, int) and 0 <= self.segments <= 1000):
+            raise ValueError(f"AnswerSettings.segments must be an integer in [0, 1000], got {self.segments!r}")
         if not (isinstance(self.path_step, (int, float)) and np.isfinite(self.path_step) and self.path_step >= 0):
             raise ValueError(f"AnswerSettings.path_step must be a number >= 0, got {self.path_step!r}")
 
@@ -241,7 +243,7 @@ class Answer:
             "adaptation": "end offsets blended by each joint's travel" if self.method == "adapted" else "polished",
             "curve": "spline" if int(h["curve"]) == AD.CURVE_SPLINE else "hermite",
             "time_scale": float(h["k"]),
-            "timing": "per-interval" if crit == "time" and self._planner.answer.iterations else "uniform",
+            "timing": "time-optimal along the path" if h["path_timed"] else "uniform",
         }
         if self._refinement is not None:
             out["refinement"] = self._refinement
@@ -256,7 +258,8 @@ class Answer:
     def trajectory(self) -> Trajectory:
         """The continuous motion.
 
-        Adapted and refined: the answer's own piecewise cubic (its coefficient table). Paper: the
+        Adapted and refined: the answer's own piecewise polynomial (its coefficient table: cubic, or of
+        degree 6 where timed along its path). Paper: the
         clamped cubic spline through the samples (r2opt's rule for samples). Smoothed:
         :func:`store.reconstruct.smooth_curve` (that spline, or a shape-preserving Hermite curve
         where the spline would leave the joint range).
@@ -269,22 +272,29 @@ class Answer:
                 if self.duration <= 0.0:
                     c["trajectory"] = Trajectory.hold(self.q[0], 0.0, label)
                 else:
-                    c["trajectory"] = Trajectory(PPoly(self._coefficients().copy(), self.t.copy()), label)
+                    c["trajectory"] = Trajectory(PPoly(self._coefficients().copy(), self._breaks().copy()), label)
             elif self.method == "smoothed":
                 c["trajectory"] = smooth_curve(self.t, self.q, label=label)
             else:
                 c["trajectory"] = Trajectory.from_samples(self.t, self.q, label=label)
         return c["trajectory"]
 
+    def _breaks(self) -> np.ndarray:
+        K = len(self.t)
+        n = int(self._out[6])
+        return self._out[_OH + 3 * K : _OH + 3 * K + n + 1]
+
     def _coefficients(self) -> np.ndarray:
         K = len(self.t)
-        return self._out[len(AD.HEADER) + 3 * K :].reshape(4, K - 1, 2)
+        n, order = int(self._out[6]), int(self._out[7])
+        o = _OH + 3 * K + n + 1
+        return self._out[o : o + order * n * 2].reshape(order, n, 2)
 
     def _poly(self) -> tuple[np.ndarray, np.ndarray]:
         c = self._lazy()
         if "poly" not in c:
-            if self._out is not None:
-                c["poly"] = (self.t, self._coefficients())
+            if self._out is not None and self.duration > 0.0:
+                c["poly"] = (self._breaks(), self._coefficients())
             else:
                 poly = self.trajectory.poly
                 c["poly"] = (np.ascontiguousarray(poly.x, float), np.ascontiguousarray(poly.c, float))
@@ -432,7 +442,7 @@ class Planner:
         strings[:, 0] *= store.table["answer_scale"]
         self._speed = store.criterion == "time"
         self._A = AD.answer_table(arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step))
-        self._args = (self._speed, answer.points, float(answer.margin), answer.iterations)
+        self._args = (self._speed, answer.points, float(answer.margin), answer.segments)
         self._K = AD.knot_count(self._A)
 
     def __repr__(self) -> str:

@@ -161,8 +161,8 @@ def test_adapted_answers_are_deterministic(store16, planner16):
         assert np.array_equal(a._out, b._out)
 
 
-def test_per_interval_timing_is_never_slower_than_the_uniform_one(store16):
-    uniform = store16.planner(answer=AnswerSettings(iterations=0))
+def test_path_timing_is_never_slower_than_the_uniform_one(store16):
+    uniform = store16.planner(answer=AnswerSettings(segments=0))
     timed = store16.planner()
     rng = np.random.default_rng(2)
     shorter = 0
