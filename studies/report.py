@@ -36,6 +36,9 @@ END_MARKER = "<!-- compare-table:end -->"
 
 #: the table's rows, in this order, with their descriptions; methods not listed follow by name
 METHOD_LABELS: dict[str, str] = {
+    "tree-adapted/default": "planner's answer between the points, default store",
+    "tree-refined/default": "that answer refined (`Planner.refine`)",
+    "tree-adapted/plain": "planner's answer between the points, plain store",
     "tree-smoothed/default": "tree, smoothed, default store",
     "tree-smoothed/plain": "tree, smoothed, plain store",
     "tree-paper/default": "tree, paper's reconstruction, default store",
@@ -44,9 +47,9 @@ METHOD_LABELS: dict[str, str] = {
     "ga-nopolish/default": "GA, default without the polish",
     "ga/plain": "GA, plain (the paper's)",
     "collocation-cold": "collocation from its cold guess",
-    "collocation-warm": "collocation warm-started from the smoothed tree answer",
+    "collocation-warm": "collocation warm-started from the planner's answer",
     "collocation-best": "collocation, best of several starts",
-    "retime-tree": "TOPP-RA along the smoothed tree answer's path",
+    "retime-tree": "TOPP-RA along the planner's answer's path",
     "retime-line": "TOPP-RA along the straight joint line",
 }
 
