@@ -53,7 +53,15 @@ from .solver import BatchSolver, batch_solver
 from .store import FORMAT_VERSION, Store
 from .trie import Reductions
 
-__all__ = ["BuildSettings", "build_store", "pair_batches", "solve_batch", "BatchTask", "BUILD_VERSION", "build_identity"]
+__all__ = [
+    "BuildSettings",
+    "build_store",
+    "pair_batches",
+    "solve_batch",
+    "BatchTask",
+    "BUILD_VERSION",
+    "build_identity",
+]
 
 #: the version of the build algorithm: part of a build's identity (the journal's and the cache key), so that
 #: a journal or a cached store made by another version of the build is refused or rebuilt, never reused.

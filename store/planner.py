@@ -236,7 +236,6 @@ class Answer:
         if self._out is None:
             return {"method": self.method, "seed": self.pair, "reconstruction": self.method}
         h = dict(zip(AD.HEADER, self._out[: len(AD.HEADER)].tolist()))
-        crit = self._planner.store.criterion
         out = {
             "method": self.method,
             "seed": (int(h["seed_start"]), int(h["seed_goal"])) if h["seed_start"] >= 0 else None,
