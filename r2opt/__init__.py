@@ -33,7 +33,7 @@ from .fitness import (
     string_configurations,
     string_trajectory,
 )
-from .kinematics import as_point, check_point, elbow, forward, inverse, jacobian, reachable, wrap_angle
+from .kinematics import as_pair, as_point, check_point, elbow, forward, inverse, jacobian, reachable, wrap_angle
 from .trajectory import DEFAULT_DENSE_DT, Samples, Trajectory
 
 try:
@@ -56,6 +56,7 @@ __all__ = [
     "Trajectory",
     "Weights",
     "check_point",
+    "as_pair",
     "as_point",
     "coriolis",
     "cumulative_energy",

@@ -106,17 +106,23 @@ def check_point(arm: Arm, p: np.ndarray, what: str = "point") -> np.ndarray:
     return p
 
 
-def as_point(p: Any, what: str = "point") -> tuple[float, float]:
-    """One Cartesian point (x, y) as two floats; anything else (three coordinates, text) is a ``ValueError``."""
+def as_pair(p: Any, what: str = "point", names: str = "two numbers (x, y)") -> tuple[float, float]:
+    """Two numbers as two floats; anything else (three of them, text) is a ``ValueError`` saying ``what`` must be
+    ``names``."""
     if type(p) is tuple and len(p) == 2 and type(p[0]) is float and type(p[1]) is float:
         return p  # the common case of a real-time query, without a numpy round trip
     try:
         a = np.asarray(p, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{what} must be two numbers (x, y), got {p!r}") from None
+        raise ValueError(f"{what} must be {names}, got {p!r}") from None
     if a.shape != (2,):
-        raise ValueError(f"{what} must be two numbers (x, y), got shape {a.shape}: {p!r}")
+        raise ValueError(f"{what} must be {names}, got shape {a.shape}: {p!r}")
     return float(a[0]), float(a[1])
+
+
+def as_point(p: Any, what: str = "point") -> tuple[float, float]:
+    """One Cartesian point (x, y) as two floats; anything else (three coordinates, text) is a ``ValueError``."""
+    return as_pair(p, what)
 
 
 def inverse(arm: Arm, p: np.ndarray, branch: int = 1) -> np.ndarray:

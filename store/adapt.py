@@ -146,6 +146,16 @@ def _cfg(F, cell):
     return F[o], F[o + 1]
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _neighbour(cell, side, n):
+    """Cell n (0 … 8) of the 3 × 3 block around ``cell``, −1 outside the grid."""
+    x = cell // side + n // 3 - 1
+    y = cell % side + n % 3 - 1
+    if x < 0 or x >= side or y < 0 or y >= side:
+        return -1
+    return x * side + y
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _seed(I, F, s, g, qa1, qa2, qb1, qb2):
     """The seed pair (s', g') and its row: (s, g) unless an end's q1 lies more than π from its cell's."""
@@ -157,34 +167,27 @@ def _seed(I, F, s, g, qa1, qa2, qb1, qb2):
     side = I[9]
     best = np.inf
     bs, bg, br = s, g, row
-    for dsx in range(-1, 2):
-        for dsy in range(-1, 2):
-            sx = s // side + dsx
-            sy = s % side + dsy
-            if sx < 0 or sx >= side or sy < 0 or sy >= side:
-                continue
-            s2 = sx * side + sy
-            e1, e2 = _cfg(F, s2)
-            ca = (qa1 - e1) ** 2 + (qa2 - e2) ** 2
-            if abs(qa1 - e1) > np.pi:
-                ca += 100.0
-            for dgx in range(-1, 2):
-                for dgy in range(-1, 2):
-                    gx = g // side + dgx
-                    gy = g % side + dgy
-                    if gx < 0 or gx >= side or gy < 0 or gy >= side:
-                        continue
-                    g2 = gx * side + gy
-                    r = _row_of(I, s2, g2)
-                    if r < 0:
-                        continue
-                    f1, f2 = _cfg(F, g2)
-                    cost = ca + (qb1 - f1) ** 2 + (qb2 - f2) ** 2
-                    if abs(qb1 - f1) > np.pi:
-                        cost += 100.0
-                    if cost < best:
-                        best = cost
-                        bs, bg, br = s2, g2, r
+    for ns in range(9):
+        s2 = _neighbour(s, side, ns)
+        if s2 < 0:
+            continue
+        e1, e2 = _cfg(F, s2)
+        ca = (qa1 - e1) ** 2 + (qa2 - e2) ** 2
+        if abs(qa1 - e1) > np.pi:
+            ca += 100.0
+        for ng in range(9):
+            g2 = _neighbour(g, side, ng)
+            if g2 >= 0:
+                r = _row_of(I, s2, g2)
+                if r < 0:
+                    continue
+                f1, f2 = _cfg(F, g2)
+                cost = ca + (qb1 - f1) ** 2 + (qb2 - f2) ** 2
+                if abs(qb1 - f1) > np.pi:
+                    cost += 100.0
+                if cost < best:
+                    best = cost
+                    bs, bg, br = s2, g2, r
     return bs, bg, br
 
 

@@ -31,7 +31,7 @@ from typing import Protocol
 import numpy as np
 from scipy.interpolate import PPoly
 
-from r2opt import DEFAULT_DENSE_DT, Trajectory, as_point, check_point, dense_figures_fast
+from r2opt import DEFAULT_DENSE_DT, Trajectory, as_pair, as_point, check_point, dense_figures_fast
 from r2opt.kernel_params import arm_params
 from r2opt.sampling import SAMPLE_FIELDS, sample_into, sample_one
 
@@ -394,13 +394,7 @@ def _branch_pair(branch) -> tuple[int, int]:
 
 
 def _configuration(q, what: str) -> tuple[float, float]:
-    try:
-        a = np.asarray(q, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what} must be two angles (q1, q2), got {q!r}") from None
-    if a.shape != (2,):
-        raise ValueError(f"{what} must be two angles (q1, q2), got shape {a.shape}: {q!r}")
-    q1, q2 = float(a[0]), float(a[1])
+    q1, q2 = as_pair(q, what, "two angles (q1, q2)")
     if not (np.isfinite(q1) and np.isfinite(q2)):
         raise ValueError(f"{what} ({q1}, {q2}) is not finite (NaN or inf)")
     if not (-np.pi < q1 <= np.pi and -np.pi < q2 <= np.pi):
