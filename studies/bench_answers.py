@@ -37,8 +37,9 @@ from store import cached_store
 
 from .bench_reference import random_points
 from .settings import build_settings_for, ga_settings_for
+from .stats import bootstrap_median
 
-__all__ = ["run", "summarise", "bootstrap_median"]
+__all__ = ["run", "summarise"]
 
 log = logging.getLogger(__name__)
 
@@ -58,18 +59,6 @@ QUICK = {
 }
 #: the store seed of the benchmark's stores
 STORE_SEED = 0
-
-
-def bootstrap_median(x: np.ndarray, seed: int = 0, n: int = 2000) -> tuple[float, float]:
-    """The bootstrap 95 % interval (percentile method, ``n`` resamples, seeded) of the median of ``x``."""
-    x = np.asarray(x, dtype=float)
-    x = x[np.isfinite(x)]
-    if len(x) == 0:
-        return (float("nan"), float("nan"))
-    rng = np.random.default_rng(seed)
-    meds = np.median(rng.choice(x, size=(n, len(x)), replace=True), axis=1)
-    lo, hi = np.percentile(meds, [2.5, 97.5])
-    return float(lo), float(hi)
 
 
 def _latency(fn, args: list, repeats: int = 3) -> np.ndarray:

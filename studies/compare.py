@@ -60,6 +60,7 @@ from .manifest import write_manifest
 from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, ReferenceRun, RetimeRun, TreeAnswer
 from .scoring import trajectory_row
 from .settings import CompareSettings, build_settings_for, ga_settings_for, settings_dict
+from .stats import bootstrap_median
 from .summary import compare_summary_md
 
 __all__ = ["run_compare", "compare_methods", "method_rows", "random_pairs", "summarise"]
@@ -254,6 +255,10 @@ def run_compare(
 def summarise(table: pd.DataFrame) -> pd.DataFrame:
     """Medians, spreads, gaps to the reference optimum, feasibility rates and speed ratios per method.
 
+    The gap per method, criterion and grid: its median, quartiles, 90th percentile and maximum, and the
+    bootstrap 95 % interval of the median (:func:`studies.stats.bootstrap_median`, seeded);
+    ``offset_goal_median`` is the median distance [m] between the requested goal and where the answers end.
+
     The reference of a pair is its ``reference`` row when that reference was verified (column
     ``success``); ``reference_failures`` counts, per criterion and grid, the pairs without one.
     """
@@ -281,10 +286,18 @@ def summarise(table: pd.DataFrame) -> pd.DataFrame:
         T_median=("T", "median"),
         E_a_median=("E_a_dense", "median"),
         gap_median=("gap", "median"),
+        gap_q25=("gap", lambda s: s.quantile(0.25)),
+        gap_q75=("gap", lambda s: s.quantile(0.75)),
+        gap_p90=("gap", lambda s: s.quantile(0.90)),
+        gap_median_ci=("gap", lambda s: bootstrap_median(s.to_numpy())),
         gap_max=("gap", "max"),
+        offset_goal_median=("offset_goal", "median"),
         feasible_rate=("feasible", lambda s: float(s.fillna(False).astype(bool).mean())),
         time_median_s=("time_s", "median"),
     ).reset_index()
+    out["gap_median_ci_low"] = [ci[0] for ci in out["gap_median_ci"]]
+    out["gap_median_ci_high"] = [ci[1] for ci in out["gap_median_ci"]]
+    out = out.drop(columns=["gap_median_ci"])
     out = out.join(ref, on=["criterion", "n_cells"]).join(failures, on=["criterion", "n_cells"])
     out["reference_failures"] = out["reference_failures"].fillna(0).astype(int)
     out["time_ratio_to_tree"] = out["time_median_s"] / out["tree_time"]

@@ -7,14 +7,15 @@ import pandas as pd
 import pytest
 
 from studies import bench_answers as B
+from studies.stats import bootstrap_median
 
 
 def test_bootstrap_interval_brackets_the_median_and_is_seeded():
     x = np.random.default_rng(0).lognormal(size=200)
-    lo, hi = B.bootstrap_median(x, seed=1)
+    lo, hi = bootstrap_median(x, seed=1)
     assert lo < np.median(x) < hi and hi - lo < 0.5
-    assert B.bootstrap_median(x, seed=1) == (lo, hi)
-    assert np.isnan(B.bootstrap_median(np.array([np.nan]))[0])
+    assert bootstrap_median(x, seed=1) == (lo, hi)
+    assert np.isnan(bootstrap_median(np.array([np.nan]))[0])
 
 
 def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path):

@@ -94,6 +94,16 @@ def test_compare_quick(tmp_path):
     } <= set(df.columns)
     summ = pd.read_csv(tmp_path / "compare_summary.csv")
     assert {"gap_median", "feasible_rate", "time_ratio_to_tree"} <= set(summ.columns)
+    # the spread of the gaps and the bootstrap interval of their median bracket it
+    both = summ.dropna(subset=["gap_median_ci_low", "gap_median_ci_high"])
+    assert len(both) > 0
+    assert (both["gap_median_ci_low"] <= both["gap_median"] + 1e-12).all()
+    assert (both["gap_median"] <= both["gap_median_ci_high"] + 1e-12).all()
+    assert (both["gap_q25"] <= both["gap_median"] + 1e-12).all() and (
+        both["gap_median"] <= both["gap_p90"] + 1e-12
+    ).all()
+    adapted_offsets = summ[summ["method"] == "tree-adapted/default"]["offset_goal_median"]
+    assert np.allclose(adapted_offsets, 0.0, atol=1e-9)
     assert len(summ) == len(s.cells) * len(s.criteria) * df["method"].nunique()
     # every method's answer is scored (a failed solver keeps its status row, with no figures)
     ok = df[df["status"].isin(["ok"]) | df["method"].str.startswith("tree")]
