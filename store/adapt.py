@@ -7,11 +7,11 @@ already multiplied by the pair's ``answer_scale``). A query between a start conf
 and a goal configuration q_B (the requested points' inverse kinematics, or configurations given
 as such) is answered in three steps, with no solver and no full dense check:
 
-1. **Seed.** The pair of the points' cells, (s, g). Where q_A's q1 lies more than π from q̄_s's
-   (a cell crossed by the ±π line of q1: the stored motion ends on the other side of the joint
-   range's end; likewise for the goal), the seed is the pair of the neighbouring cells (the 3 × 3
-   blocks around s and g) whose configurations lie nearest to q_A and q_B, so that no adaptation
-   swings q1 through 2π.
+1. **Seed.** The pair of the points' cells, (s, g). An end whose q1 lies more than π from its
+   cell's representative configuration (a cell crossed by the ±π line of q1: the stored motion ends
+   on the other side of the joint range's end) takes instead the cell of the 3 × 3 block around its
+   own whose configuration lies nearest, so that no adaptation swings q1 through 2π; the other end
+   keeps its cell.
 2. **Adapt.** The offsets d_A = q_A − q̄_s and d_B = q_B − q̄_g are blended along the string::
 
        Q_j = q^j + (1 − λ_j) d_A + λ_j d_B,   λ_j = j / (m + 1),   j = 0 … m + 1,
@@ -82,6 +82,8 @@ __all__ = [
     "crosses_pi",
 ]
 
+#: points per side of the lattice on which :func:`crosses_pi` tests a cell
+_LATTICE = 17
 #: the timed motion's certificate checks at least one instant every _CERT_DT seconds
 _CERT_DT = 0.01
 #: rounds of the timed motion's certificate (each slows it down by what its instants ask for)
@@ -157,38 +159,35 @@ def _neighbour(cell, side, n):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _seed(I, F, s, g, qa1, qa2, qb1, qb2):
-    """The seed pair (s', g') and its row: (s, g) unless an end's q1 lies more than π from its cell's."""
-    row = _row_of(I, s, g)
-    c1, c2 = _cfg(F, s)
-    d1, d2 = _cfg(F, g)
-    if row < 0 or (abs(qa1 - c1) <= np.pi and abs(qb1 - d1) <= np.pi):
-        return s, g, row
+def _nearest(I, F, cell, q1, q2, other, start_side):
+    """The cell of the 3 × 3 block around ``cell`` whose configuration lies nearest to (q1, q2), q1 within π
+    first, among those whose pair with ``other`` is stored (``cell`` itself when none is)."""
     side = I[9]
     best = np.inf
-    bs, bg, br = s, g, row
-    for ns in range(9):
-        s2 = _neighbour(s, side, ns)
-        if s2 < 0:
+    out = cell
+    for n in range(9):
+        c = _neighbour(cell, side, n)
+        if c < 0 or (_row_of(I, c, other) if start_side else _row_of(I, other, c)) < 0:
             continue
-        e1, e2 = _cfg(F, s2)
-        ca = (qa1 - e1) ** 2 + (qa2 - e2) ** 2
-        if abs(qa1 - e1) > np.pi:
-            ca += 100.0
-        for ng in range(9):
-            g2 = _neighbour(g, side, ng)
-            if g2 >= 0:
-                r = _row_of(I, s2, g2)
-                if r < 0:
-                    continue
-                f1, f2 = _cfg(F, g2)
-                cost = ca + (qb1 - f1) ** 2 + (qb2 - f2) ** 2
-                if abs(qb1 - f1) > np.pi:
-                    cost += 100.0
-                if cost < best:
-                    best = cost
-                    bs, bg, br = s2, g2, r
-    return bs, bg, br
+        e1, e2 = _cfg(F, c)
+        cost = (q1 - e1) ** 2 + (q2 - e2) ** 2 + (100.0 if abs(q1 - e1) > np.pi else 0.0)
+        if cost < best:
+            best = cost
+            out = c
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _seed(I, F, s, g, qa1, qa2, qb1, qb2):
+    """The seed pair (s', g') and its row: each end keeps its own cell unless its q1 lies more than π from the
+    cell's, then takes the nearest neighbour (:func:`_nearest`); the start is chosen first."""
+    if _row_of(I, s, g) < 0:
+        return s, g, -1
+    if abs(qa1 - _cfg(F, s)[0]) > np.pi:
+        s = _nearest(I, F, s, qa1, qa2, g, True)
+    if abs(qb1 - _cfg(F, g)[0]) > np.pi:
+        g = _nearest(I, F, g, qb1, qb2, s, False)
+    return s, g, _row_of(I, s, g)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -312,21 +311,34 @@ def _smallest_u(x, c, prm, points, margin, tstep):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _write_motion(out, K, breaks, coef, k):
-    """The motion's breakpoints and coefficients into ``out``, run k times slower (power p scaled by k^−p)."""
+def _slow_down(breaks, coef, k):
+    """The piecewise polynomial (breaks, coef) run k times slower, in place: q_k(t) = q(t/k), so the
+    breakpoints scale by k and the coefficient of power p by k^−p."""
+    for j in range(breaks.shape[0]):
+        breaks[j] *= k
+    order = coef.shape[0]
+    for r in range(order):
+        f = k ** -(order - 1 - r)
+        for j in range(coef.shape[1]):
+            coef[r, j, 0] *= f
+            coef[r, j, 1] *= f
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _write_motion(out, K, breaks, coef):
+    """The motion's breakpoints and coefficients into ``out``."""
     n = coef.shape[1]
     order = coef.shape[0]
     out[6] = n
     out[7] = order
     o = _OH + 3 * K
     for j in range(n + 1):
-        out[o + j] = breaks[j] * k
+        out[o + j] = breaks[j]
     o += n + 1
     for r in range(order):
-        f = k ** -(order - 1 - r)
         for j in range(n):
             for i in range(2):
-                out[o + (r * n + j) * 2 + i] = coef[r, j, i] * f
+                out[o + (r * n + j) * 2 + i] = coef[r, j, i]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -348,7 +360,7 @@ def _finish(out, A, dt, speed, points, margin, segments):
         out[0] = 1.0
         out[3] = 0.0
         out[4] = 0.0
-        _write_motion(out, K, t, c, 1.0)
+        _write_motion(out, K, t, c)
         return OK
     if dt <= 0.0:  # a cell with itself: the straight joint line at a nominal Δt
         dt = 1.0 if speed else A[ARM_PARAMS + 1]
@@ -375,39 +387,28 @@ def _finish(out, A, dt, speed, points, margin, segments):
         if status == 0:
             # certify between the grid points: the sampled bound on the timed motion, slowed down where needed
             per = max(6, points // segments)
-            k2 = 1.0
             u2 = _smallest_u(br, co, A, per, margin, _CERT_DT)
             for _ in range(_CERT_ROUNDS):  # the checked instants follow the timing: check the slowed motion again
                 if u2 <= 0.0 or u2 >= 1.0:
                     break
-                k2 /= math.sqrt(u2)
-                for j in range(br.shape[0]):
-                    br[j] /= math.sqrt(u2)
-                o = co.shape[0]
-                for r in range(o):
-                    f = u2 ** (0.5 * (o - 1 - r))
-                    for j in range(co.shape[1]):
-                        co[r, j, 0] *= f
-                        co[r, j, 1] *= f
+                _slow_down(br, co, 1.0 / math.sqrt(u2))
                 u2 = _smallest_u(br, co, A, per, margin, _CERT_DT)
             if u2 >= 1.0:
-                k2 = 1.0
-                if br[br.shape[0] - 1] * k2 < t[K - 1] * k:
+                if br[br.shape[0] - 1] < t[K - 1] * k:
                     # the knots' times: the grid points where the pieces of the path start
                     g = 0
                     for j in range(K - 1):
-                        tj = br[g] * k2
+                        tj = br[g]
                         g += segments * END_REFINE if (j == 0 or j == K - 2) else segments
                         t[j] = tj
-                    t[K - 1] = br[br.shape[0] - 1] * k2
-                    _write_motion(out, K, br, co, k2)
+                    t[K - 1] = br[br.shape[0] - 1]
+                    _write_motion(out, K, br, co)
                     out[0] = t[K - 1] / ((K - 1) * dt)
                     out[3] = t[K - 1]
                     out[8] = 1.0
                     return OK
-    _write_motion(out, K, t, c, k)
-    for j in range(K):
-        t[j] *= k
+    _slow_down(t, c, k)
+    _write_motion(out, K, t, c)
     out[0] = k
     out[3] = t[K - 1]
     out[8] = 0.0
@@ -553,14 +554,10 @@ def neighbourhood(grid: Grid, c: int) -> list[int]:
 
 
 def crosses_pi(grid: Grid, c: int) -> bool:
-    """Whether a reachable point of cell ``c`` has q1 more than π from the representative's (tested at the
-    cell's corners and edge midpoints that the arm reaches)."""
+    """Whether a reachable point of cell ``c`` has q1 more than π from the representative's, tested on a
+    :data:`_LATTICE` × :data:`_LATTICE` grid of the cell's points, edges included."""
     x0, x1, y0, y1 = grid.bounds(c)
-    q_rep = grid.config(c)
-    arm = grid.arm
-    for x in (x0, 0.5 * (x0 + x1), x1):
-        for y in (y0, 0.5 * (y0 + y1), y1):
-            p = np.array([x, y])
-            if reachable(arm, p) and abs(inverse(arm, p)[0] - q_rep[0]) > np.pi:
-                return True
-    return False
+    u = np.linspace(0.0, 1.0, _LATTICE)
+    p = np.stack(np.meshgrid(x0 + (x1 - x0) * u, y0 + (y1 - y0) * u), axis=-1).reshape(-1, 2)
+    p = p[reachable(grid.arm, p)]
+    return bool(len(p)) and bool(np.any(np.abs(inverse(grid.arm, p)[:, 0] - grid.config(c)[0]) > np.pi))

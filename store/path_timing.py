@@ -94,14 +94,10 @@ def _u_range(ra, rb, rc, rl, x):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _x_max(ra, rb, rc, rl, d, X_next):
+def _x_max(ra, rb, rc, rl, d, X_next, al, be, ga, de):
     """The largest x ≥ 0 with a feasible u reaching [0, X_next] (−1 if none), from the linear bounds on u
-    (each bound is affine in x, so feasibility in x is an interval)."""
+    (each bound is affine in x, so feasibility in x is an interval); ``al … de`` (n + 1,) are scratch."""
     n = ra.shape[0]
-    al = np.empty(n + 1)
-    be = np.empty(n + 1)
-    ga = np.empty(n + 1)
-    de = np.empty(n + 1)
     nl = 0
     nu = 0
     x_lo = 0.0
@@ -202,10 +198,11 @@ def time_path(x, c, prm, sub, margin):
     rb = np.empty(4)
     rc = np.empty(4)
     rl = np.empty(4)
+    scratch = np.empty((4, 5))
     for k in range(N - 1, -1, -1):
         d = s[k + 1] - s[k]
         _rows(A, B, Cc, AE, BE, CE, k, d, lim1, lim2, ra, rb, rc, rl)
-        X[k] = _x_max(ra, rb, rc, rl, d, X[k + 1])
+        X[k] = _x_max(ra, rb, rc, rl, d, X[k + 1], scratch[0], scratch[1], scratch[2], scratch[3])
         if X[k] < 0.0:
             return -1, np.empty(0), np.empty((DEGREE + 1, 0, 2))
     xs = np.empty(N + 1)
@@ -226,6 +223,8 @@ def time_path(x, c, prm, sub, margin):
             return -1, np.empty(0), np.empty((DEGREE + 1, 0, 2))
         t[k + 1] = t[k] + 2.0 * (s[k + 1] - s[k]) / vs
     out = np.zeros((DEGREE + 1, N, 2))
+    e = np.empty(7)  # ascending coefficients of one composition
+    sq = np.empty(5)  # the square of the time law's quadratic
     for k in range(N):
         j = piece[k]
         # σ(τ) − x_j = σ0 + w1 τ + w2 τ², in the piece's local time
@@ -242,13 +241,11 @@ def time_path(x, c, prm, sub, margin):
             c2 = c[2, j, i]
             c3 = c[3, j, i]
             # powers of the quadratic: q1 = [s0, w1, w2] (ascending), q2 = q1², q3 = q1³
-            e = np.zeros(7)  # ascending coefficients of the composition
+            e[:] = 0.0
             e[0] += c3
             e[0] += c2 * s0
             e[1] += c2 * w1
             e[2] += c2 * w2
-            # square
-            sq = np.zeros(5)
             sq[0] = s0 * s0
             sq[1] = 2.0 * s0 * w1
             sq[2] = w1 * w1 + 2.0 * s0 * w2

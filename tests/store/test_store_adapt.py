@@ -94,6 +94,25 @@ def test_goal_across_pi_from_its_cell_seeds_from_a_neighbour(planner16):
     assert found > 0
 
 
+def test_only_the_end_across_pi_leaves_its_cell(planner16):
+    """A start across ±π from its cell's representative moves the seed's start cell only."""
+    grid = planner16.store.grid
+    arm = grid.arm
+    rng = np.random.default_rng(9)
+    B = np.array([1.2, 0.4])
+    checked = 0
+    for c in (c for c in grid.cells.tolist() if crosses_pi(grid, c)):
+        x0, x1, y0, y1 = grid.bounds(c)
+        for _ in range(200):
+            A = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+            if r2opt.reachable(arm, A) and grid.cell_of(A) == c and abs(inverse(arm, A)[0] - grid.config(c)[0]) > np.pi:
+                seed = planner16.query(A, B).how["seed"]
+                assert seed[0] in neighbourhood(grid, c) and seed[0] != c and seed[1] == grid.cell_of(B)
+                checked += 1
+                break
+    assert checked > 0
+
+
 def test_two_points_in_one_cell_move_between_them(planner16):
     grid = planner16.store.grid
     arm = grid.arm
