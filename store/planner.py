@@ -31,7 +31,9 @@ from typing import Protocol
 import numpy as np
 from scipy.interpolate import PPoly
 
-from r2opt import DEFAULT_DENSE_DT, Trajectory, as_pair, as_point, check_point, dense_figures_fast
+from ga import GASettings
+from ga.polish import get_polisher
+from r2opt import DEFAULT_DENSE_DT, Trajectory, as_pair, as_point, check_point, dense_figures_fast, forward
 from r2opt.kernel_params import arm_params
 from r2opt.sampling import SAMPLE_FIELDS, sample_into, sample_one
 
@@ -215,8 +217,6 @@ class Answer:
         if self._points is not None:
             return np.asarray(self._points[0], float), np.asarray(self._points[1], float)
         arm = self._planner.store.grid.arm
-        from r2opt import forward
-
         return forward(arm, self.q[0]), forward(arm, self.q[-1])
 
     def _lazy(self) -> dict:
@@ -472,8 +472,6 @@ class Planner:
         qa = _configuration(q_start, "start configuration")
         qb = _configuration(q_goal, "goal configuration")
         if _method(method) != "adapted":
-            from r2opt import forward
-
             arm = self.store.grid.arm
             return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method)
         status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args)
@@ -529,9 +527,6 @@ class Planner:
         """
         if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
             raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
-        from ga import GASettings
-        from ga.polish import get_polisher
-
         t0 = time.perf_counter()
         arm = self.store.grid.arm
         crit = self.store.criterion
@@ -578,8 +573,6 @@ class Planner:
         if status == AD.ERR_GRAVITY:
             raise ValueError("gravity alone breaks a torque limit on the adapted path: no timing makes it feasible")
         if ends is not None:
-            from r2opt import forward
-
             points = tuple(forward(grid.arm, np.array(q)) for q in ends)
         if status == W.ERR_START:
             check_point(grid.arm, np.asarray(points[0], dtype=float), "start point")
