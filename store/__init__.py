@@ -13,7 +13,7 @@ import logging
 
 from .adapt import crosses_pi, neighbourhood, substore_goals
 from .build import BuildSettings, build_store
-from .cache import cached_store
+from .cache import cache_dir, cached_store
 from .grid import Grid
 from .journal import JournalMismatchError
 from .paths import CellPath, cell_path, erase_loops
@@ -68,6 +68,7 @@ __all__ = [
     "batch_solver",
     "build_store",
     "build_tries",
+    "cache_dir",
     "cached_store",
     "cell_path",
     "erase_loops",

@@ -1,11 +1,12 @@
 """``r2opt study compare``: tree answers scored against locally optimal continuous solutions.
 
-For each grid n_C and criterion, ``pairs`` seeded random start/goal points (uniform on the reachable
-disc, in distinct cells; the same points for both criteria). The problem is the one a user asks:
-a rest-to-rest motion between the requested points themselves (their configurations on the elbow
-branch q2 ≥ 0). Every answer is scored by the one scorer with the criterion's default spec (dense
-torque term); the tree reconstructions run between the cells' representative points instead, and
-their rows say how far off they end (``offset_start``, ``offset_goal`` [m]):
+The same ``pairs`` seeded random start/goal points (uniform on the reachable annulus) serve every
+grid n_C; minimum energy runs on the first ``energy_pairs`` of them. The problem is the one a user
+asks: a rest-to-rest motion between the requested points themselves (their configurations on the
+elbow branch q2 ≥ 0). Every answer is scored by the one scorer with the criterion's default spec
+(dense torque term); the tree reconstructions run between the cells' representative points instead,
+and their rows say how far off they end (``offset_start``, ``offset_goal`` [m]; no answer, status
+``same-cell``, when both points lie in one cell):
 
 ===========================  ==============================================================
 method                       what
@@ -20,7 +21,6 @@ reference                    the reference optimum (:func:`baselines.reference`,
                              more start): the verified multistart, polished; every gap's reference
 collocation-cold             CasADi/IPOPT direct collocation from its documented cold guess (verified)
 collocation-warm             the same, warm-started from tree-adapted/default
-collocation-best             the best of cold starts over several durations and the warm start
 retime-tree                  TOPP-RA along the path of tree-adapted/default
 retime-line                  TOPP-RA along the straight joint line
 ===========================  ==============================================================
@@ -32,6 +32,10 @@ counts such pairs (``reference_failures``).
 
 Each row of the table is a method of :mod:`studies.methods` in the list :func:`compare_methods`
 makes from the settings; ``run_compare(..., methods=[*compare_methods(s), my_method])`` adds one.
+The methods that need no store (the GA, the reference, the cold collocation, TOPP-RA along the line)
+are solved once per pair, and their rows repeat on every grid; each reference is cached
+(:mod:`studies.reference_cache`), so a second run of the study, or another study on the same
+points, reads it instead of solving it again. The pairs run on ``workers`` processes.
 
 Outputs: ``compare.csv`` (one row per pair, criterion, n_C, method and seed), ``compare_summary.csv``,
 ``summary.md``, ``manifest.json``, and (``figures``) ``compare_gap.png`` (each method's median gap against n_C)
@@ -43,8 +47,10 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import os
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -53,7 +59,7 @@ import pandas as pd
 
 import r2opt
 from baselines import CollocationSettings
-from store import Grid, cached_store, substore_goals
+from store import Grid, cache_dir, cached_store, substore_goals
 
 from .figures import gap_figure, paper_figures
 from .manifest import write_manifest
@@ -71,15 +77,20 @@ log = logging.getLogger(__name__)
 _DRAWN = ("tree-adapted", "tree-refined", "tree-smoothed", "ga", "reference", "retime-line")
 
 
-def random_pairs(arm: r2opt.Arm, grid, n_cells: int, k: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
-    """``k`` start/goal points uniform on the reachable disc, in distinct reachable cells (seeded per grid)."""
-    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(n_cells,)))
+def random_pairs(arm: r2opt.Arm, k: int, seed: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``k`` start/goal point pairs uniform (by area) on the reachable annulus, seeded; the same for every grid.
+
+    Pairs whose points lie within 1 mm of each other are drawn again (no motion to speak of); two
+    points may share a cell of a coarse grid.
+    """
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0xC0,)))
+    lo, hi = arm.inner_reach, arm.reach
     out: list[tuple[np.ndarray, np.ndarray]] = []
     while len(out) < k:
-        r = arm.reach * np.sqrt(rng.uniform(0.0, 1.0, 2))
+        r = np.sqrt(rng.uniform(lo * lo, hi * hi, 2)) * (1 - 1e-9)
         th = rng.uniform(-np.pi, np.pi, 2)
-        p = np.stack([r * np.cos(th), r * np.sin(th)], axis=-1) * (1 - 1e-9)
-        if grid.cell_of(p[0]) != grid.cell_of(p[1]):
+        p = np.stack([r * np.cos(th), r * np.sin(th)], axis=-1)
+        if np.linalg.norm(p[0] - p[1]) > 1e-3:
             out.append((p[0], p[1]))
     return out
 
@@ -112,7 +123,6 @@ def compare_methods(settings: CompareSettings) -> list[Method]:
         ReferenceRun("reference", settings.reference_settings(), ga_preset, settings.generations),
         CollocationRun("collocation-cold", "cold", solvers),
         CollocationRun("collocation-warm", "warm", solvers),
-        CollocationRun("collocation-best", "best", solvers),
         RetimeRun("retime-tree", "warm-start"),
         RetimeRun("retime-line", "line"),
     ]
@@ -164,6 +174,86 @@ def method_rows(
     return rows
 
 
+def _store_goals(grid: Grid, pairs: Sequence[tuple[np.ndarray, np.ndarray]]) -> list[int] | None:
+    """The goal cells a study's stores hold: the sub-store of the pairs' goals, or every cell (``None``)
+    when the sub-store would hold more than half of them (the full store then costs little more and is
+    shared with every other study)."""
+    goals = substore_goals(grid, [b for _, b in pairs])
+    return None if len(goals) > grid.n_cells // 2 else goals
+
+
+#: the planners a worker process has opened, by (n_C, criterion, preset, store key inputs)
+_OPEN: dict[tuple, Any] = {}
+
+
+def _planners(settings: CompareSettings, n: int, crit: str, goals, cache, prog=None) -> dict[str, Any]:
+    """The planners of the study's presets for one grid and criterion (stores built or read from the cache)."""
+    out = {}
+    for preset in settings.presets:
+        key = (n, crit, preset, settings.seed, settings.generations, settings.arm, None if goals is None else tuple(goals),
+               None if cache is None else str(cache))  # fmt: skip
+        if key not in _OPEN:
+            st = cached_store(
+                n,
+                crit,
+                ga_settings_for(preset, settings.generations),
+                settings.seed,
+                goals=goals,
+                arm=settings.arm,
+                workers=settings.workers,
+                settings=build_settings_for(preset),
+                directory=cache,
+                progress=None if prog is None else prog(f"build n_C={n} {crit} {preset}"),
+            )
+            _OPEN[key] = st.planner()
+        out[preset] = _OPEN[key]
+    return out
+
+
+def _pair_rows(job: tuple) -> tuple[dict[int, list[dict[str, Any]]], dict[str, r2opt.Trajectory]]:
+    """Every method's rows on one pair and criterion, per grid; the grid-independent methods solved once.
+
+    Returns the rows by n_C and, for the drawn pair (``keep``), the first answer of each method on
+    the largest grid.
+    """
+    settings, methods, crit, i, a, b, goals, cache, references, keep_drawn = job
+    arm = settings.arm
+    qa, qb = r2opt.inverse(arm, a), r2opt.inverse(arm, b)
+    pair = Problem(crit, qa, qb, arm, start=a, goal=b, references=references)
+    head = dict(pair=i, criterion=crit)
+    shared: dict[str, list[dict[str, Any]]] = {}
+    keep: dict[str, r2opt.Trajectory] = {}
+    for method in methods:
+        if not getattr(method, "per_grid", True):
+            shared[method.name] = method_rows(method, pair, settings.ga_seeds, None, keep if keep_drawn else None)
+    out: dict[int, list[dict[str, Any]]] = {}
+    for n in settings.cells:
+        grid = Grid(n, arm)
+        planners = _planners(settings, n, crit, goals[n], cache)
+        first = "default" if "default" in planners else next(iter(planners))
+        warm = planners[first].query(a, b).trajectory
+        problem = dataclasses.replace(pair, warm_start=warm, planners=planners)
+        base = dict(
+            **head,
+            n_cells=n,
+            start_x=a[0],
+            start_y=a[1],
+            goal_x=b[0],
+            goal_y=b[1],
+            start_cell=grid.code(grid.cell_of(a)),
+            goal_cell=grid.code(grid.cell_of(b)),
+        )
+        drawn = keep if keep_drawn and n == max(settings.cells) else None
+        rows: list[dict[str, Any]] = []
+        for method in methods:
+            if method.name in shared:
+                rows += [{**base, **r} for r in shared[method.name]]
+            else:
+                rows += method_rows(method, problem, settings.ga_seeds, base, drawn)
+        out[n] = rows
+    return out, keep
+
+
 def run_compare(
     settings: CompareSettings,
     out_dir: Path,
@@ -174,11 +264,19 @@ def run_compare(
 ) -> dict[str, pd.DataFrame]:
     """Run the compare study into ``out_dir``; returns ``compare`` and ``compare_summary`` (also written as CSV).
 
-    ``methods`` defaults to :func:`compare_methods` of ``settings``. Per grid and criterion, the
-    stores of ``settings.presets`` are built (the pairs into the goal cells of the random pairs);
-    per pair, the problem goes between the requested points' configurations (elbow branch q2 ≥ 0), with
-    the adapted answer of the default preset (the first preset's without it) as its warm start. Every
-    method, store and score uses ``settings.arm``.
+    ``methods`` defaults to :func:`compare_methods` of ``settings``. The same ``settings.pairs``
+    random point pairs (:func:`random_pairs`) serve every grid, the first ``settings.energy_pairs``
+    of them under minimum energy. Per grid and criterion, the stores of ``settings.presets`` are
+    built or read from the store cache ``cache`` (:func:`store.cached_store`: the pairs' goal cells,
+    or the full store when they are more than half of the grid). Per pair, the problem goes between
+    the requested points' configurations (elbow branch q2 ≥ 0), with the adapted answer of the
+    default preset (the first preset's without it) as its warm start. A method that needs neither
+    (``per_grid = False``: the GA, the reference, the cold collocation, TOPP-RA along the line) is
+    solved once per pair and its rows repeat on every grid; references are read from and written to
+    the ``references/`` folder of the store cache (:mod:`studies.reference_cache`). The pairs run on
+    ``settings.workers`` processes (the methods must then pickle); the rows are the same, bit for
+    bit but for the wall-time columns, whatever the worker count. Every method, store and score
+    uses ``settings.arm``.
     """
     started = time.time()
     out_dir = Path(out_dir)
@@ -186,56 +284,40 @@ def run_compare(
     arm = settings.arm
     methods = compare_methods(settings) if methods is None else list(methods)
     prog = progress or (lambda label: None)
-    rows: list[dict[str, Any]] = []
-    n_tasks = len(settings.cells) * len(settings.criteria) * settings.pairs
-    done = 0
+    pairs = random_pairs(arm, settings.pairs, settings.seed)
+    goals = {n: _store_goals(Grid(n, arm), pairs) for n in settings.cells}
+    for n in settings.cells:  # build (or check) every store before the pairs run
+        for crit in settings.criteria:
+            _planners(settings, n, crit, goals[n], cache, prog)
+    references = (Path(cache) if cache is not None else cache_dir()) / "references"
+    drawn = (settings.criteria[0], 0)  # the query whose answers are drawn (on the largest grid)
+    jobs = [
+        (settings, methods, crit, i, a, b, goals, cache, references, (crit, i) == drawn)
+        for crit in settings.criteria
+        for i, (a, b) in enumerate(pairs[: settings.pairs_for(crit)])
+    ]
     bar = prog("compare pairs")
-    drawn = (max(settings.cells), settings.criteria[0], 0)  # the query whose answers are drawn
+    workers = settings.workers if settings.workers is not None else min(2, os.cpu_count() or 1)
+    results = []
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=workers) as ex:
+            for k, res in enumerate(ex.map(_pair_rows, jobs)):
+                results.append(res)
+                if bar:
+                    bar(k + 1, len(jobs))
+    else:
+        for k, job in enumerate(jobs):
+            results.append(_pair_rows(job))
+            if bar:
+                bar(k + 1, len(jobs))
+    rows: list[dict[str, Any]] = []
     curves: dict[str, r2opt.Trajectory] = {}
     for n in settings.cells:
-        grid = Grid(n, arm)
-        pairs = random_pairs(arm, grid, n, settings.pairs, settings.seed)
-        goals = substore_goals(grid, [b for _, b in pairs])
-        for crit in settings.criteria:
-            planners = {}
-            for preset in settings.presets:
-                gs = ga_settings_for(preset, settings.generations)
-                st = cached_store(
-                    n,
-                    crit,
-                    gs,
-                    settings.seed,
-                    goals=goals,
-                    arm=arm,
-                    workers=settings.workers,
-                    settings=build_settings_for(preset),
-                    directory=cache,
-                    progress=prog(f"build n_C={n} {crit} {preset}"),
-                )
-                planners[preset] = st.planner()
-            reference = "default" if "default" in planners else next(iter(planners))
-            for i, (a, b) in enumerate(pairs):
-                ca, cb = grid.cell_of(a), grid.cell_of(b)
-                base = dict(
-                    pair=i,
-                    criterion=crit,
-                    n_cells=n,
-                    start_x=a[0],
-                    start_y=a[1],
-                    goal_x=b[0],
-                    goal_y=b[1],
-                    start_cell=grid.code(ca),
-                    goal_cell=grid.code(cb),
-                )
-                warm = planners[reference].query(a, b).trajectory
-                qa, qb = r2opt.inverse(arm, a), r2opt.inverse(arm, b)
-                problem = Problem(crit, qa, qb, arm, start=a, goal=b, warm_start=warm, planners=planners)
-                keep = curves if (n, crit, i) == drawn else None
-                for method in methods:
-                    rows += method_rows(method, problem, settings.ga_seeds, base, keep)
-                done += 1
-                if bar:
-                    bar(done, n_tasks)
+        for by_grid, _ in results:
+            rows += by_grid[n]
+    for job, (_, keep) in zip(jobs, results, strict=True):
+        if job[-1]:
+            curves = keep
     table = pd.DataFrame(rows)
     summary = summarise(table)
     table.to_csv(out_dir / "compare.csv", index=False)
@@ -244,11 +326,16 @@ def run_compare(
     if settings.figures:
         figures.append(gap_figure(summary, out_dir).name)
         shown = {k: v for k, v in curves.items() if k.split("/")[0] in _DRAWN}
-        n, crit, _ = drawn
-        title = f"compare, pair 0 of n_C={n}, minimum {crit}"
+        title = f"compare, pair 0 of n_C={max(settings.cells)}, minimum {drawn[0]}"
         figures += [p.name for p in paper_figures(shown, arm, out_dir, "compare_query", title)]
     (out_dir / "summary.md").write_text(compare_summary_md(summary, settings))
-    write_manifest(out_dir, "compare", settings_dict(settings), started, {"methods": [m.name for m in methods]})
+    write_manifest(
+        out_dir,
+        "compare",
+        settings_dict(settings),
+        started,
+        {"methods": [m.name for m in methods], "workers": workers},
+    )
     return {"compare": table, "compare_summary": summary}
 
 

@@ -9,6 +9,9 @@ entry in its list. A method is any object with
   to ``problem.q_goal`` (``None`` when the method found none: its row keeps the status, without
   figures) and its :class:`Stats`,
 * optionally ``seeded = True`` — the study runs it once per seed ``0 … n − 1`` (``problem.seed``),
+* optionally ``per_grid = False`` — its answer needs neither the stores nor ``problem.warm_start``,
+  so the compare study solves it once per pair and repeats its rows on every grid (read as
+  ``True``, once per grid, when absent),
 
 and the classes below are r2opt's own: the store's tree answers (:class:`TreeAnswer`), the GA
 (:class:`GARun`), CasADi/IPOPT collocation (:class:`CollocationRun`), TOPP-RA
@@ -21,6 +24,7 @@ import dataclasses
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
@@ -38,6 +42,7 @@ from baselines import (
 from r2opt import Arm, Trajectory
 from store import Planner
 
+from .reference_cache import cached_solve, reference_key
 from .settings import ga_settings_for
 
 __all__ = [
@@ -82,6 +87,9 @@ class Problem:
         Multipliers a collocation warm start may start from (those of a nearby problem's optimum).
     seed : int or None
         The seed of a seeded method's run; ``None`` for the others.
+    references : Path or None
+        The folder of cached reference optima (:mod:`studies.reference_cache`); ``None`` solves every
+        reference afresh.
     """
 
     criterion: str
@@ -94,6 +102,7 @@ class Problem:
     planners: Mapping[str, Planner] = field(default_factory=dict)
     duals: tuple[np.ndarray, np.ndarray] | None = None
     seed: int | None = None
+    references: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -151,7 +160,8 @@ class TreeAnswer:
     ``method`` (:data:`store.METHODS`): "adapted", the answer between the points themselves;
     "smoothed", r2opt's smoothed tree reconstruction (time-scaled where the store says so); "paper",
     the paper's reconstruction (each visited cell's configuration held for its sample count); the
-    last two run between the cells' representative points. ``refine=True`` (adapted only) scores
+    last two run between the cells' representative points (status ``same-cell`` and no answer when
+    both points lie in one cell). ``refine=True`` (adapted only) scores
     :meth:`store.Planner.refine` of the answer, ``time_s`` then its wall time. ``time_s`` is
     otherwise the median latency of ``repeats`` queries; columns ``scale`` (the stored time scaling)
     and ``end_offset_m`` (the larger of the two distances between the requested points and the
@@ -169,8 +179,13 @@ class TreeAnswer:
             return f"tree-refined/{self.preset}"
         return f"tree-{self.method}/{self.preset}"
 
-    def solve(self, problem: Problem) -> tuple[Trajectory, Stats]:
+    def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]:
         planner = problem.planners[self.preset]
+        if self.method != "adapted":
+            grid = planner.store.grid
+            if grid.cell_of(np.asarray(problem.start, float)) == grid.cell_of(np.asarray(problem.goal, float)):
+                # a tree reconstruction between one cell's representative point and itself is no motion
+                return None, Stats(time_s=float("nan"), status="same-cell")
         ans = planner.query(problem.start, problem.goal, method=self.method)
         latency = median_latency(lambda: planner.query(problem.start, problem.goal, method=self.method), self.repeats)
         status = "ok"
@@ -196,6 +211,7 @@ class GARun:
     generations: int | None = None
     polish: bool | None = None
     seeded: ClassVar[bool] = True
+    per_grid: ClassVar[bool] = False
 
     def settings(self) -> ga.GASettings:
         gs = ga_settings_for(self.preset, self.generations)
@@ -257,6 +273,11 @@ class CollocationRun:
 
     STARTS: ClassVar[tuple[str, ...]] = ("cold", "warm", "best")
 
+    @property
+    def per_grid(self) -> bool:
+        """Only the cold solve needs neither the stores nor the warm start."""
+        return self.start != "cold"
+
     def __post_init__(self) -> None:
         if self.start not in self.STARTS:
             raise ValueError(f"start must be one of {self.STARTS}, got {self.start!r}")
@@ -296,6 +317,11 @@ class RetimeRun:
 
     PATHS: ClassVar[tuple[str, ...]] = ("warm-start", "line")
 
+    @property
+    def per_grid(self) -> bool:
+        """The straight joint line needs neither the stores nor the warm start."""
+        return self.path != "line"
+
     def __post_init__(self) -> None:
         if self.path not in self.PATHS:
             raise ValueError(f"path must be one of {self.PATHS}, got {self.path!r}")
@@ -321,19 +347,27 @@ class ReferenceRun:
     given, the GA of that preset run on the problem (seed 0) as one more start: the best verified
     answer, polished on the fine transcription. ``status`` is the reference solve's; columns
     ``success`` (a verified reference was found: only then is it a gap reference), ``objective``,
-    ``best_start`` and ``refined``; the :class:`baselines.ReferenceResult` is ``stats.result``.
+    ``best_start``, ``refined`` and ``cached`` (read from ``problem.references``, see
+    :mod:`studies.reference_cache`; ``time_s`` is then the wall time of the solve that made it). The
+    :class:`baselines.ReferenceResult` is ``stats.result`` when the reference was solved, ``None``
+    when it was read.
     """
 
     name: str = "reference"
     settings: ReferenceSettings = ReferenceSettings()
     ga_preset: str | None = "default"
     generations: int | None = None
+    per_grid: ClassVar[bool] = False
 
-    def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]:
+    def ga_settings(self) -> ga.GASettings | None:
+        """The GA settings of the extra start (``None`` without one)."""
+        return None if self.ga_preset is None else ga_settings_for(self.ga_preset, self.generations)
+
+    def _solve(self, problem: Problem) -> tuple[Trajectory | None, dict[str, Any], Any]:
         t0 = time.perf_counter()
         warm = []
-        if self.ga_preset is not None:
-            gs = ga_settings_for(self.ga_preset, self.generations)
+        gs = self.ga_settings()
+        if gs is not None:
             res = ga.solve(
                 problem.q_start, problem.q_goal, problem.criterion, gs, seed=0, arm=problem.arm, configurations=True
             )
@@ -348,16 +382,38 @@ class ReferenceRun:
             configurations=True,
         )
         r = ref.result
-        return r.trajectory, Stats(
-            time_s=time.perf_counter() - t0,
-            status=r.status,
-            iterations=r.iterations,
-            solver_time_s=r.solver_time,
-            extra={
-                "success": ref.success,
-                "objective": ref.objective,
-                "best_start": ref.best_start,
-                "refined": ref.refined,
-            },
-            result=ref,
+        columns = {
+            "time_s": time.perf_counter() - t0,
+            "status": r.status,
+            "iterations": None if r.iterations is None else int(r.iterations),
+            "solver_time_s": None if r.solver_time is None else float(r.solver_time),
+            "success": bool(ref.success),
+            "objective": float(ref.objective),
+            "best_start": ref.best_start,
+            "refined": bool(ref.refined),
+        }
+        return r.trajectory, columns, ref
+
+    def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]:
+        result = None
+        if problem.references is None:
+            traj, columns, result = self._solve(problem)
+            cached = False
+        else:
+            key = reference_key(
+                problem.arm, problem.criterion, problem.q_start, problem.q_goal, self.settings, self.ga_settings()
+            )
+
+            def solve() -> tuple[Trajectory | None, dict[str, Any]]:
+                traj, columns, _ = self._solve(problem)
+                return traj, columns
+
+            traj, columns, cached = cached_solve(Path(problem.references), key, problem.criterion, solve)
+        return traj, Stats(
+            time_s=columns["time_s"],
+            status=columns["status"],
+            iterations=columns["iterations"],
+            solver_time_s=columns["solver_time_s"],
+            extra={k: columns[k] for k in ("success", "objective", "best_start", "refined")} | {"cached": cached},
+            result=result,
         )

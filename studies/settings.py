@@ -153,11 +153,13 @@ class CompareSettings:
     ``reference_fine_intervals`` are the coarse and fine transcriptions of the reference optimum
     (:class:`baselines.ReferenceSettings`: 40 and 80; a reference coarser than ``collocation_intervals``
     can lie above the collocation answers it measures), ``reference_detours`` its detour starts.
-    ``figures`` writes the study's PNG figures.
+    ``figures`` writes the study's PNG figures. ``pairs`` point pairs serve every grid; minimum energy
+    runs on the first ``energy_pairs`` of them (its references cost several times more).
     """
 
     seed: int = 0
-    pairs: int = 6
+    pairs: int = 200
+    energy_pairs: int = 100
     cells: tuple[int, ...] = (4, 16, 64, 256)
     criteria: tuple[str, ...] = ("time", "energy")
     presets: tuple[str, ...] = ("plain", "default")
@@ -173,10 +175,14 @@ class CompareSettings:
 
     def __post_init__(self) -> None:
         _check_common(self)
-        if self.pairs < 1 or self.ga_seeds < 1:
-            raise ValueError("pairs and ga_seeds must be >= 1")
+        if self.pairs < 1 or self.energy_pairs < 1 or self.ga_seeds < 1:
+            raise ValueError("pairs, energy_pairs and ga_seeds must be >= 1")
         if not (2 <= self.reference_intervals <= self.reference_fine_intervals):
             raise ValueError("reference_intervals must be >= 2 and at most reference_fine_intervals")
+
+    def pairs_for(self, criterion: str) -> int:
+        """How many of the study's pairs run under ``criterion``."""
+        return min(self.pairs, self.energy_pairs) if criterion == "energy" else self.pairs
 
     def reference_settings(self) -> ReferenceSettings:
         """The :class:`baselines.ReferenceSettings` of the study's reference optimum."""
@@ -207,12 +213,12 @@ class BenchSettings:
     """``r2opt study bench``: every benchmark of the project in one run."""
 
     seed: int = 0
-    components: tuple[str, ...] = ("ga", "polish", "store", "build", "baselines", "reference", "answers")
+    components: tuple[str, ...] = ("ga", "polish", "store", "build", "baselines", "reference", "answers", "warm")
     quick_components: bool = False
 
     def __post_init__(self) -> None:
         for c in self.components:
-            if c not in ("ga", "polish", "store", "build", "baselines", "reference", "answers"):
+            if c not in ("ga", "polish", "store", "build", "baselines", "reference", "answers", "warm"):
                 raise ValueError(f"components: unknown benchmark {c!r}")
 
     @classmethod

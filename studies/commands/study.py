@@ -32,11 +32,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--criteria", type=_names, default=None, help="time,energy")
     p.add_argument("--presets", type=_names, default=None, help="plain,default")
     p.add_argument("--generations", type=int, default=None, help="GA generations (default: each preset's)")
-    p.add_argument("--pairs", type=int, default=None, help="compare: random pairs per grid")
+    p.add_argument("--pairs", type=int, default=None, help="compare: random point pairs (the same on every grid)")
+    p.add_argument("--energy-pairs", type=int, default=None, help="compare: how many of them run under minimum energy")
     p.add_argument("--ga-seeds", type=int, default=None, help="compare: GA seeds per pair")
-    p.add_argument("--workers", type=int, default=None, help="processes for store builds")
+    p.add_argument("--workers", type=int, default=None, help="processes for store builds and the compare pairs")
     p.add_argument(
-        "--components", type=_names, default=None, help="bench: ga,polish,store,build,baselines,reference,answers"
+        "--components", type=_names, default=None, help="bench: ga,polish,store,build,baselines,reference,answers,warm"
     )
     p.add_argument(
         "--cache", type=Path, default=None, help="store cache folder (default $R2OPT_CACHE or ~/.cache/r2opt)"
@@ -82,6 +83,7 @@ def run(args: argparse.Namespace) -> int:
                 "presets": args.presets,
                 "generations": args.generations,
                 "pairs": args.pairs,
+                "energy_pairs": args.energy_pairs,
                 "ga_seeds": args.ga_seeds,
                 "workers": args.workers,
             },

@@ -18,8 +18,8 @@ def test_bootstrap_interval_brackets_the_median_and_is_seeded():
     assert np.isnan(bootstrap_median(np.array([np.nan]))[0])
 
 
-def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path):
-    summary = B.run(tmp_path, quick=True, workers=1, cache=tmp_path / "cache")
+def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, quick_store_cache):
+    summary = B.run(tmp_path, quick=True, workers=1, cache=quick_store_cache)
     for name in ("answers_queries", "answers_latency", "answers_gaps", "answers_summary"):
         assert (tmp_path / f"{name}.csv").exists()
     fig = summary.set_index("figure")["value"]

@@ -1,5 +1,6 @@
 """The compare study's list of methods: a user's method is one entry; the settings' arm reaches every method."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -53,10 +54,12 @@ def test_the_default_list_is_the_documented_methods_in_row_order():
         "reference",
         "collocation-cold",
         "collocation-warm",
-        "collocation-best",
         "retime-tree",
         "retime-line",
     ]
+    # the methods that need no store are solved once per pair (their rows repeat on every grid)
+    shared = [m.name for m in compare_methods(CompareSettings()) if not getattr(m, "per_grid", True)]
+    assert shared == ["ga/plain", "ga/default", "ga-nopolish/default", "reference", "collocation-cold", "retime-line"]
     ms = compare_methods(CompareSettings(presets=("default",), generations=9, collocation_intervals=12))
     assert all(isinstance(m, Method) for m in ms)
     ga_runs = [m for m in ms if isinstance(m, GARun)]
@@ -209,3 +212,27 @@ def test_the_paper_study_takes_its_arm_from_the_settings(tmp_path, monkeypatch):
     assert {k for k, _ in seen} == {"ga", "store"} and all(a == other for _, a in seen)
     man = json.loads((tmp_path / "out" / "manifest.json").read_text())
     assert man["arm"] == other.to_dict() == man["settings"]["arm"]
+
+
+@pytest.mark.slow
+def test_compare_rows_do_not_depend_on_the_worker_count_and_a_second_run_reads_its_references(tmp_path):
+    s = CompareSettings(
+        pairs=2,
+        cells=(4,),
+        criteria=("time",),
+        presets=("default",),
+        ga_seeds=1,
+        generations=5,
+        collocation_intervals=12,
+        reference_intervals=12,
+        reference_fine_intervals=16,
+        reference_detours=False,
+        figures=False,
+    )
+    two = run_compare(dataclasses.replace(s, workers=2), tmp_path / "a", cache=tmp_path / "cache")["compare"]
+    one = run_compare(dataclasses.replace(s, workers=1), tmp_path / "b", cache=tmp_path / "cache")["compare"]
+    assert len(list((tmp_path / "cache" / "references").glob("ref-time-*.npz"))) == 2
+    refs = [t[t["method"] == "reference"]["cached"].tolist() for t in (two, one)]
+    assert refs == [[False, False], [True, True]]
+    cols = [c for c in two.columns if c not in ("time_s", "solver_time_s", "cached")]
+    pd.testing.assert_frame_equal(two[cols], one[cols])

@@ -77,8 +77,15 @@ def test_compare_quick(tmp_path):
     s = CompareSettings.quick()
     run_compare(s, tmp_path, cache=tmp_path / "cache")
     df = pd.read_csv(tmp_path / "compare.csv")
-    per_pair = 3 * len(s.presets) + 1 + s.ga_seeds * (len(s.presets) + 1) + 1 + 3 + 2
-    assert len(df) == len(s.cells) * len(s.criteria) * s.pairs * per_pair
+    per_pair = 3 * len(s.presets) + 1 + s.ga_seeds * (len(s.presets) + 1) + 1 + 2 + 2
+    assert len(df) == len(s.cells) * sum(s.pairs_for(c) for c in s.criteria) * per_pair
+    # the same points on every grid; the grid-independent rows repeat, the tree rows answer per grid
+    first, last = (df[df["n_cells"] == n] for n in (min(s.cells), max(s.cells)))
+    cols = ["pair", "criterion", "start_x", "start_y", "goal_x", "goal_y"]
+    pd.testing.assert_frame_equal(first[cols].reset_index(drop=True), last[cols].reset_index(drop=True))
+    for m in ("reference", "ga/default", "collocation-cold", "retime-line"):
+        a, b = (t[t["method"] == m][["T", "E_a_dense", "time_s"]].to_numpy() for t in (first, last))
+        np.testing.assert_array_equal(a, b)
     assert {
         "pair",
         "criterion",
@@ -107,7 +114,10 @@ def test_compare_quick(tmp_path):
     assert len(summ) == len(s.cells) * len(s.criteria) * df["method"].nunique()
     # every method's answer is scored (a failed solver keeps its status row, with no figures)
     ok = df[df["status"].isin(["ok"]) | df["method"].str.startswith("tree")]
-    assert ok["f"].notna().all()
+    assert ok[ok["status"] != "same-cell"]["f"].notna().all()
+    same = df[df["status"] == "same-cell"]
+    assert same["method"].str.match(r"tree-(paper|smoothed)/").all() and same["f"].isna().all()
+    assert (same["start_cell"] == same["goal_cell"]).all()
     # minimum-time collocation and references that succeeded are verified: a limit is reached (bang-bang)
     # and met on the 1 ms grid to 1 + 1e-3; the default arm needs 0.3-4 s for pairs inside its 2 m disc
     coll = df[
