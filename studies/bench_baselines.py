@@ -688,7 +688,9 @@ def summarise(df: pd.DataFrame) -> pd.DataFrame:
             solved[col] = np.nan
     # a solve that did not succeed counts as no speed-up (the warm-start target's median)
     solved["iteration_ratio_fail0"] = solved["iteration_ratio"].where(solved["success"].eq(True), 0.0)
-    solved["solver_used"] = solved["solver"].where(solved["row"] != "warm", solved["solver"].str.split("+").str[0])
+    # the dense verification's re-solves ("+verify") belong to the solve they verify
+    solver = solved["solver"].str.replace("+verify", "", regex=False)
+    solved["solver_used"] = solver.where(solved["row"] != "warm", solver.str.split("+").str[0])
     groups = solved.groupby(["method", "criterion", "row", "warm_from", "solver_used", "grid_points"], dropna=False)
     out = groups.agg(
         queries=("query", "count"),

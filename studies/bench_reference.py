@@ -40,7 +40,7 @@ __all__ = ["random_points", "run", "summarise", "pair_rows", "DEFAULT_PAIRS"]
 log = logging.getLogger(__name__)
 
 #: pairs per criterion at the default setting, and in the quick one
-DEFAULT_PAIRS = {"time": 100, "energy": 30}
+DEFAULT_PAIRS = {"time": 100, "energy": 100}
 QUICK_PAIRS = {"time": 3, "energy": 0}
 #: the default start set's miss threshold, and the "finds the best" threshold of a start
 MISS_TOL = 5e-3
