@@ -86,6 +86,9 @@ __all__ = [
 _LATTICE = 17
 #: the timed motion's certificate checks at least one instant every _CERT_DT seconds
 _CERT_DT = 0.01
+#: and at least _CERT_POINTS instants per segment of the timing (a segment's torque can swing across the
+#: whole range in a few ms where the time law switches from braking to accelerating)
+_CERT_POINTS = 16
 #: rounds of the timed motion's certificate (each slows it down by what its instants ask for)
 _CERT_ROUNDS = 4
 #: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
@@ -386,7 +389,7 @@ def _finish(out, A, dt, speed, points, margin, segments):
         status, br, co = time_path(t, c, A, segments, 2.0 * margin)
         if status == 0:
             # certify between the grid points: the sampled bound on the timed motion, slowed down where needed
-            per = max(6, points // segments)
+            per = max(_CERT_POINTS, points // segments)
             u2 = _smallest_u(br, co, A, per, margin, _CERT_DT)
             for _ in range(_CERT_ROUNDS):  # the checked instants follow the timing: check the slowed motion again
                 if u2 <= 0.0 or u2 >= 1.0:

@@ -106,8 +106,12 @@ def provenance(manifest: dict) -> str:
     """One line naming the run a summary comes from, from its ``manifest.json`` (settings and commit)."""
     s = manifest.get("settings", {})
     gens = s.get("generations")
+    pairs, energy = s.get("pairs"), s.get("energy_pairs")
+    which = (
+        f"{pairs} point pairs" if energy is None else f"{pairs} point pairs ({min(pairs, energy)} under minimum energy)"
+    )
     return (
-        f"*`r2opt study compare`: {s.get('pairs')} pairs per grid, n_C ∈ {{{', '.join(map(str, s.get('cells', [])))}}}, "
+        f"*`r2opt study compare`: {which}, the same on n_C ∈ {{{', '.join(map(str, s.get('cells', [])))}}}, "
         f"{s.get('ga_seeds')} GA seeds, {'each preset’s generations' if gens is None else f'{gens} generations'}, "
         f"seed {s.get('seed')}; commit {str(manifest.get('commit', '?'))[:7]}.*\n"
     )

@@ -176,7 +176,8 @@ def paper_summary(tables: dict[str, pd.DataFrame], settings: Any, figures: list[
 def compare_summary_md(summary: pd.DataFrame, settings: Any) -> str:
     out = [
         "# r2opt study compare — summary\n",
-        f"{settings.pairs} seeded random pairs per grid (seed {settings.seed}), n_C ∈ {list(settings.cells)}, "
+        f"{settings.pairs} seeded random point pairs (seed {settings.seed}; the first "
+        f"{settings.pairs_for('energy')} under minimum energy), the same on n_C ∈ {list(settings.cells)}, "
         f"criteria {list(settings.criteria)}, {settings.ga_seeds} GA seeds per pair. Gaps are relative to the same "
         f"pair's reference optimum (baselines.reference: a verified collocation multistart, polished on 80 "
         f"intervals, dense-feasible), T for time and dense E_a for energy; a pair whose reference could not be "

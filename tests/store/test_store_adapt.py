@@ -271,3 +271,28 @@ def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_set
         if not r2opt.reachable(grid.arm, G):
             continue
         assert np.array_equal(full_pl.query(A, G)._out, sub_pl.query(A, G)._out)
+
+
+@pytest.fixture(scope="module")
+def default_store4():
+    from ga import GASettings
+    from store import BuildSettings
+
+    return build_store(4, "time", GASettings.default(), seed=0, workers=0, settings=BuildSettings())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "a, b",
+    [
+        ((0.052784, 1.657992), (-0.280281, 0.205400)),
+        ((0.849238, -0.169259), (-0.548519, 1.591186)),
+    ],
+)
+def test_the_timing_certificate_catches_a_torque_swing_inside_one_segment(default_store4, a, b):
+    """Two queries of the compare study whose time law swings joint torque across its range within one 14-24 ms
+    segment; with 6 certificate instants a segment their peak ratios were 1.0025 and 1.0010."""
+    arm = default_store4.grid.arm
+    ans = default_store4.planner().query(a, b)
+    assert ans.how["timing"] == "time-optimal along the path"
+    check_answer(ans, arm, inverse(arm, np.array(a)), inverse(arm, np.array(b)))

@@ -73,9 +73,11 @@ def test_provenance_names_the_run_and_the_report_command_finds_the_manifest(tmp_
     }
     line = provenance(manifest)
     assert line == (
-        "*`r2opt study compare`: 6 pairs per grid, n_C ∈ {4, 16}, 3 GA seeds, each preset’s "
+        "*`r2opt study compare`: 6 point pairs, the same on n_C ∈ {4, 16}, 3 GA seeds, each preset’s "
         "generations, seed 0; commit 0123456.*\n"
     )
+    both = provenance({**manifest, "settings": {**manifest["settings"], "pairs": 200, "energy_pairs": 100}})
+    assert both.startswith("*`r2opt study compare`: 200 point pairs (100 under minimum energy), the same on n_C")
     assert "40 generations" in provenance({**manifest, "settings": {**manifest["settings"], "generations": 40}})
     import json
 
