@@ -26,7 +26,6 @@ import os
 import pathlib
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pandas as pd
@@ -36,6 +35,7 @@ from r2opt import Arm, dense_figures_fast, inverse
 from store import cached_store
 
 from .bench_reference import random_points
+from .parallel import map_jobs
 from .settings import build_settings_for, ga_settings_for
 from .stats import bootstrap_median
 
@@ -123,11 +123,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
                    "calls": len(vec)})  # fmt: skip
     k = cfg["reference_pairs"].get(criterion, 0)
     jobs = [(arm, criterion, starts[i], goals[i]) for i in range(min(k, len(starts)))]
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            refs = list(ex.map(_reference_job, jobs))
-    else:
-        refs = [_reference_job(j) for j in jobs]
+    refs = map_jobs(_reference_job, jobs, workers)
     polisher = get_polisher(arm, gs.spec(criterion))
     g_rows = []
     for i, ref in enumerate(refs):

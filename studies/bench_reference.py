@@ -23,17 +23,17 @@ from __future__ import annotations
 
 import logging
 import math
-import os
 import pathlib
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pandas as pd
 
 from baselines import CollocationSettings, ReferenceSettings, reference, shared_collocation
 from r2opt import Arm, inverse
+
+from .parallel import map_jobs
 
 __all__ = ["random_points", "run", "summarise", "pair_rows", "DEFAULT_PAIRS"]
 
@@ -145,19 +145,7 @@ def run(
             continue
         pts = random_points(arm, 2 * n, seed + c_idx)
         jobs += [(arm, criterion, pts[2 * j], pts[2 * j + 1], j) for j in range(n)]
-    workers = min(2, os.cpu_count() or 1) if workers is None else workers
-    results = []
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            for i, r in enumerate(ex.map(_job, jobs)):
-                results.append(r)
-                if progress:
-                    progress(i + 1, len(jobs))
-    else:
-        for i, job in enumerate(jobs):
-            results.append(_job(job))
-            if progress:
-                progress(i + 1, len(jobs))
+    results = map_jobs(_job, jobs, workers, progress)
     rows = pd.DataFrame([r[0] for r in results])
     starts = pd.DataFrame([s for r in results for s in r[1]])
     rows.to_csv(out_dir / "reference_pairs.csv", index=False)

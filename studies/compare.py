@@ -47,10 +47,8 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -64,6 +62,7 @@ from store import Grid, cache_dir, cached_store, substore_goals
 from .figures import gap_figure, paper_figures
 from .manifest import write_manifest
 from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, ReferenceRun, RetimeRun, TreeAnswer
+from .parallel import default_workers, map_jobs
 from .scoring import trajectory_row
 from .settings import CompareSettings, build_settings_for, ga_settings_for, settings_dict
 from .stats import bootstrap_median
@@ -296,20 +295,8 @@ def run_compare(
         for crit in settings.criteria
         for i, (a, b) in enumerate(pairs[: settings.pairs_for(crit)])
     ]
-    bar = prog("compare pairs")
-    workers = settings.workers if settings.workers is not None else min(2, os.cpu_count() or 1)
-    results = []
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            for k, res in enumerate(ex.map(_pair_rows, jobs)):
-                results.append(res)
-                if bar:
-                    bar(k + 1, len(jobs))
-    else:
-        for k, job in enumerate(jobs):
-            results.append(_pair_rows(job))
-            if bar:
-                bar(k + 1, len(jobs))
+    workers = default_workers(settings.workers)
+    results = map_jobs(_pair_rows, jobs, workers, prog("compare pairs"))
     rows: list[dict[str, Any]] = []
     curves: dict[str, r2opt.Trajectory] = {}
     for n in settings.cells:

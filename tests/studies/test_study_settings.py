@@ -55,7 +55,7 @@ def test_docs_toml_example_loads(tmp_path):
     assert p.cells == (4, 16, 64, 256) and p.presets == ("plain", "default") and p.generations is None
     assert p.seed == 0 and p.start == (-1.0, -0.2) and p.arm == Arm(m1=0.7, m2=0.3, tau1_max=20.0, tau2_max=6.5)
     c = load_settings(CompareSettings, f, "compare")
-    assert c.pairs == 6 and c.ga_seeds == 3 and c.criteria == ("time", "energy")
+    assert c.pairs == 200 and c.energy_pairs == 100 and c.ga_seeds == 3 and c.criteria == ("time", "energy")
     assert (c.reference_intervals, c.reference_fine_intervals, c.reference_detours) == (40, 80, True)
     assert c.arm == Arm(m1=0.7, m2=0.3, tau1_max=24.0, tau2_max=6.5)  # [compare.arm] over [arm]
 
