@@ -22,7 +22,6 @@ Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` an
 from __future__ import annotations
 
 import logging
-import os
 import pathlib
 import time
 from collections.abc import Callable
@@ -34,8 +33,8 @@ from baselines import reference
 from r2opt import Arm, dense_figures_fast, inverse
 from store import cached_store
 
-from .bench_reference import random_points
-from .parallel import map_jobs
+from .parallel import default_workers, map_jobs
+from .points import random_points
 from .settings import build_settings_for, ga_settings_for
 from .stats import bootstrap_median
 
@@ -210,7 +209,7 @@ def run(
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     cfg = config or (QUICK if quick else DEFAULT)
-    workers = min(2, os.cpu_count() or 1) if workers is None else workers
+    workers = default_workers(workers)
     q_all, l_all, g_all = [], [], []
     tasks = [(n, c) for n in cfg["cells"] for c in cfg["criteria"]]
     for i, (n, crit) in enumerate(tasks):

@@ -34,6 +34,7 @@ from baselines import CollocationSettings, ReferenceSettings, reference, shared_
 from r2opt import Arm, inverse
 
 from .parallel import map_jobs
+from .points import random_points
 
 __all__ = ["random_points", "run", "summarise", "pair_rows", "DEFAULT_PAIRS"]
 
@@ -45,15 +46,6 @@ QUICK_PAIRS = {"time": 3, "energy": 0}
 #: the default start set's miss threshold, and the "finds the best" threshold of a start
 MISS_TOL = 5e-3
 FINDS_TOL = 1e-3
-
-
-def random_points(arm: Arm, n: int, seed: int) -> np.ndarray:
-    """``n`` points uniform (by area) on the reachable annulus r_in ≤ |p| ≤ r_out, shape (n, 2)."""
-    rng = np.random.default_rng(seed)
-    lo, hi = arm.inner_reach, arm.reach
-    r = np.sqrt(rng.uniform(lo * lo, hi * hi, n)) * (1 - 1e-9)
-    th = rng.uniform(-np.pi, np.pi, n)
-    return np.stack([r * np.cos(th), r * np.sin(th)], axis=-1)
 
 
 def pair_rows(arm: Arm, criterion: str, a: np.ndarray, b: np.ndarray, pair: int) -> tuple[dict, list[dict]]:

@@ -44,7 +44,7 @@ from store import cached_store
 
 from .bench_answers import DEFAULT as ANSWERS_DEFAULT
 from .bench_answers import STORE_SEED
-from .bench_reference import random_points
+from .points import random_points
 from .settings import build_settings_for, ga_settings_for
 
 __all__ = ["run", "summarise", "DEFAULT", "QUICK", "SAME_TOL"]
@@ -96,6 +96,7 @@ def _criterion_rows(criterion: str, cfg: dict, seed: int, arm: Arm, cache) -> li
     for c in solvers.values():
         c.solve(a0, b0, warm_start=warm0)
     rows = []
+    cold_of: dict[int, dict] = {}
     for i in range(min(k, len(starts))):
         a, b = tuple(starts[i]), tuple(goals[i])
         qa, qb = inverse(arm, starts[i]), inverse(arm, goals[i])
@@ -108,6 +109,7 @@ def _criterion_rows(criterion: str, cfg: dict, seed: int, arm: Arm, cache) -> li
         cold = {**base, "start": "cold", "solver": "ipopt", "start_objective": float("nan"), "start_time_s": 0.0,
                 **_solve_row(solvers["ipopt"], qa, qb, None)}  # fmt: skip
         rows.append(cold)
+        cold_of[i] = cold
         for name, ans, t_start in (("adapted", adapted, t_query), ("refined", refined, t_refine)):
             f = dense_figures_fast(ans.trajectory, arm)
             value = f.T if criterion == "time" else f.E_a
@@ -115,7 +117,7 @@ def _criterion_rows(criterion: str, cfg: dict, seed: int, arm: Arm, cache) -> li
                 rows.append({**base, "start": name, "solver": solver, "start_objective": value,
                              "start_time_s": t_start, **_solve_row(colloc, qa, qb, ans.trajectory)})  # fmt: skip
     for r in rows:
-        cold = next(c for c in rows if c["pair"] == r["pair"] and c["start"] == "cold")
+        cold = cold_of[r["pair"]]
         r["total_s"] = r["wall_s"] + r["start_time_s"]
         r["objective_ratio"] = r["objective"] / cold["objective"]
         r["speedup"] = cold["wall_s"] / r["wall_s"]

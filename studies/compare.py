@@ -63,6 +63,7 @@ from .figures import gap_figure, paper_figures
 from .manifest import write_manifest
 from .methods import CollocationRun, CollocationSolvers, GARun, Method, Problem, ReferenceRun, RetimeRun, TreeAnswer
 from .parallel import default_workers, map_jobs
+from .points import random_points
 from .scoring import trajectory_row
 from .settings import CompareSettings, build_settings_for, ga_settings_for, settings_dict
 from .stats import bootstrap_median
@@ -83,12 +84,9 @@ def random_pairs(arm: r2opt.Arm, k: int, seed: int) -> list[tuple[np.ndarray, np
     points may share a cell of a coarse grid.
     """
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0xC0,)))
-    lo, hi = arm.inner_reach, arm.reach
     out: list[tuple[np.ndarray, np.ndarray]] = []
     while len(out) < k:
-        r = np.sqrt(rng.uniform(lo * lo, hi * hi, 2)) * (1 - 1e-9)
-        th = rng.uniform(-np.pi, np.pi, 2)
-        p = np.stack([r * np.cos(th), r * np.sin(th)], axis=-1)
+        p = random_points(arm, 2, rng)
         if np.linalg.norm(p[0] - p[1]) > 1e-3:
             out.append((p[0], p[1]))
     return out
