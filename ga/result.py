@@ -45,6 +45,9 @@ class GAResult:
     from_line : bool
         Whether ``x`` is the joint line's polished string (strictly lower f than the GA's answer after its own
         polish, or than the GA's string where that polish ended worse).
+    tightened : bool
+        Whether ``x`` is the feasibility pass's re-polished string (``settings.tighten_rounds``,
+        :mod:`ga.polish.tighten`): the polished answer broke a limit on the 1 ms check, this one passes.
     """
 
     x: np.ndarray
@@ -62,6 +65,7 @@ class GAResult:
     polish: Any = None
     line_polish: Any = None
     from_line: bool = False
+    tightened: bool = False
     trajectory: r2opt.Trajectory = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -100,6 +104,7 @@ class GABatch:
     polish: list | None = None
     line_polish: list | None = None  # the polish from the joint line (``line_start``)
     from_line: np.ndarray | None = None  # (P,) bool: the answer is the joint line's polish
+    tightened: np.ndarray | None = None  # (P,) bool: the answer is the feasibility pass's re-polish
 
     @property
     def f(self) -> np.ndarray:
@@ -131,6 +136,7 @@ class GABatch:
             polish=None if self.polish is None else self.polish[i],
             line_polish=None if self.line_polish is None else self.line_polish[i],
             from_line=False if self.from_line is None else bool(self.from_line[i]),
+            tightened=False if self.tightened is None else bool(self.tightened[i]),
         )
 
     def __iter__(self) -> Iterator[GAResult]:

@@ -92,6 +92,11 @@ class GASettings:
         The polish's solver, a name of :data:`ga.polish.POLISHERS`: the compiled barrier method
         (:mod:`ga.polish.barrier`, the default, a few ms) or IPOPT through CasADi (:mod:`ga.polish.ipopt`, ~40 ms);
         both reach the same f in the median.
+    tighten_rounds : int
+        With the polish (barrier polisher), rounds R of the feasibility pass (:mod:`ga.polish.tighten`): an
+        answer whose motion breaks a torque limit or the joint range on the 1 ms dense check is re-polished on
+        limits tightened by what the check found, at most R times, and replaced by the first re-polished string
+        that passes. 0 (the default) skips it.
     backend : "fast" | "reference"
         The compiled path (numba) or the numpy reference; both implement the same algorithm on the
         same random streams.
@@ -111,6 +116,7 @@ class GASettings:
     backend: str = "fast"
     polisher: str = DEFAULT_POLISHER
     line_start: bool = False
+    tighten_rounds: int = 0
 
     def __post_init__(self) -> None:
         if not (_is_int(self.population) and self.population >= 2):
@@ -154,6 +160,13 @@ class GASettings:
                 f"dt_bounds {self.dt_bounds!r} fix Δt: the {self.polisher} polish needs lo < hi "
                 f"(use {fixed_ok} or polish=False)"
             )
+        if not (_is_int(self.tighten_rounds) and self.tighten_rounds >= 0):
+            raise ValueError(f"tighten_rounds must be an integer >= 0, got {self.tighten_rounds!r}")
+        if self.polish and self.tighten_rounds and self.polisher != "barrier":
+            raise ValueError(
+                f"tighten_rounds={self.tighten_rounds} needs polisher='barrier' (the feasibility pass re-polishes "
+                f"with the barrier method), got polisher={self.polisher!r}; set tighten_rounds=0"
+            )
         if self.backend not in BACKENDS:
             raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
 
@@ -176,7 +189,9 @@ class GASettings:
         ``studies/bench_build.py`` → ``polish_cost.csv``) at a third of the GA's time, which is
         what lets the default 256-cell build fit in 4 minutes. Without the polish the paper's count
         is kept (``default(polish=False)`` runs 300 generations). With the polish, the polish also
-        starts from the straight joint line (``line_start``) and the better answer is kept.
+        starts from the straight joint line (``line_start``) and the better answer is kept. The feasibility
+        pass is not part of the defaults (``default(tighten_rounds=3)`` adds it; it costs about half a default
+        build more, docs/store.md).
         """
         kw.setdefault("torque_term", "dense")
         kw.setdefault("polish", True)

@@ -13,7 +13,7 @@ import r2opt
 from . import streams as S
 from .fast import evolve_fast
 from .lines import line_starts
-from .polish import get_polisher, polisher_settings
+from .polish import get_polisher, polisher_settings, tighten
 from .reference import evolve_reference
 from .result import GABatch, GAResult
 from .settings import GASettings
@@ -134,6 +134,7 @@ def solve_many(
     before = r2opt.evaluate_strings(x_ga, qs, qg, arm, spec)
     x, after, pol, line_pol = x_ga, before, None, None
     from_line = np.zeros(P, dtype=bool)
+    tightened = np.zeros(P, dtype=bool)
     if settings.polish and P:
         polisher = get_polisher(arm, spec, dt_bounds=settings.dt_bounds, settings=polisher_settings(settings.polisher))
         pol = list(polisher.polish_many(x_ga, qs, qg))
@@ -152,6 +153,12 @@ def solve_many(
             if from_line.any():
                 x = np.where(from_line[:, None], x_line, x)
                 after = r2opt.evaluate_strings(x, qs, qg, arm, spec)
+        if settings.tighten_rounds:
+            tight = tighten(polisher, x, qs, qg, settings.tighten_rounds)
+            tightened = tight.changed
+            if tightened.any():
+                x = tight.x
+                after = r2opt.evaluate_strings(x, qs, qg, arm, spec)
     wall = time.perf_counter() - t0
     return GABatch(
         x=x,
@@ -169,4 +176,5 @@ def solve_many(
         polish=pol,
         line_polish=line_pol,
         from_line=from_line,
+        tightened=tightened,
     )

@@ -29,9 +29,12 @@ from .arm import Arm
 from .dense import FEASIBILITY_TOL, RANGE_SLACK, DenseFigures
 from .kernel_ops import eval_piece, sincos, torque
 from .kernel_params import PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX, arm_params
+from .spline import clamped_coefficients
 from .trajectory import DEFAULT_DENSE_DT, Trajectory
 
-__all__ = ["dense_figures_fast", "min_time_scale", "piece_bounds", "torques", "torque_bound", "FIG_ROWS"]
+__all__ = [
+    "dense_figures_fast", "min_time_scale", "piece_bounds", "torques", "torque_bound", "string_peaks", "FIG_ROWS",
+]  # fmt: skip
 
 #: entries of the compiled scan's output vector, in order
 FIG_ROWS = (
@@ -234,6 +237,44 @@ def _scan(x, c, prm, dt, k, want_bound, margin, res):
     res[9] = range_ok
     res[10] = u
     return N
+
+
+@nb.njit(cache=True, error_model="numpy")
+def string_peaks(x, q_start, q_goal, prm, dt):
+    r"""Per interval of a GA string's motion, its dense peaks: an array (n, 4) of [ρ1, ρ2, max |q1|, max |q2|].
+
+    The motion is r2opt's rule for a string (:func:`r2opt.string_trajectory`): the clamped cubic spline
+    through q^0 = ``q_start``, q^1 … q^m, q^{m+1} = ``q_goal`` at t_j = j Δt, n = m + 1 intervals. Row j
+    holds, over the points of :func:`r2opt.dense_figures_fast` (the 1 ms grid and the knots) inside
+    interval j (its end included), the peak ratios ρ_i = max |τ_i(t)| / τ_i,max and the joints' largest
+    |q_i|; ``prm``: :func:`r2opt.kernel_params.arm_params`.
+    """
+    m = (x.shape[0] - 1) // 2
+    K = m + 2
+    t = np.empty(K)
+    Q = np.empty((K, 2))
+    for j in range(K):
+        t[j] = j * x[0]
+    Q[0, 0], Q[0, 1] = q_start[0], q_start[1]
+    Q[K - 1, 0], Q[K - 1, 1] = q_goal[0], q_goal[1]
+    for j in range(1, K - 1):
+        Q[j, 0] = x[2 * j - 1]
+        Q[j, 1] = x[2 * j]
+    c = np.empty((4, K - 1, 2))
+    clamped_coefficients(t, Q, c)
+    _, V, piece = _points(t, c, dt, 1.0)
+    tau, _ = torques(prm, V, False)
+    out = np.zeros((K - 1, 4))
+    for i in range(V.shape[1]):
+        j = piece[i]
+        out[j, 0] = max(out[j, 0], abs(tau[0, i]) / prm[PRM_TAU1_MAX])
+        out[j, 1] = max(out[j, 1], abs(tau[1, i]) / prm[PRM_TAU2_MAX])
+        out[j, 2] = max(out[j, 2], abs(V[0, i]))
+        out[j, 3] = max(out[j, 3], abs(V[1, i]))
+        if j > 0 and i > 0 and piece[i - 1] == j - 1:  # a knot ends the interval before it too
+            out[j - 1, 0] = max(out[j - 1, 0], abs(tau[0, i]) / prm[PRM_TAU1_MAX])
+            out[j - 1, 1] = max(out[j - 1, 1], abs(tau[1, i]) / prm[PRM_TAU2_MAX])
+    return out
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")

@@ -8,7 +8,10 @@ core): the paper's GA (``GASettings.paper()``) with ``BuildSettings.plain()`` â€
 ``BuildSettings()`` â€” what ``r2opt build --cells 256 --criterion time`` builds. It writes
 ``build_full.csv``: per build wall time, CPU time (this process and its workers), pairs per second,
 peak resident memory of this process and of the largest worker, the store's node count and
-feasibility rates. ``quick`` builds 16 cells with few generations instead (seconds).
+feasibility rates (the stored answers dense-feasible as stored, after ``answer_scale``, and as the solver
+answered them, ``answer_scale`` = 1), and the median stored T. A third build adds the GA's feasibility pass
+(``GASettings.default(tighten_rounds=3)``, :mod:`ga.polish.tighten`) to the defaults. ``quick`` builds
+16 cells with few generations instead (seconds).
 
 What a default build costs per pair, and what fewer GA generations and each polisher give in
 quality, is :func:`polish_cost` (``polish_cost.csv``): on seeded random pairs of the 256-cell
@@ -25,6 +28,7 @@ import resource
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 __all__ = ["run", "measure_build", "polish_cost"]
@@ -58,6 +62,8 @@ def measure_build(n_cells: int, criterion: str, ga_settings, build_settings, wor
         "unpruned_nodes": int(st.tries.stats["unpruned_nodes"]),
         "ga_feasible_rate": float(st.table["feasible"][moving].mean()),
         "smooth_feasible_rate": float(st.table["smooth_feasible"][moving].mean()),
+        "unscaled_feasible_rate": float((st.table["feasible"] & (st.table["answer_scale"] == 1.0))[moving].mean()),
+        "median_T": float(np.median(st.table["T"][moving])),
         "ga_settings": repr(dataclasses.asdict(ga_settings)),
         "build_settings": repr(build_settings.to_dict()),
     }
@@ -137,10 +143,13 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
          BuildSettings.plain()),
         ("defaults (dense term, barrier polish), full grid",
          GASettings.default(generations=10) if quick else GASettings.default(), BuildSettings()),
+        ("defaults + feasibility pass (tighten_rounds=3), full grid",
+         GASettings.default(generations=10, tighten_rounds=3) if quick else GASettings.default(tighten_rounds=3),
+         BuildSettings()),
     ]  # fmt: skip
     rows, out = [], []
     metrics = ("pairs", "wall_s", "cpu_s", "pairs_per_s", "peak_rss_mb_main", "peak_rss_mb_worker",
-               "ga_feasible_rate", "smooth_feasible_rate")  # fmt: skip
+               "ga_feasible_rate", "smooth_feasible_rate", "unscaled_feasible_rate", "median_T")  # fmt: skip
     for k, (variant, ga, bs) in enumerate(builds):
         row = {"variant": variant, **measure_build(n_cells, "time", ga, bs, workers)}
         rows.append(row)

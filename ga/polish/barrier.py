@@ -133,5 +133,44 @@ class BarrierPolisher(PolisherBase):
         )
         return STATUS[int(code)], int(iterations), out, float(objective)
 
+    @property
+    def torque_samples(self) -> int:
+        """K, the torque samples of f_ot (rows of :meth:`solve_within`'s ``torque_limits``): n(S + 1) + 1
+        for the dense term (interval j's points j(S + 1) … (j + 1)(S + 1)), m for the paper's."""
+        n, S = self.spec.n, self.spec.points_per_interval
+        return n * (S + 1) + 1 if self.spec.torque_term == "dense" else self.spec.m
+
+    def solve_within(
+        self,
+        x: np.ndarray,
+        q_start: np.ndarray,
+        q_goal: np.ndarray,
+        torque_limits: np.ndarray,
+        box: tuple[np.ndarray, np.ndarray],
+    ) -> tuple[str, int, np.ndarray | None]:
+        r"""The solver on a tightened string problem: (status, iterations, answer or None).
+
+        The same f with the limit L of every torque sample given, ``torque_limits`` (K, 2) in Nm
+        (:attr:`torque_samples`; the untightened problem has τ_i,max in every row), and the string's
+        box ``box`` = (lo, hi) (1 + 2m,) inside :attr:`box`; the start is clipped into it. No scoring
+        and no "never worse" rule: :func:`ga.polish.tighten` decides what to keep.
+        """
+        x, p = self._check(x, q_start, q_goal)
+        d = self._data
+        L = np.asarray(torque_limits, dtype=float)
+        if L.shape != (self.torque_samples, 2):
+            raise ValueError(f"torque_limits must have shape ({self.torque_samples}, 2), got {L.shape}")
+        lim = d.lim.copy()
+        lim[: 2 * self.torque_samples] = L.reshape(-1)
+        lo = np.maximum(np.asarray(box[0], dtype=float), self._x_lo)
+        hi = np.minimum(np.asarray(box[1], dtype=float), self._x_hi)
+        x = np.clip(x, lo, hi)
+        out = np.empty_like(x)
+        code, iterations, _ = barrier_solve(
+            x, p[:2].copy(), p[2:].copy(), lo, hi, d.prm, d.amom, d.coef, d.W0, d.W1, d.W2, d.w, lim, self._opt, out
+        )
+        ok = bool(np.isfinite(out).all()) and int(code) in (0, 1)
+        return STATUS[int(code)], int(iterations), (np.clip(out, lo, hi) if ok else None)
+
     def __repr__(self) -> str:
         return f"BarrierPolisher({self.arm!r}, {self.spec!r}, dt_bounds={self.dt_bounds}, settings={self.settings!r})"
