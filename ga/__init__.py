@@ -10,7 +10,7 @@ default (:mod:`ga.polish.barrier`); ``GASettings(polisher="ipopt")`` uses IPOPT 
 
 from .lines import LINE_DTS, joint_line, line_starts
 from .result import GABatch, GAResult
-from .settings import PAPER_WEIGHTS, CriterionWeights, GASettings
+from .settings import PAPER_WEIGHTS, TIGHTEN_ROUNDS, CriterionWeights, GASettings
 from .solver import solve, solve_many
 
 __all__ = [
@@ -19,6 +19,7 @@ __all__ = [
     "GASettings",
     "CriterionWeights",
     "PAPER_WEIGHTS",
+    "TIGHTEN_ROUNDS",
     "solve",
     "solve_many",
     "joint_line",

@@ -65,8 +65,9 @@ __all__ = [
 
 #: the version of the build algorithm: part of a build's identity (the journal's and the cache key), so that
 #: a journal or a cached store made by another version of the build is refused or rebuilt, never reused.
-#: Raise it with every change of the build that changes a record of the same settings and seed.
-BUILD_VERSION = 1
+#: Raise it with every change of the build that changes a record of the same settings and seed (the GA's and the
+#: polish's constants included, such as those of the feasibility pass, ga.polish.tighten). 2: the feasibility pass.
+BUILD_VERSION = 2
 
 log = logging.getLogger(__name__)
 

@@ -9,8 +9,8 @@ core): the paper's GA (``GASettings.paper()``) with ``BuildSettings.plain()`` â€
 ``build_full.csv``: per build wall time, CPU time (this process and its workers), pairs per second,
 peak resident memory of this process and of the largest worker, the store's node count and
 feasibility rates (the stored answers dense-feasible as stored, after ``answer_scale``, and as the solver
-answered them, ``answer_scale`` = 1), and the median stored T. A third build adds the GA's feasibility pass
-(``GASettings.default(tighten_rounds=3)``, :mod:`ga.polish.tighten`) to the defaults. ``quick`` builds
+answered them, ``answer_scale`` = 1), and the median stored T. A third build runs the defaults without the GA's
+feasibility pass (``GASettings.default(tighten_rounds=0)``, :mod:`ga.polish.tighten`), what it costs and gives. ``quick`` builds
 16 cells with few generations instead (seconds).
 
 What a default build costs per pair, and what fewer GA generations and each polisher give in
@@ -143,8 +143,8 @@ def run(out_dir: Path, quick: bool = False, progress=None) -> pd.DataFrame:
          BuildSettings.plain()),
         ("defaults (dense term, barrier polish), full grid",
          GASettings.default(generations=10) if quick else GASettings.default(), BuildSettings()),
-        ("defaults + feasibility pass (tighten_rounds=3), full grid",
-         GASettings.default(generations=10, tighten_rounds=3) if quick else GASettings.default(tighten_rounds=3),
+        ("defaults without the feasibility pass (tighten_rounds=0), full grid",
+         GASettings.default(generations=10, tighten_rounds=0) if quick else GASettings.default(tighten_rounds=0),
          BuildSettings()),
     ]  # fmt: skip
     rows, out = [], []

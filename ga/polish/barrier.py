@@ -147,13 +147,15 @@ class BarrierPolisher(PolisherBase):
         q_goal: np.ndarray,
         torque_limits: np.ndarray,
         box: tuple[np.ndarray, np.ndarray],
+        settings: BarrierSettings | None = None,
     ) -> tuple[str, int, np.ndarray | None]:
         r"""The solver on a tightened string problem: (status, iterations, answer or None).
 
         The same f with the limit L of every torque sample given, ``torque_limits`` (K, 2) in Nm
         (:attr:`torque_samples`; the untightened problem has τ_i,max in every row), and the string's
-        box ``box`` = (lo, hi) (1 + 2m,) inside :attr:`box`; the start is clipped into it. No scoring
-        and no "never worse" rule: :func:`ga.polish.tighten` decides what to keep.
+        box ``box`` = (lo, hi) (1 + 2m,) inside :attr:`box`; the start is clipped into it. ``settings``
+        replaces the polisher's own for this solve. No scoring and no "never worse" rule:
+        :func:`ga.polish.tighten` decides what to keep.
         """
         x, p = self._check(x, q_start, q_goal)
         d = self._data
@@ -166,8 +168,9 @@ class BarrierPolisher(PolisherBase):
         hi = np.minimum(np.asarray(box[1], dtype=float), self._x_hi)
         x = np.clip(x, lo, hi)
         out = np.empty_like(x)
+        opt = self._opt if settings is None else settings.array()
         code, iterations, _ = barrier_solve(
-            x, p[:2].copy(), p[2:].copy(), lo, hi, d.prm, d.amom, d.coef, d.W0, d.W1, d.W2, d.w, lim, self._opt, out
+            x, p[:2].copy(), p[2:].copy(), lo, hi, d.prm, d.amom, d.coef, d.W0, d.W1, d.W2, d.w, lim, opt, out
         )
         ok = bool(np.isfinite(out).all()) and int(code) in (0, 1)
         return STATUS[int(code)], int(iterations), (np.clip(out, lo, hi) if ok else None)

@@ -34,10 +34,15 @@ from r2opt.dense_fast import string_peaks
 from r2opt.kernel_params import arm_params
 from r2opt.trajectory import DEFAULT_DENSE_DT
 
-from .barrier import BarrierPolisher
+from .barrier import BarrierPolisher, BarrierSettings
 
-__all__ = ["TightenResult", "tighten", "TIGHTEN_MARGIN"]
+__all__ = ["TightenResult", "tighten", "TIGHTEN_MARGIN", "REPOLISH"]
 
+#: the re-polishes' settings: each starts next to its optimum, so at a small barrier parameter and push, and
+#: stops after 25 iterations: what it reaches by then mostly passes, where a solve to convergence rides the
+#: tightened limits again (64-cell default store, 3 rounds: 92.4 % pass with full solves from μ = 0.1,
+#: 96.5 % with 40-iteration solves from μ = 10⁻⁴) and costs more
+REPOLISH = BarrierSettings(mu_init=1e-4, bound_push=1e-4, max_iter=25)
 #: what the pass leaves between the dense peaks and the limits (ratio), and between |q| and π (rad)
 TIGHTEN_MARGIN = 2e-3
 
@@ -53,7 +58,7 @@ class TightenResult:
     passed : array (P,) of bool
         Whether ``x[i]``'s motion passes the dense check (peaks ≤ 1 − margin, joints within π − margin).
     changed : array (P,) of bool
-        Whether ``x[i]`` is a re-polished string (it did not pass as given, and passes now).
+        Whether ``x[i]`` is a re-polished string (it did not pass as given; the re-polished one passes).
     rounds : array (P,) of int
         Re-polishes run on string i (0 when it passed as given).
     """
@@ -77,11 +82,13 @@ def tighten(
     *,
     dt: float = DEFAULT_DENSE_DT,
     margin: float = TIGHTEN_MARGIN,
+    settings: BarrierSettings | None = None,
 ) -> TightenResult:
     """The feasibility pass (module docstring) on strings ``X`` (P, 1 + 2m) of the problems q_start → q_goal (P, 2).
 
     ``polisher`` solves the tightened problems (its arm, spec and Δt bounds are the string problem's;
-    the dense torque term); ``rounds`` R ≥ 0 re-polishes at most per string; ``dt`` the dense check's step [s].
+    the dense torque term); ``rounds`` R ≥ 0 re-polishes at most per string; ``dt`` the dense check's step [s];
+    ``settings`` those of the re-polishes (None: :data:`REPOLISH`).
     """
     if not isinstance(polisher, BarrierPolisher):
         raise ValueError(f"the feasibility pass needs the barrier polisher, got {type(polisher).__name__}")
@@ -93,6 +100,7 @@ def tighten(
     P = X.shape[0]
     qs = np.ascontiguousarray(np.broadcast_to(np.asarray(q_start, dtype=float), (P, 2)))
     qg = np.ascontiguousarray(np.broadcast_to(np.asarray(q_goal, dtype=float), (P, 2)))
+    settings = REPOLISH if settings is None else settings
     prm = arm_params(polisher.arm)
     tau_max = np.asarray(polisher.arm.tau_max, dtype=float)
     n, S, m = polisher.spec.n, polisher.spec.points_per_interval, polisher.spec.m
@@ -132,7 +140,7 @@ def tighten(
                                     hi[e] = min(hi[e], x[e] - over_q)
                                 else:
                                     lo[e] = max(lo[e], x[e] + over_q)
-            _, _, x_new = polisher.solve_within(x, qs[i], qg[i], L, (lo, np.maximum(hi, lo)))
+            _, _, x_new = polisher.solve_within(x, qs[i], qg[i], L, (lo, np.maximum(hi, lo)), settings)
             used[i] = r + 1
             if x_new is None:
                 break

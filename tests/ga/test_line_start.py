@@ -45,8 +45,9 @@ def test_joint_line_is_the_one_rule_of_the_line_and_of_the_multistart():
 @pytest.mark.parametrize("criterion", ["time", "energy"])
 def test_the_answer_is_the_better_polish_and_never_worse_than_without(criterion):
     seeds = [5, 6, 7, 8]
-    with_line = solve_many(QS, QG, criterion, GASettings.default(**SMALL), seeds, ARM)
-    without = solve_many(QS, QG, criterion, GASettings.default(line_start=False, **SMALL), seeds, ARM)
+    # without the feasibility pass, which re-polishes the chosen answer (tests/ga/test_tighten.py)
+    with_line = solve_many(QS, QG, criterion, GASettings.default(tighten_rounds=0, **SMALL), seeds, ARM)
+    without = solve_many(QS, QG, criterion, GASettings.default(line_start=False, tighten_rounds=0, **SMALL), seeds, ARM)
     # the GA itself is untouched: same strings before the polish, same polish of them
     np.testing.assert_array_equal(with_line.breakdown_before_polish.f, without.breakdown_before_polish.f)
     assert np.all(with_line.breakdown.f <= without.breakdown.f)
@@ -76,17 +77,22 @@ def test_solve_equals_solve_many_with_the_line_start(criterion):
 
 
 def test_the_default_ga_comes_close_to_the_collocation_minimum_time_on_the_paper_query():
-    """Measured: T = 1.196 s against the collocation's 1.108 s (+8 %); without the line start 2.29 s (+107 %)."""
+    """Measured: T = 1.208 s against the collocation's 1.108 s (+9 %), dense-feasible; without the line start 2.29 s
+    (+107 %); without the feasibility pass 1.196 s, breaking joint 2's limit by 1.5 % between the samples."""
     from baselines import collocate
 
     r = solve((-1.0, -0.2), (1.4, 1.4), "time", GASettings.default(), seed=0, arm=ARM)
     best = collocate((-1.0, -0.2), (1.4, 1.4), "time").objective
     assert r.from_line
-    assert r.breakdown.T == pytest.approx(1.19594418, rel=1e-6)
+    assert r.breakdown.T == pytest.approx(1.20816137, rel=1e-6)
     assert r.breakdown.T <= 1.10 * best
-    # f_ot samples 3 points an interval: between them the dense check sees 1.0147 on joint 2 (the store slows such
-    # answers for feasibility; the GA's are reported as they are)
-    assert r2opt.dense_figures(r.trajectory, ARM).peak_ratio == pytest.approx(1.0147, abs=1e-4)
+    # f_ot samples 3 points an interval: between them the polished answer breaks joint 2's limit by 1.47 %; the
+    # feasibility pass re-polished it on tightened limits, and it passes the 1 ms check
+    assert r.tightened
+    assert r2opt.dense_figures(r.trajectory, ARM).peak_ratio <= 1.0
+    loose = solve((-1.0, -0.2), (1.4, 1.4), "time", GASettings.default(tighten_rounds=0), seed=0, arm=ARM)
+    assert loose.breakdown.T == pytest.approx(1.19594418, rel=1e-6)
+    assert r2opt.dense_figures(loose.trajectory, ARM).peak_ratio == pytest.approx(1.0147, abs=1e-4)
 
 
 def test_line_start_settings():
