@@ -37,8 +37,8 @@ class CriterionWeights:
 #: β of the paper preset (:meth:`GASettings.paper`), written out so that the published plain GA does not move
 #: when r2opt's own defaults (:meth:`r2opt.Weights.default`) do. The paper gives no β; these are the values
 #: the golden file (tests/ga/golden.json) was computed with.
-#: rounds of the feasibility pass in :meth:`GASettings.default` (the 64-cell default minimum-time store: 99.75 % of
-#: the stored answers pass the 1 ms check after at most 8 rounds, 98.95 % after 5, 4.6 % without the pass)
+#: rounds of the feasibility pass in :meth:`GASettings.default` (the full 256-cell default minimum-time store: 99.84 %
+#: of the stored answers pass the 1 ms check as the GA answers them, 5.7 % without the pass; docs/polish.md)
 TIGHTEN_ROUNDS = 8
 
 PAPER_WEIGHTS = CriterionWeights(

@@ -40,8 +40,7 @@ __all__ = ["TightenResult", "tighten", "TIGHTEN_MARGIN", "REPOLISH"]
 
 #: the re-polishes' settings: each starts next to its optimum, so at a small barrier parameter and push, and
 #: stops after 25 iterations: what it reaches by then mostly passes, where a solve to convergence rides the
-#: tightened limits again (64-cell default store, 3 rounds: 92.4 % pass with full solves from μ = 0.1,
-#: 96.5 % with 40-iteration solves from μ = 10⁻⁴) and costs more
+#: tightened limits again and costs more (CHANGELOG.md)
 REPOLISH = BarrierSettings(mu_init=1e-4, bound_push=1e-4, max_iter=25)
 #: what the pass leaves between the dense peaks and the limits (ratio), and between |q| and π (rad)
 TIGHTEN_MARGIN = 2e-3
