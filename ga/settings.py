@@ -166,6 +166,11 @@ class GASettings:
             )
         if not (_is_int(self.tighten_rounds) and self.tighten_rounds >= 0):
             raise ValueError(f"tighten_rounds must be an integer >= 0, got {self.tighten_rounds!r}")
+        if self.polish and self.tighten_rounds and self.torque_term != "dense":
+            raise ValueError(
+                f"tighten_rounds={self.tighten_rounds} tightens the dense torque term's samples: it needs "
+                f"torque_term='dense', got {self.torque_term!r}; set tighten_rounds=0"
+            )
         if self.polish and self.tighten_rounds and self.polisher != "barrier":
             raise ValueError(
                 f"tighten_rounds={self.tighten_rounds} needs polisher='barrier' (the feasibility pass re-polishes "
@@ -201,10 +206,8 @@ class GASettings:
         kw.setdefault("polish", True)
         kw.setdefault("generations", 100 if kw["polish"] else 300)
         kw.setdefault("line_start", kw["polish"])
-        kw.setdefault(
-            "tighten_rounds",
-            TIGHTEN_ROUNDS if kw["polish"] and kw.get("polisher", DEFAULT_POLISHER) == "barrier" else 0,
-        )
+        passable = kw["polish"] and kw.get("polisher", DEFAULT_POLISHER) == "barrier" and kw["torque_term"] == "dense"
+        kw.setdefault("tighten_rounds", TIGHTEN_ROUNDS if passable else 0)
         return cls(**kw)
 
     def spec(self, criterion: str) -> r2opt.FitnessSpec:

@@ -121,6 +121,9 @@ def test_bad_settings_and_arguments_are_clear_errors(polished):
     with pytest.raises(ValueError, match="needs polisher='barrier'"):
         GASettings.default(polisher="ipopt", tighten_rounds=2)
     assert GASettings.default(polisher="ipopt").tighten_rounds == 0
+    with pytest.raises(ValueError, match="needs torque_term='dense'"):
+        GASettings.default(torque_term="paper", tighten_rounds=2)
+    assert GASettings.default(torque_term="paper").tighten_rounds == 0
     assert (
         GASettings.default().tighten_rounds == TIGHTEN_ROUNDS and GASettings.default(polish=False).tighten_rounds == 0
     )
