@@ -43,7 +43,7 @@ METHOD_LABELS: dict[str, str] = {
     "tree-smoothed/plain": "tree, smoothed, plain store",
     "tree-paper/default": "tree, paper's reconstruction, default store",
     "tree-paper/plain": "tree, paper's reconstruction, plain store",
-    "ga/default": "GA, default (dense term, 100 generations, polish from two starts)",
+    "ga/default": "GA, default (dense term, 100 generations, polish from two starts, feasibility pass)",
     "ga-nopolish/default": "GA, default without the polish",
     "ga/plain": "GA, plain (the paper's)",
     "collocation-cold": "collocation from its cold guess",

@@ -34,7 +34,7 @@ def test_headline_table_takes_medians_over_the_grids_in_the_documented_order():
     # tree rows first (METHOD_LABELS order), an unlisted method last under its own name
     assert lines[2].startswith("| tree, smoothed, default store (`tree-smoothed/default`) | +300 % | 100 % | – | – |")
     assert lines[3] == (
-        "| GA, default (dense term, 100 generations, polish from two starts) (`ga/default`) "
+        "| GA, default (dense term, 100 generations, polish from two starts, feasibility pass) (`ga/default`) "
         "| +20.0 % | 0 % | +2.7 % | 100 % |"
     )
     assert lines[4] == "| my-method (`my-method`) | +70.0 % | 50 % | – | – |"
