@@ -34,13 +34,13 @@ class CriterionWeights:
         return getattr(self, criterion)
 
 
-#: β of the paper preset (:meth:`GASettings.paper`), written out so that the published plain GA does not move
-#: when r2opt's own defaults (:meth:`r2opt.Weights.default`) do. The paper gives no β; these are the values
-#: the golden file (tests/ga/golden.json) was computed with.
 #: rounds of the feasibility pass in :meth:`GASettings.default` (the full 256-cell default minimum-time store: 99.84 %
 #: of the stored answers pass the 1 ms check as the GA answers them, 5.7 % without the pass; docs/polish.md)
 TIGHTEN_ROUNDS = 8
 
+#: β of the paper preset (:meth:`GASettings.paper`), written out so that the published plain GA does not move
+#: when r2opt's own defaults (:meth:`r2opt.Weights.default`) do. The paper gives no β; these are the values
+#: the golden file (tests/ga/golden.json) was computed with.
 PAPER_WEIGHTS = CriterionWeights(
     time=r2opt.Weights(mc=1.0, qd=1e-5, qdd=1e-7, pd=1e-3, pdd=1e-3, ot=10.0),
     energy=r2opt.Weights(mc=1.0, qd=10.0, qdd=1e-5, pd=10.0, pdd=1e-2, ot=100.0),
@@ -199,7 +199,7 @@ class GASettings:
         what lets the default 256-cell build fit in 4 minutes. Without the polish the paper's count
         is kept (``default(polish=False)`` runs 300 generations). With the polish, the polish also
         starts from the straight joint line (``line_start``) and the better answer is kept, and with the
-        barrier polisher the feasibility pass (``tighten_rounds`` = 8) re-polishes an answer that breaks a
+        barrier polisher the feasibility pass (``tighten_rounds`` = :data:`TIGHTEN_ROUNDS`) re-polishes an answer that breaks a
         limit between the dense term's samples until it passes the 1 ms check.
         """
         kw.setdefault("torque_term", "dense")

@@ -9,9 +9,9 @@ core): the paper's GA (``GASettings.paper()``) with ``BuildSettings.plain()`` â€
 ``build_full.csv``: per build wall time, CPU time (this process and its workers), pairs per second,
 peak resident memory of this process and of the largest worker, the store's node count and
 feasibility rates (the stored answers dense-feasible as stored, after ``answer_scale``, and as the solver
-answered them, ``answer_scale`` = 1), and the median stored T. A third build runs the defaults without the GA's
-feasibility pass (``GASettings.default(tighten_rounds=0)``, :mod:`ga.polish.tighten`), what it costs and gives. ``quick`` builds
-16 cells with few generations instead (seconds).
+answered them, ``answer_scale`` = 1), and the median stored T. A third build runs the defaults without the
+GA's feasibility pass (``GASettings.default(tighten_rounds=0)``, :mod:`ga.polish.tighten`): what the pass costs
+and gives. ``quick`` builds 16 cells with few generations instead (seconds).
 
 What a default build costs per pair, and what fewer GA generations and each polisher give in
 quality, is :func:`polish_cost` (``polish_cost.csv``): on seeded random pairs of the 256-cell

@@ -7,7 +7,8 @@ Two solvers behind one interface (:class:`PolisherBase`), registered by name in 
 * ``"ipopt"`` — :class:`Polisher` (:mod:`ga.polish.ipopt`), IPOPT through CasADi ``nlpsol``.
 
 The result type is :class:`PolishResult` (:mod:`ga.polish.result`); the multistart polish is
-:mod:`ga.polish.starts`; the feasibility pass is :mod:`ga.polish.tighten`; the joint-line starts it shares with the GA are :mod:`ga.lines`.
+:mod:`ga.polish.starts`; the feasibility pass is :mod:`ga.polish.tighten`; the joint-line starts it shares
+with the GA are :mod:`ga.lines`.
 
 >>> from ga.polish import get_polisher, polisher_settings
 >>> p = get_polisher(settings=polisher_settings("barrier"))

@@ -137,8 +137,7 @@ class BarrierPolisher(PolisherBase):
     def torque_samples(self) -> int:
         """K, the torque samples of f_ot (rows of :meth:`solve_within`'s ``torque_limits``): n(S + 1) + 1
         for the dense term (interval j's points j(S + 1) … (j + 1)(S + 1)), m for the paper's."""
-        n, S = self.spec.n, self.spec.points_per_interval
-        return n * (S + 1) + 1 if self.spec.torque_term == "dense" else self.spec.m
+        return self._data.torque_samples
 
     def solve_within(
         self,

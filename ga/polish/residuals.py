@@ -49,16 +49,18 @@ class ResidualData:
     """Packed constants of :func:`residual_columns` for one (arm, spec).
 
     ``prm`` (:mod:`r2opt.kernel_params`), ``amom``, ``coef`` are :class:`r2opt.kernel.KernelData`'s;
-    ``w`` and ``lim`` (R,) the residuals' weights w_i and limits L_i.
+    ``w`` and ``lim`` (R,) the residuals' weights w_i and limits L_i; ``torque_samples`` K, the torque samples
+    (rows 0 … 2K − 1).
     """
 
-    __slots__ = ("prm", "amom", "coef", "w", "lim", "n_rows", "spec", "W0", "W1", "W2")
+    __slots__ = ("prm", "amom", "coef", "w", "lim", "n_rows", "torque_samples", "spec", "W0", "W1", "W2")
 
     def __init__(self, arm: Arm, spec: FitnessSpec) -> None:
         kd = kernel_data(arm, spec)
         self.prm, self.amom, self.coef, self.spec = kd.prm, kd.amom, kd.coef, spec
         n, S = spec.n, spec.points_per_interval
         K = n * (S + 1) + 1 if spec.torque_term == "dense" else spec.m
+        self.torque_samples = K  # the torque rows come first: 2K of them, joint-interleaved
         w_t = spec.beta[5] / (S + 1) if spec.torque_term == "dense" else spec.beta[5]
         n_e = 2 * n if spec.criterion == "energy" else 0
         self.n_rows = 2 * K + n_e

@@ -10,13 +10,14 @@ afterwards. Per string, rounds r = 1 … R:
 1. check the motion on the dense points, interval by interval (:func:`r2opt.dense_fast.string_peaks`:
    the 1 ms grid and the knots): the peak ratio ρ_ij = max |τ_i| / τ_i,max in interval j and the
    largest |q_i| there;
-2. if every ρ_ij ≤ 1 − μ and every |q_i| ≤ π − μ (μ = ``margin``), stop: the string passes;
+2. if every ρ_ij ≤ 1 and every |q_i| ≤ π, stop: the string passes;
 3. otherwise tighten the problem where it failed and re-polish from the current string
-   (:meth:`ga.polish.BarrierPolisher.solve_within`): for ρ_ij > 1 − μ, the limit of joint i's
-   samples in interval j (its S + 2 samples, both ends included) is lowered by
-   (ρ_ij − 1 + μ) τ_i,max, what lay between them above the limit; for |q_i| > π − μ in interval j, the box
-   of joint i at the interval's free knots is narrowed by the overshoot on its side. The limits
-   elsewhere stay τ_i,max: the samples that were not the trouble keep riding them.
+   (:meth:`ga.polish.BarrierPolisher.solve_within`): for ρ_ij > 1, the limit of joint i's samples in
+   interval j (its S + 2 samples, both ends included) is lowered by (ρ_ij − 1 + μ) τ_i,max (μ =
+   ``margin``), what lay between them above the limit and a little more; for |q_i| > π in interval j,
+   the bound of joint i at the interval's free knots is set μ + (|q_i| − π) inside the knot's value, on
+   the side of the overshoot. The limits elsewhere stay τ_i,max: the samples that were not the trouble
+   keep riding them. Each tightening adds to the ones before it.
 
 The answer is the first string that passes; a string that does not pass within R rounds (or whose
 solve fails) keeps the polished string it started from, so the pass never makes an answer worse by
@@ -42,7 +43,7 @@ __all__ = ["TightenResult", "tighten", "TIGHTEN_MARGIN", "REPOLISH"]
 #: stops after 25 iterations: what it reaches by then mostly passes, where a solve to convergence rides the
 #: tightened limits again and costs more (CHANGELOG.md)
 REPOLISH = BarrierSettings(mu_init=1e-4, bound_push=1e-4, max_iter=25)
-#: what the pass leaves between the dense peaks and the limits (ratio), and between |q| and π (rad)
+#: μ, what the pass tightens beyond the overshoot it found (a ratio of τ_max for the torque, rad for the range)
 TIGHTEN_MARGIN = 2e-3
 
 
@@ -55,7 +56,7 @@ class TightenResult:
     x : array (P, 1 + 2m)
         The strings: each re-polished one that passes, else the string given.
     passed : array (P,) of bool
-        Whether ``x[i]``'s motion passes the dense check (peaks ≤ 1 − margin, joints within π − margin).
+        Whether ``x[i]``'s motion passes the dense check (every peak ratio ≤ 1, every |q| ≤ π).
     changed : array (P,) of bool
         Whether ``x[i]`` is a re-polished string (it did not pass as given; the re-polished one passes).
     rounds : array (P,) of int

@@ -64,7 +64,10 @@ def test_the_pass_makes_answers_dense_feasible_and_leaves_the_rest_alone(polishe
             assert max(f.peak_ratio1, f.peak_ratio2) <= 1.0 + 1e-9
         if not res.changed[i]:
             np.testing.assert_array_equal(res.x[i], polished[i])  # what does not pass keeps its string
-        assert res.changed[i] == (res.passed[i] and not before[i].feasible) or before[i].feasible
+        passed_as_given = bool((string_peaks(polished[i], QS[i], QG[i], arm_params(ARM), 1e-3)[:, :2] <= 1.0).all()
+                               and before[i].joint_range_ok)  # fmt: skip
+        assert res.changed[i] == (res.passed[i] and not passed_as_given)  # only what failed is re-polished
+        assert res.passed[i] or not res.changed[i]
     lo, hi = _polisher().box
     assert ((res.x >= lo) & (res.x <= hi)).all()
 
