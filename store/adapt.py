@@ -7,16 +7,27 @@ already multiplied by the pair's ``answer_scale``). A query between a start conf
 and a goal configuration q_B (the requested points' inverse kinematics, or configurations given
 as such) is answered in three steps, with no solver and no full dense check:
 
-1. **Seed.** The pair of the points' cells, (s, g). An end whose q1 lies more than π from its
-   cell's representative configuration (a cell crossed by the ±π line of q1: the stored motion ends
-   on the other side of the joint range's end) takes instead the cell of the 3 × 3 block around its
-   own whose configuration lies nearest, so that no adaptation swings q1 through 2π; the other end
-   keeps its cell.
+1. **Seed.** The candidates are the stored pairs (s', g') with s' in the (2r + 1) × (2r + 1) block of
+   cells around the start's cell and g' in the block around the goal's (r = ``neighbours``, 1 by
+   default: up to 81 pairs), leaving out a cell whose representative configuration's q1 lies more
+   than π from its end's (a cell crossed by the ±π line of q1: its stored motion ends on the other
+   side of the joint range's end, and adapting it would swing q1 through 2π). Each candidate is
+   adapted (step 2) and screened by its uniform timing (step 3 at :data:`_SCREEN` + 1 instants per
+   knot interval, no margin for what lies between them): its duration under minimum time, the
+   trapezoid estimate of its E_a under minimum energy. The best ``timed`` candidates are timed in
+   full and the fastest is the answer (under minimum energy, the best screened one): a motion
+   stored for a neighbouring pair often adapts to the requested points better than the points' own
+   pair's (on the compare study's queries the own pair is the best candidate about one time in
+   seven). With r = 0 the seed is the points' own pair; an end whose q1 lies more than π from its
+   cell's takes instead the cell of the 3 × 3 block around its own whose configuration lies
+   nearest, and the other end keeps its cell. That is also the seed when no candidate passes.
 2. **Adapt.** The offsets d_A = q_A − q̄_s and d_B = q_B − q̄_g are blended along the string::
 
-       Q_j = q^j + (1 − λ_j) d_A + λ_j d_B,   λ_j = j / (m + 1),   j = 0 … m + 1,
+       Q_j,i = q^j_i + (1 − λ_j,i) d_A,i + λ_j,i d_B,i,   j = 0 … m + 1,
 
-   so Q_0 = q_A and Q_{m+1} = q_B exactly (the ends are assigned, not computed); interior knots are
+   λ_j,i = Σ_{l ≤ j} |q^l_i − q^{l−1}_i| / Σ_{l ≤ m+1} |q^l_i − q^{l−1}_i|, joint i's share of its own
+   travel along the stored knots (q^0 = q̄_s, q^{m+1} = q̄_g; j / (m + 1) for a joint that does not
+   move), so Q_0 = q_A and Q_{m+1} = q_B exactly (the ends are assigned, not computed); interior knots are
    kept inside [−π, π]. The motion is the clamped cubic spline through Q_j at t_j = j Δt. A pair
    of a cell with itself holds Δt = 0 and q^j = q̄_s: its adaptation is the straight joint line
    from q_A to q_B, at a nominal Δt (1 s under minimum time, the GA's upper bound under minimum
@@ -71,6 +82,7 @@ __all__ = [
     "CURVE_HERMITE",
     "ERR_GRAVITY",
     "HEADER",
+    "NEIGHBOURS",
     "answer_table",
     "adapt_cells",
     "adapt_points",
@@ -91,11 +103,15 @@ _CERT_DT = 0.01
 _CERT_POINTS = 16
 #: rounds of the timed motion's certificate (each slows it down by what its instants ask for)
 _CERT_ROUNDS = 4
+#: r of the (2r + 1) × (2r + 1) blocks of cells whose pairs seed an answer's candidates (``AnswerSettings.neighbours``)
+NEIGHBOURS = 1
+#: a candidate seed is screened at _SCREEN + 1 equally spaced instants of each knot interval, its ends included
+_SCREEN = 2
 #: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
 ERR_GRAVITY = 7
 
 #: fields at the head of an answer array: k, seed start cell, seed goal cell, T, string length
-HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", "order", "path_timed")
+HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", "order", "path_timed", "candidates")
 #: the curve through the knots: the clamped cubic spline, or the shape-preserving Hermite curve
 CURVE_SPLINE = 0
 CURVE_HERMITE = 1
@@ -433,6 +449,7 @@ def time_string(A, x, qa1, qa2, qb1, qb2, speed, points, margin, segments):
         Q[j, 1] = x[2 * j]
     out[1] = -1.0
     out[2] = -1.0
+    out[9] = 1.0
     status = _finish(out, A, x[0], speed, points, margin, segments)
     if status != OK:
         return status, out[:0]
@@ -440,24 +457,12 @@ def time_string(A, x, qa1, qa2, qb1, qb2, speed, points, margin, segments):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments):
-    """(status, row, out) of the query q_A → q_B seeded from the cells s, g (module docstring)."""
-    L = int(A[ARM_PARAMS])
-    m = (L - 1) // 2
-    K = m + 2
-    out = np.zeros(_answer_size(K, segments))
-    s2, g2, row = _seed(I, F, s, g, qa1, qa2, qb1, qb2)
-    if row < 0:
-        return ERR_PAIR, s, out[:0]
-    Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
-    o = _AH + row * L
-    dt = A[o]
-    ps1, ps2 = _cfg(F, s2)
-    pg1, pg2 = _cfg(F, g2)
+def _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w):
+    """Step 2 into ``Q`` (K, 2): the string at ``A[o:]`` (between q̄_s = (ps1, ps2) and q̄_g = (pg1, pg2))
+    with its end offsets blended along it by each joint's share of its own travel (``w``: scratch (K, 2))."""
+    K = Q.shape[0]
     da1, da2 = qa1 - ps1, qa2 - ps2
     db1, db2 = qb1 - pg1, qb2 - pg2
-    # the blend weights: each joint's share of its own travel along the stored knots (module docstring)
-    w = np.empty((K, 2))
     for i in range(2):
         prev = ps1 if i == 0 else ps2
         w[0, i] = 0.0
@@ -477,22 +482,169 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments):
         else:
             Q[j, 0] = min(max(A[o + 2 * j - 1] + (1.0 - w[j, 0]) * da1 + w[j, 0] * db1, -lim), lim)
             Q[j, 1] = min(max(A[o + 2 * j] + (1.0 - w[j, 1]) * da2 + w[j, 1] * db2, -lim), lim)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _screen_value(t, c, prm, speed, margin):
+    r"""A candidate's figure under its uniform timing, from :data:`_SCREEN` + 1 instants per piece (ends included).
+
+    With u the largest value that meets |G_i + (τ_i − G_i) u| ≤ τ_i,max (1 − μ) at the instants, the
+    curve run k = u^(−1/2) times slower: under minimum time its duration T k; under minimum energy
+    (k ≥ 1) the trapezoid estimate of E_a = ∫ Σ_i |τ_{k,i} q̇_{k,i}| dt_k = ∫ Σ_i |(G_i + (τ_i − G_i) u) q̇_i| dt
+    (q̇ and dt scale by 1/k and k, which cancel). +inf where gravity alone breaks a limit.
+    """
+    n = t.shape[0] - 1
+    N = n * (_SCREEN + 1)
+    V = np.empty((6, N))
+    v = np.empty(6)
+    i = 0
+    for j in range(n):
+        h = t[j + 1] - t[j]
+        for r in range(_SCREEN + 1):
+            eval_piece(c, j, h * (r / _SCREEN), v)
+            for k in range(6):
+                V[k, i] = v[k]
+            i += 1
+    tau, G = torques(prm, V, True)
+    lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
+    lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
+    u = np.inf
+    for i in range(N):
+        u = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, u)
+    if u <= 0.0:
+        return np.inf
+    if speed:
+        return t[n] if u == np.inf else t[n] / math.sqrt(u)
+    u = min(u, 1.0)
+    e = 0.0
+    i = 0
+    for j in range(n):
+        d = (t[j + 1] - t[j]) / _SCREEN
+        prev = 0.0
+        for r in range(_SCREEN + 1):
+            p1 = (G[0, i] + (tau[0, i] - G[0, i]) * u) * V[2, i]
+            p = abs(p1) + abs((G[1, i] + (tau[1, i] - G[1, i]) * u) * V[3, i])
+            if r > 0:
+                e += 0.5 * d * (p + prev)
+            prev = p
+            i += 1
+    return e
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _cell_at(cell, side, dx, dy):
+    """The cell ``dx``, ``dy`` cells away from ``cell`` on the grid's axes, −1 outside the grid."""
+    x = cell // side + dx
+    y = cell % side + dy
+    if x < 0 or x >= side or y < 0 or y >= side:
+        return -1
+    return x * side + y
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, segments):
+    """(status, out): steps 2 and 3 from the stored pair (s2, g2) at table row ``row``."""
+    L = int(A[ARM_PARAMS])
+    K = (L - 1) // 2 + 2
+    out = np.zeros(_answer_size(K, segments))
+    Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
+    o = _AH + row * L
+    ps1, ps2 = _cfg(F, s2)
+    pg1, pg2 = _cfg(F, g2)
+    _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, np.empty((K, 2)))
     out[1] = s2
     out[2] = g2
-    status = _finish(out, A, dt, speed, points, margin, segments)
+    out[9] = 1.0
+    return _finish(out, A, A[o], speed, points, margin, segments), out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed):
+    """(status, row, out) of the query q_A → q_B whose points lie in the cells s, g (module docstring)."""
+    L = int(A[ARM_PARAMS])
+    K = (L - 1) // 2 + 2
+    if _row_of(I, s, g) < 0:
+        return ERR_PAIR, s, np.zeros(0)
+    if reach > 0 and not (qa1 == qb1 and qa2 == qb2):
+        side = I[9]
+        t = np.empty(K)
+        c = np.empty((4, K - 1, 2))
+        Q = np.empty((K, 2))
+        w = np.empty((K, 2))
+        best_v = np.full(timed, np.inf)
+        best_s = np.full(timed, -1, dtype=np.int64)
+        best_g = np.full(timed, -1, dtype=np.int64)
+        best_r = np.full(timed, -1, dtype=np.int64)
+        count = 0
+        for dxs in range(-reach, reach + 1):
+            for dys in range(-reach, reach + 1):
+                s2 = _cell_at(s, side, dxs, dys)
+                if s2 < 0:
+                    continue
+                ps1, ps2 = _cfg(F, s2)
+                if abs(qa1 - ps1) > np.pi:  # the stored motion starts across q1's ±π line
+                    continue
+                for dxg in range(-reach, reach + 1):
+                    for dyg in range(-reach, reach + 1):
+                        g2 = _cell_at(g, side, dxg, dyg)
+                        row = _row_of(I, s2, g2)
+                        if row < 0:
+                            continue
+                        pg1, pg2 = _cfg(F, g2)
+                        if abs(qb1 - pg1) > np.pi:
+                            continue
+                        o = _AH + row * L
+                        _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
+                        dt = A[o]
+                        if dt <= 0.0:
+                            dt = 1.0 if speed else A[ARM_PARAMS + 1]
+                        for j in range(K):
+                            t[j] = j * dt
+                        clamped_coefficients(t, Q, c)
+                        if not _range_ok(t, c):
+                            _pchip_coefficients(t, Q, c)
+                        v = _screen_value(t, c, A, speed, margin)
+                        count += 1
+                        if v < best_v[timed - 1]:  # insert; of equal candidates the first screened stays ahead
+                            r = timed - 1
+                            while r > 0 and v < best_v[r - 1]:
+                                best_v[r] = best_v[r - 1]
+                                best_s[r] = best_s[r - 1]
+                                best_g[r] = best_g[r - 1]
+                                best_r[r] = best_r[r - 1]
+                                r -= 1
+                            best_v[r] = v
+                            best_s[r] = s2
+                            best_g[r] = g2
+                            best_r[r] = row
+        best = np.zeros(0)
+        brow = -1
+        for r in range(timed if speed else 1):
+            if best_r[r] < 0:
+                break
+            status, out = _adapt_one(I, F, A, best_s[r], best_g[r], best_r[r], qa1, qa2, qb1, qb2, speed, points,
+                                     margin, segments)  # fmt: skip
+            if status == OK and (brow < 0 or out[3] < best[3]):
+                best = out
+                brow = best_r[r]
+        if brow >= 0:
+            best[9] = count
+            return OK, brow, best
+    s2, g2, row = _seed(I, F, s, g, qa1, qa2, qb1, qb2)
+    status, out = _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, segments)
     if status != OK:
         return status, row, out[:0]
     return OK, row, out
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0):
-    """(status, row or info, answer array) for configurations q_A → q_B seeded from cells s → g."""
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments)
+def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1):
+    """(status, row or info, answer array) for configurations q_A → q_B whose tips lie in cells s → g."""
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0):
+def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0, reach=0, timed=1):
     """(status, row or info, answer array) between points (x0, y0) → (x1, y1) on elbow branches b0, b1.
 
     ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`).
@@ -508,11 +660,11 @@ def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segment
     qb1, qb2 = _ik(l1, l2, x1, y1, b1)
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0):
+def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1):
     """(status, row or info, answer array) between two configurations (checked by the caller: finite, in
     ]−π, π]); their cells are those of their tips."""
     side = I[9]
@@ -524,32 +676,33 @@ def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, seg
     y1 = l1 * math.sin(qb1) + l2 * math.sin(qb1 + qb2)
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed)
 
 
-def substore_goals(grid: Grid, goals: Sequence[np.ndarray]) -> list[int]:
+def substore_goals(grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NEIGHBOURS) -> list[int]:
     """The goal cells a sub-store needs so that its adapted answers to ``goals`` equal a full store's.
 
-    The cells of the goal points, and, for a cell whose points' q1 (elbow branch q2 ≥ 0) lie more
-    than π from its representative configuration's (a cell crossed by q1's ±π line, tested at its
-    corners), its 3 × 3 neighbourhood: the adapted answer may seed from a neighbour there
-    (:mod:`store.adapt`, step 1).
+    The cells of the goal points and the (2r + 1) × (2r + 1) block of cells around each, r =
+    ``neighbours`` (the planner's ``AnswerSettings.neighbours``: its candidates seed from the pairs
+    of those goal cells, :mod:`store.adapt`, step 1), and, for a cell whose points' q1 (elbow branch
+    q2 ≥ 0) lie more than π from its representative configuration's (a cell crossed by q1's ±π line,
+    tested at its corners), at least its 3 × 3 block: the seed may move to a neighbour there.
     """
     out = set()
     for b in goals:
         c = int(grid.cell_of(b))
-        out.add(c)
+        out.update(neighbourhood(grid, c, neighbours))
         if crosses_pi(grid, c):
             out.update(neighbourhood(grid, c))
     return sorted(out)
 
 
-def neighbourhood(grid: Grid, c: int) -> list[int]:
-    """The reachable cells of the 3 × 3 block around cell ``c``, ``c`` included."""
+def neighbourhood(grid: Grid, c: int, r: int = 1) -> list[int]:
+    """The reachable cells of the (2r + 1) × (2r + 1) block around cell ``c``, ``c`` included."""
     ix, iy = divmod(int(c), grid.side)
     cells = []
-    for dx in (-1, 0, 1):
-        for dy in (-1, 0, 1):
+    for dx in range(-r, r + 1):
+        for dy in range(-r, r + 1):
             x, y = ix + dx, iy + dy
             if 0 <= x < grid.side and 0 <= y < grid.side and grid.is_reachable(x * grid.side + y):
                 cells.append(x * grid.side + y)

@@ -72,12 +72,22 @@ class AnswerSettings:
     path_step : float
         The checked instants of a knot interval are at most this far apart along the path [rad, joint
         space]: a long or slow interval gets more than ``points`` of them (0: ``points`` only).
+    neighbours : int
+        r: the stored pairs that seed candidates are those of the (2r + 1) × (2r + 1) blocks of cells
+        around the start's and the goal's cells (:mod:`store.adapt`, step 1; 81 pairs at the default
+        r = 1); each candidate is adapted and screened by its uniform timing, and the best are timed
+        in full. 0 adapts the points' own pair only (the fastest query, further from the optimum).
+    timed : int
+        Under minimum time, the best screened candidates timed along their paths; the fastest is the
+        answer (under minimum energy the best screened one is timed).
     """
 
     points: int = 16
     margin: float = 0.004
     segments: int = 6
     path_step: float = 0.05
+    neighbours: int = AD.NEIGHBOURS
+    timed: int = 2
 
     def __post_init__(self) -> None:
         if isinstance(self.points, bool) or not (isinstance(self.points, int) and 1 <= self.points <= 10_000):
@@ -88,6 +98,10 @@ class AnswerSettings:
             raise ValueError(f"AnswerSettings.segments must be an integer in [0, 1000], got {self.segments!r}")
         if not (isinstance(self.path_step, (int, float)) and np.isfinite(self.path_step) and self.path_step >= 0):
             raise ValueError(f"AnswerSettings.path_step must be a number >= 0, got {self.path_step!r}")
+        if isinstance(self.neighbours, bool) or not (isinstance(self.neighbours, int) and 0 <= self.neighbours <= 3):
+            raise ValueError(f"AnswerSettings.neighbours must be an integer in [0, 3], got {self.neighbours!r}")
+        if isinstance(self.timed, bool) or not (isinstance(self.timed, int) and 1 <= self.timed <= 16):
+            raise ValueError(f"AnswerSettings.timed must be an integer in [1, 16], got {self.timed!r}")
 
 
 @dataclass(frozen=True)
@@ -230,7 +244,8 @@ class Answer:
 
         Adapted and refined answers: ``seed`` (the stored pair of cells adapted), ``adaptation``,
         ``curve`` ("spline" or "hermite", :mod:`store.adapt`), ``time_scale`` (T over the seed
-        string's own duration at its stored Δt), ``timing`` and, for a refined answer, its
+        string's own duration at its stored Δt), ``timing``, ``candidates`` (the stored pairs screened,
+        :class:`AnswerSettings`; 1 for a refined answer) and, for a refined answer, its
         :class:`Refinement`. Tree answers: the pair walked and the reconstruction.
         """
         if self._out is None:
@@ -243,6 +258,7 @@ class Answer:
             "curve": "spline" if int(h["curve"]) == AD.CURVE_SPLINE else "hermite",
             "time_scale": float(h["k"]),
             "timing": "time-optimal along the path" if h["path_timed"] else "uniform",
+            "candidates": int(h["candidates"]),
         }
         if self._refinement is not None:
             out["refinement"] = self._refinement
@@ -435,7 +451,8 @@ class Planner:
         strings[:, 0] *= store.table["answer_scale"]
         self._speed = store.criterion == "time"
         self._A = AD.answer_table(arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step))
-        self._args = (self._speed, answer.points, float(answer.margin), answer.segments)
+        self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
+        self._args = (*self._timing, answer.neighbours, answer.timed)
         self._K = AD.knot_count(self._A)
 
     def __repr__(self) -> str:
@@ -538,7 +555,7 @@ class Planner:
         x0 = np.concatenate([[answer.duration / (K - 1)], answer.q[1:-1].reshape(-1)])
         x0 = np.clip(x0, lo, hi)
         res = polisher.polish(x0, qa, qb)
-        status, out = AD.time_string(self._A, np.ascontiguousarray(res.x), *qa, *qb, *self._args)
+        status, out = AD.time_string(self._A, np.ascontiguousarray(res.x), *qa, *qb, *self._timing)
         before = self._objective(answer.trajectory, crit)
         best, after, improved = answer, before, False
         if status == W.OK:

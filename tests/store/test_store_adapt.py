@@ -63,8 +63,11 @@ def test_boundary_reach_origin_and_pi_points(planner16):
             check_answer(ans, arm, inverse(arm, np.array(A)), inverse(arm, np.array(B)))
 
 
-def test_goal_across_pi_from_its_cell_seeds_from_a_neighbour(planner16):
-    """A goal whose q1 lies across ±π from its cell's representative: no 2π swing of q1."""
+@pytest.mark.parametrize("neighbours", [0, 1])
+def test_goal_across_pi_from_its_cell_seeds_from_a_neighbour(store16, neighbours):
+    """A goal whose q1 lies across ±π from its cell's representative: no 2π swing of q1, whether the seed is
+    the own pair's rule (r = 0) or the best of the candidates (r = 1)."""
+    planner16 = store16.planner(answer=AnswerSettings(neighbours=neighbours))
     grid = planner16.store.grid
     arm = grid.arm
     cells = [c for c in grid.cells.tolist() if crosses_pi(grid, c)]
@@ -94,8 +97,9 @@ def test_goal_across_pi_from_its_cell_seeds_from_a_neighbour(planner16):
     assert found > 0
 
 
-def test_only_the_end_across_pi_leaves_its_cell(planner16):
-    """A start across ±π from its cell's representative moves the seed's start cell only."""
+def test_only_the_end_across_pi_leaves_its_cell(store16):
+    """With r = 0, a start across ±π from its cell's representative moves the seed's start cell only."""
+    planner16 = store16.planner(answer=AnswerSettings(neighbours=0))
     grid = planner16.store.grid
     arm = grid.arm
     rng = np.random.default_rng(9)
@@ -113,14 +117,17 @@ def test_only_the_end_across_pi_leaves_its_cell(planner16):
     assert checked > 0
 
 
-def test_two_points_in_one_cell_move_between_them(planner16):
+def test_two_points_in_one_cell_move_between_them(planner16, store16):
     grid = planner16.store.grid
     arm = grid.arm
     c = grid.cell_of(np.array([1.2, 0.4]))
     A, B = (1.1, 0.3), (1.3, 0.45)
     assert grid.cell_of(np.array(B)) == c
+    own = store16.planner(answer=AnswerSettings(neighbours=0)).query(A, B)
+    assert own.how["seed"] == (c, c) and own.duration > 0.0 and own.how["candidates"] == 1
+    check_answer(own, arm, inverse(arm, np.array(A)), inverse(arm, np.array(B)))
     ans = planner16.query(A, B)
-    assert ans.how["seed"] == (c, c) and ans.duration > 0.0
+    assert ans.duration > 0.0 and set(ans.how["seed"]) <= set(neighbourhood(grid, c))
     check_answer(ans, arm, inverse(arm, np.array(A)), inverse(arm, np.array(B)))
     held = planner16.query(A, A)
     assert held.duration == 0.0 and np.array_equal(held.q[0], held.q[-1])
@@ -181,8 +188,9 @@ def test_adapted_answers_are_deterministic(store16, planner16):
 
 
 def test_path_timing_is_never_slower_than_the_uniform_one(store16):
-    uniform = store16.planner(answer=AnswerSettings(segments=0))
-    timed = store16.planner()
+    """Of one seed (r = 0: the candidates' choice depends on the timing)."""
+    uniform = store16.planner(answer=AnswerSettings(segments=0, neighbours=0))
+    timed = store16.planner(answer=AnswerSettings(neighbours=0))
     rng = np.random.default_rng(2)
     shorter = 0
     for _ in range(40):
@@ -255,22 +263,80 @@ def test_energy_answers_are_only_ever_slowed_down(energy_store4):
         check_answer(ans, arm, inverse(arm, A), inverse(arm, B), "energy")
 
 
-def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_settings):
+@pytest.mark.parametrize("neighbours", [0, 1])
+def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_settings, neighbours):
+    """A sub-store holding ``substore_goals`` answers its goals' queries bit for bit as the full store: for a
+    goal cell crossed by q1's ±π line (whose seed may move to a neighbour) and for one far from it."""
     grid = store16.grid
     crossing = [c for c in grid.cells.tolist() if crosses_pi(grid, c)]
-    B = grid.representative(crossing[0])
-    goals = substore_goals(grid, [B])
-    assert set(goals) == set(neighbourhood(grid, crossing[0]))
+    plain = next(c for c in grid.cells.tolist() if not crosses_pi(grid, c) and len(neighbourhood(grid, c)) < 9)
+    goals = substore_goals(grid, [grid.representative(crossing[0]), grid.representative(plain)], neighbours)
+    expect = set(neighbourhood(grid, crossing[0])) | set(neighbourhood(grid, plain, neighbours))
+    assert set(goals) == expect
     sub = build_store(16, "time", ga_settings, seed=3, workers=0, goals=goals, settings=build_settings())
-    full_pl, sub_pl = store16.planner(), sub.planner()
+    answer = AnswerSettings(neighbours=neighbours)
+    full_pl, sub_pl = store16.planner(answer=answer), sub.planner(answer=answer)
     rng = np.random.default_rng(3)
-    x0, x1, y0, y1 = grid.bounds(crossing[0])
+    checked = 0
+    for c in (crossing[0], plain):
+        x0, x1, y0, y1 = grid.bounds(c)
+        for _ in range(30):
+            A = rng.uniform(-1.3, 1.3, 2)
+            G = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
+            if not r2opt.reachable(grid.arm, G):
+                continue
+            assert np.array_equal(full_pl.query(A, G)._out, sub_pl.query(A, G)._out)
+            checked += 1
+    assert checked > 20
+
+
+def test_candidates_come_from_the_blocks_and_timing_more_of_them_is_never_slower(store16):
+    """The seed lies in the 3 × 3 blocks around the points' cells; timing the best two screened candidates
+    is never slower than timing the best one (the fastest of them is kept), four never slower than two;
+    and on random queries the candidates beat the own pair's answer in the median."""
+    grid = store16.grid
+    arm = grid.arm
+    planners = {k: store16.planner(answer=AnswerSettings(neighbours=1, timed=k)) for k in (1, 2, 4)}
+    own = store16.planner(answer=AnswerSettings(neighbours=0))
+    rng = np.random.default_rng(11)
+    ratios = []
     for _ in range(40):
-        A = rng.uniform(-1.3, 1.3, 2)
-        G = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
-        if not r2opt.reachable(grid.arm, G):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        if not (r2opt.reachable(arm, A) and r2opt.reachable(arm, B)):
             continue
-        assert np.array_equal(full_pl.query(A, G)._out, sub_pl.query(A, G)._out)
+        T = {}
+        for k, pl in planners.items():
+            ans = pl.query(A, B)
+            s, g = ans.how["seed"]
+            assert s in neighbourhood(grid, grid.cell_of(A)) and g in neighbourhood(grid, grid.cell_of(B))
+            assert 1 <= ans.how["candidates"] <= 81
+            T[k] = ans.duration
+        assert T[2] <= T[1] and T[4] <= T[2]
+        ratios.append(T[2] / own.query(A, B).duration)
+    assert len(ratios) > 20 and np.median(ratios) < 1.0
+
+
+def test_energy_candidates_keep_the_lowest_screened_energy(energy_store4):
+    """Under minimum energy the answer is the candidate of lowest screened E_a: its dense E_a is no higher than
+    the own pair's on most queries (the screen is an estimate), and every answer is dense-feasible."""
+    pl = energy_store4.planner()
+    own = energy_store4.planner(answer=AnswerSettings(neighbours=0))
+    arm = energy_store4.grid.arm
+    rng = np.random.default_rng(4)
+    better = []
+    for _ in range(20):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        ans = pl.query(A, B)
+        f = check_answer(ans, arm, inverse(arm, A), inverse(arm, B), "energy")
+        f0 = dense_figures_fast(own.query(A, B).trajectory, arm)
+        better.append(f.E_a <= f0.E_a * (1 + 1e-9))
+    assert np.mean(better) >= 0.75
+
+
+def test_answer_settings_reject_bad_neighbours_and_timed():
+    for bad in (dict(neighbours=-1), dict(neighbours=4), dict(neighbours=True), dict(timed=0), dict(timed=1.5)):
+        with pytest.raises(ValueError, match="AnswerSettings"):
+            AnswerSettings(**bad)
 
 
 @pytest.fixture(scope="module")
