@@ -49,8 +49,9 @@ it is C¹, so the timing also checks each piece's end (where q̈ jumps).
 
 Under minimum time the motion is then timed along its path (:mod:`store.path_timing`: the fastest
 time law s(t) whose torques meet the limits at ``segments`` grid points per knot interval, TOPP-RA's
-interpolation scheme, compiled), and certified between the grid points by the same sampled bound
-(at least two instants per segment), slowed down uniformly where that bound asks for it. The
+interpolation scheme, compiled; it aims twice the path margin μ_p inside the limits), and certified
+between the grid points by the same sampled bound at μ_p (each segment's two ends and at least one
+instant every millisecond inside it), slowed down uniformly where that bound asks for it. The
 path is the one the uniform timing runs; only its time law changes, so the range certificate holds.
 The timed motion is piecewise polynomial of degree 6 (a cubic path of a quadratic time law).
 
@@ -96,11 +97,11 @@ __all__ = [
 
 #: points per side of the lattice on which :func:`crosses_pi` tests a cell
 _LATTICE = 17
-#: the timed motion's certificate checks at least one instant every _CERT_DT seconds
-_CERT_DT = 0.01
-#: and at least _CERT_POINTS instants per segment of the timing (a segment's torque can swing across the
-#: whole range in a few ms where the time law switches from braking to accelerating)
-_CERT_POINTS = 16
+#: the timed motion's certificate checks each segment of the timing at both its ends (where the time law's
+#: s̈ jumps) and inside it at least one instant every _CERT_DT seconds (the dense check's own spacing);
+#: the path margin covers what lies between them
+_CERT_DT = 0.001
+_CERT_POINTS = 2
 #: rounds of the timed motion's certificate (each slows it down by what its instants ask for)
 _CERT_ROUNDS = 4
 #: r of the (2r + 1) × (2r + 1) blocks of cells whose pairs seed an answer's candidates (``AnswerSettings.neighbours``)
@@ -116,18 +117,25 @@ HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", 
 CURVE_SPLINE = 0
 CURVE_HERMITE = 1
 _OH = len(HEADER)
-_AH = ARM_PARAMS + 3  # answer table header: arm params, string length L, Δt of a trivial seed, path step
+_AH = ARM_PARAMS + 4  # answer table header: arm params, string length L, Δt of a trivial seed, path step, path margin
 _STEP = ARM_PARAMS + 2
+_PATH_MARGIN = ARM_PARAMS + 3
 _TWO_PI = 2.0 * np.pi
 
 
-def answer_table(prm_arm: np.ndarray, strings: np.ndarray, trivial_dt: float, path_step: float) -> np.ndarray:
-    """The flat answer table: [arm params (7), L, trivial Δt, path step, strings (P × L)] (module docstring).
+def answer_table(
+    prm_arm: np.ndarray, strings: np.ndarray, trivial_dt: float, path_step: float, path_margin: float = 0.0
+) -> np.ndarray:
+    """The flat answer table: [arm params (7), L, trivial Δt, path step, path margin, strings (P × L)] (module
+    docstring).
 
-    ``strings`` (P, L) are the stored answers in table order (Δt already scaled by ``answer_scale``).
+    ``strings`` (P, L) are the stored answers in table order (Δt already scaled by ``answer_scale``);
+    ``path_margin`` is the μ of the timing along the path (0: the uniform timing's ``margin``).
     """
     strings = np.ascontiguousarray(strings, dtype=float)
-    head = np.concatenate([np.asarray(prm_arm, dtype=float)[:ARM_PARAMS], [strings.shape[1], trivial_dt, path_step]])
+    head = np.concatenate(
+        [np.asarray(prm_arm, dtype=float)[:ARM_PARAMS], [strings.shape[1], trivial_dt, path_step, path_margin]]
+    )
     return np.concatenate([head, strings.reshape(-1)])
 
 
@@ -402,16 +410,17 @@ def _finish(out, A, dt, speed, points, margin, segments):
             k = max(k, 1.0)
     if speed and segments > 0 and umin < np.inf:
         # the time law aims twice the margin inside the limits: it rides them from grid point to grid point
-        status, br, co = time_path(t, c, A, segments, 2.0 * margin)
+        pm = A[_PATH_MARGIN] if A[_PATH_MARGIN] > 0.0 else margin
+        status, br, co = time_path(t, c, A, segments, 2.0 * pm)
         if status == 0:
             # certify between the grid points: the sampled bound on the timed motion, slowed down where needed
-            per = max(_CERT_POINTS, points // segments)
-            u2 = _smallest_u(br, co, A, per, margin, _CERT_DT)
+            per = _CERT_POINTS
+            u2 = _smallest_u(br, co, A, per, pm, _CERT_DT)
             for _ in range(_CERT_ROUNDS):  # the checked instants follow the timing: check the slowed motion again
                 if u2 <= 0.0 or u2 >= 1.0:
                     break
                 _slow_down(br, co, 1.0 / math.sqrt(u2))
-                u2 = _smallest_u(br, co, A, per, margin, _CERT_DT)
+                u2 = _smallest_u(br, co, A, per, pm, _CERT_DT)
             if u2 >= 1.0:
                 if br[br.shape[0] - 1] < t[K - 1] * k:
                     # the knots' times: the grid points where the pieces of the path start

@@ -180,16 +180,19 @@ def time_path(x, c, prm, sub, margin):
             A[k, 0], A[k, 1], B[k, 0], B[k, 1], Cc[k, 0], Cc[k, 1] = _abc(
                 prm, v[0], v[1], v[2] * sig_end, v[3] * sig_end, v[4] * sig_end**2, v[5] * sig_end**2
             )
-            eval_piece(c, j, h * (r + 1) / m, v)
-            AE[k, 0], AE[k, 1], BE[k, 0], BE[k, 1], CE[k, 0], CE[k, 1] = _abc(
-                prm, v[0], v[1], v[2] * sig_end, v[3] * sig_end, v[4] * sig_end**2, v[5] * sig_end**2
-            )
+            if r == m - 1:  # the piece's end (its left limit; the next piece starts at its own right limit)
+                eval_piece(c, j, h, v)
+                AE[k, 0], AE[k, 1], BE[k, 0], BE[k, 1], CE[k, 0], CE[k, 1] = _abc(
+                    prm, v[0], v[1], v[2] * sig_end, v[3] * sig_end, v[4] * sig_end**2, v[5] * sig_end**2
+                )
             k += 1
+    for k in range(N - 1):  # inside a piece a segment ends where the next one starts
+        if piece[k + 1] == piece[k]:
+            for i in range(2):
+                AE[k, i], BE[k, i], CE[k, i] = A[k + 1, i], B[k + 1, i], Cc[k + 1, i]
     s[N] = 1.0
-    eval_piece(c, P - 1, x[P] - x[P - 1], v)
-    A[N, 0], A[N, 1], B[N, 0], B[N, 1], Cc[N, 0], Cc[N, 1] = _abc(
-        prm, v[0], v[1], v[2] * sig_end, v[3] * sig_end, v[4] * sig_end**2, v[5] * sig_end**2
-    )
+    for i in range(2):
+        A[N, i], B[N, i], Cc[N, i] = AE[N - 1, i], BE[N - 1, i], CE[N - 1, i]
     lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
     lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
     X = np.empty(N + 1)

@@ -68,7 +68,11 @@ class AnswerSettings:
     segments : int
         Under minimum time, the grid segments per knot interval of the time-optimal timing along the
         path (:mod:`store.path_timing`; four times as many in the first and last interval); 0 keeps
-        the uniform timing.
+        the uniform timing. The finer the grid, the closer the timing to the path's optimum and the
+        slower the query (``r2opt study bench --components answers``).
+    path_margin : float
+        μ_p of the timing along the path: it aims 2 μ_p inside the limits and its certificate, which
+        checks the timed motion at least once a millisecond, asks τ_max (1 − μ_p) (0: ``margin``).
     path_step : float
         The checked instants of a knot interval are at most this far apart along the path [rad, joint
         space]: a long or slow interval gets more than ``points`` of them (0: ``points`` only).
@@ -84,7 +88,8 @@ class AnswerSettings:
 
     points: int = 16
     margin: float = 0.004
-    segments: int = 6
+    segments: int = 24
+    path_margin: float = 0.002
     path_step: float = 0.05
     neighbours: int = AD.NEIGHBOURS
     timed: int = 2
@@ -96,6 +101,8 @@ class AnswerSettings:
             raise ValueError(f"AnswerSettings.margin must be a number in [0, 0.5), got {self.margin!r}")
         if isinstance(self.segments, bool) or not (isinstance(self.segments, int) and 0 <= self.segments <= 1000):
             raise ValueError(f"AnswerSettings.segments must be an integer in [0, 1000], got {self.segments!r}")
+        if not (isinstance(self.path_margin, (int, float)) and 0.0 <= self.path_margin < 0.5):
+            raise ValueError(f"AnswerSettings.path_margin must be a number in [0, 0.5), got {self.path_margin!r}")
         if not (isinstance(self.path_step, (int, float)) and np.isfinite(self.path_step) and self.path_step >= 0):
             raise ValueError(f"AnswerSettings.path_step must be a number >= 0, got {self.path_step!r}")
         if isinstance(self.neighbours, bool) or not (isinstance(self.neighbours, int) and 0 <= self.neighbours <= 3):
@@ -450,7 +457,9 @@ class Planner:
         strings = np.array(store.table["x"], dtype=float)
         strings[:, 0] *= store.table["answer_scale"]
         self._speed = store.criterion == "time"
-        self._A = AD.answer_table(arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step))
+        self._A = AD.answer_table(
+            arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step), float(answer.path_margin)
+        )
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
         self._args = (*self._timing, answer.neighbours, answer.timed)
         self._K = AD.knot_count(self._A)
