@@ -7,13 +7,14 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
   (feasibility, peak ratios, joint range) and its end configurations against the points' inverse
   kinematics;
 * latency, all in the same run and in the same loop order: the adapted answer with the points as
-  tuples and as numpy arrays, the smoothed and the paper's tree reconstructions (tuples), and
+  tuples and as numpy arrays, the adapted answer of the points' own pair only
+  (``AnswerSettings(neighbours=0)``), the smoothed and the paper's tree reconstructions (tuples), and
   sampling an answer at one instant from Python and at 10,000 instants in one call;
 * on the first ``reference_pairs`` queries: :func:`baselines.reference` between the same points,
   the refined answer (:meth:`store.Planner.refine`, its wall time), and one barrier polish of the
   stored GA string of the pair's cells (the cost the refinement is compared with); the gap of the
-  adapted and the refined answer to the reference (T, or dense E_a), with bootstrap 95 % intervals
-  of the medians in the summary.
+  adapted answer, of the own pair's adapted answer and of the refined answer to the reference (T,
+  or dense E_a), with bootstrap 95 % intervals of the medians in the summary.
 
 Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` and
 ``answers_summary.csv``; :func:`run` returns the summary.
@@ -31,7 +32,7 @@ import pandas as pd
 
 from baselines import reference
 from r2opt import Arm, dense_figures_fast, inverse
-from store import cached_store
+from store import AnswerSettings, cached_store
 
 from .parallel import default_workers, map_jobs
 from .points import random_points
@@ -88,6 +89,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
     st = cached_store(n, criterion, gs, STORE_SEED, arm=arm, workers=workers, settings=build_settings_for("default"),
                       directory=cache)  # fmt: skip
     planner = st.planner()
+    own = st.planner(answer=AnswerSettings(neighbours=0))
     pts = random_points(arm, 2 * cfg["queries"], seed + n + (0 if criterion == "time" else 1))
     starts, goals = pts[0::2], pts[1::2]
     q_rows = []
@@ -102,13 +104,15 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "peak_ratio1": f.peak_ratio1, "peak_ratio2": f.peak_ratio2, "joint_range_ok": f.joint_range_ok,
             "feasible": f.feasible, "end_error_rad": float(max(np.abs(ans.q[0] - qa).max(), np.abs(ans.q[-1] - qb).max())),
             "curve": ans.how["curve"], "time_scale": ans.how["time_scale"],
-            "seed_is_own_pair": ans.how["seed"] == ans.pair, "stored_T": ans.stored["T"],
+            "seed_is_own_pair": ans.how["seed"] == ans.pair, "candidates": ans.how["candidates"],
+            "stored_T": ans.stored["T"],
         })  # fmt: skip
     tuples = [(tuple(a), tuple(b)) for a, b in zip(starts.tolist(), goals.tolist())]
     arrays = [(np.array(a), np.array(b)) for a, b in tuples]
     lat = {
         "adapted (tuples)": _latency(planner.query, tuples),
         "adapted (numpy points)": _latency(planner.query, arrays),
+        "adapted, own pair only (tuples)": _latency(own.query, tuples),
         "smoothed (tuples)": _latency(lambda a, b: planner.query(a, b, "smoothed"), tuples),
         "paper (tuples)": _latency(lambda a, b: planner.query(a, b, "paper"), tuples),
         "sample one instant": _latency(lambda ans: ans.sample(0.5 * ans.duration), [(x,) for x in answers]),
@@ -138,12 +142,15 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             polish_s = time.perf_counter() - t0
         value = q_rows[i]["T"] if criterion == "time" else q_rows[i]["E_a_dense"]
         rf = dense_figures_fast(refined.trajectory, arm)
+        fo = dense_figures_fast(own.query(tuple(starts[i]), tuple(goals[i])).trajectory, arm)
+        own_value = (fo.T if criterion == "time" else fo.E_a) if fo.feasible else float("nan")
         g_rows.append({
             "n_cells": n, "criterion": criterion, "query": i, **ref, "adapted": value,
             "refined": rf.T if criterion == "time" else rf.E_a, "refined_feasible": rf.feasible,
             "refine_status": r.status, "refine_improved": r.improved, "refine_time_s": r.time,
             "stored_polish_time_s": polish_s,
             "gap_adapted": value / ref["ref_objective"] - 1.0,
+            "gap_own_pair": own_value / ref["ref_objective"] - 1.0,
             "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0,
         })  # fmt: skip
     return q_rows, l_rows, g_rows
@@ -165,15 +172,22 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
                 {**base, "figure": f"latency median [µs]: {what}", "value": r["median_us"], "count": r["calls"]}
             )
             rows.append({**base, "figure": f"latency p99 [µs]: {what}", "value": r["p99_us"], "count": r["calls"]})
-        for what in ("adapted (tuples)", "adapted (numpy points)"):
+        for what in ("adapted (tuples)", "adapted (numpy points)", "adapted, own pair only (tuples)"):
             rows.append({**base, "figure": f"latency median ratio to smoothed: {what}",
                          "value": lat.loc[what, "median_us"] / ref_med, "count": lat.loc[what, "calls"]})  # fmt: skip
         g = gaps[(gaps["n_cells"] == n) & (gaps["criterion"] == crit)] if len(gaps) else gaps
         ok = g[g["ref_success"].astype(bool)] if len(g) else g
-        for col, label in (("gap_adapted", "adapted"), ("gap_refined", "refined")):
+        for col, label in (
+            ("gap_adapted", "adapted"),
+            ("gap_own_pair", "adapted, own pair only"),
+            ("gap_refined", "refined"),
+        ):
             if len(ok) == 0:
                 continue
             ratio = 1.0 + ok[col].to_numpy()
+            ratio = ratio[np.isfinite(ratio)]  # an infeasible answer has no gap
+            if len(ratio) == 0:
+                continue
             lo, hi = bootstrap_median(ratio)
             rows.append({**base, "figure": f"{label} / reference: median", "value": float(np.median(ratio)),
                          "ci_low": lo, "ci_high": hi, "count": len(ok)})  # fmt: skip

@@ -29,13 +29,20 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
     assert len(queries) == B.QUICK["queries"] and queries["feasible"].all()
     assert (queries[["peak_ratio1", "peak_ratio2"]].max(axis=1) <= 1 + 1e-3).all()
     lat = pd.read_csv(tmp_path / "answers_latency.csv").set_index("what")
-    assert {"adapted (tuples)", "adapted (numpy points)", "smoothed (tuples)", "paper (tuples)"} <= set(lat.index)
+    assert {
+        "adapted (tuples)",
+        "adapted (numpy points)",
+        "adapted, own pair only (tuples)",
+        "smoothed (tuples)",
+        "paper (tuples)",
+    } <= set(lat.index)
     assert (lat["median_us"] > 0).all() and (lat["p99_us"] >= lat["median_us"]).all()
     gaps = pd.read_csv(tmp_path / "answers_gaps.csv")
     assert len(gaps) == B.QUICK["reference_pairs"]["time"]
     ok = gaps[gaps["ref_success"]]
     # no answer beats the verified reference, and refining never loses
     assert (ok["gap_adapted"] >= -1e-3).all() and (ok["gap_refined"] <= ok["gap_adapted"] + 1e-12).all()
+    assert (ok["gap_own_pair"] >= -1e-3).all()
     med = summary[summary["figure"] == "adapted / reference: median"].iloc[0]
     assert med["ci_low"] <= med["value"] <= med["ci_high"]
     assert fig["latency median ratio to smoothed: adapted (tuples)"] == pytest.approx(
