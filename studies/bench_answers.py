@@ -198,7 +198,8 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
                 {
                     **base,
                     "figure": "refine time / one barrier polish of the stored string: median",
-                    "value": float(np.median(ok["refine_time_s"] / ok["stored_polish_time_s"])),
+                    # a seed pair of a cell with itself holds no string to polish: no ratio there
+                    "value": float(np.nanmedian(ok["refine_time_s"] / ok["stored_polish_time_s"])),
                     "count": len(ok),
                 }
             )
