@@ -102,6 +102,9 @@ _LATTICE = 17
 #: the path margin covers what lies between them
 _CERT_DT = 0.001
 _CERT_POINTS = 2
+#: a sampled bound of more instants than this is not computed: the motion counts as not certified (a time law
+#: that crawls through one segment lasts for ever; the uniform timing is then the answer)
+_MAX_INSTANTS = 200_000
 #: rounds of the timed motion's certificate (each slows it down by what its instants ask for)
 _CERT_ROUNDS = 4
 #: r of the (2r + 1) × (2r + 1) blocks of cells whose pairs seed an answer's candidates (``AnswerSettings.neighbours``)
@@ -298,8 +301,12 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
             eval_piece(c, j, x[j + 1] - x[j], v)
             nj[j] = max(points, int(math.ceil(math.sqrt((v[0] - a1) ** 2 + (v[1] - a2) ** 2) / step)))
         if tstep > 0.0:
-            nj[j] = max(nj[j], int(math.ceil((x[j + 1] - x[j]) / tstep)))
+            nj[j] = max(nj[j], int(math.ceil(min((x[j + 1] - x[j]) / tstep, _MAX_INSTANTS))))
         N += nj[j] + 1
+    if N > _MAX_INSTANTS:  # a motion too long to check at this spacing: not certified
+        for j in range(n):
+            u[j] = -1.0
+        return
     V = np.empty((6, N))
     i = 0
     for j in range(n):  # each piece's end too: its left limit, where q̈ of the Hermite curve jumps
@@ -412,14 +419,18 @@ def _finish(out, A, dt, speed, points, margin, segments):
         # the time law aims twice the margin inside the limits: it rides them from grid point to grid point
         pm = A[_PATH_MARGIN] if A[_PATH_MARGIN] > 0.0 else margin
         status, br, co = time_path(t, c, A, segments, 2.0 * pm)
-        if status == 0:
-            # certify between the grid points: the sampled bound on the timed motion, slowed down where needed
+        if status == 0 and br[br.shape[0] - 1] < t[K - 1] * k:
+            # certify between the grid points: the sampled bound on the timed motion, slowed down where needed,
+            # as long as it stays faster than the uniform timing
             per = _CERT_POINTS
             u2 = _smallest_u(br, co, A, per, pm, _CERT_DT)
             for _ in range(_CERT_ROUNDS):  # the checked instants follow the timing: check the slowed motion again
                 if u2 <= 0.0 or u2 >= 1.0:
                     break
                 _slow_down(br, co, 1.0 / math.sqrt(u2))
+                if br[br.shape[0] - 1] >= t[K - 1] * k:
+                    u2 = -1.0
+                    break
                 u2 = _smallest_u(br, co, A, per, pm, _CERT_DT)
             if u2 >= 1.0:
                 if br[br.shape[0] - 1] < t[K - 1] * k:

@@ -362,3 +362,28 @@ def test_the_timing_certificate_catches_a_torque_swing_inside_one_segment(defaul
     ans = default_store4.planner().query(a, b)
     assert ans.how["timing"] == "time-optimal along the path"
     check_answer(ans, arm, inverse(arm, np.array(a)), inverse(arm, np.array(b)))
+
+
+def test_a_motion_too_long_to_check_is_not_certified_instead_of_allocating_its_instants():
+    """The certificate's sampled bound gives up (u ≤ 0: not certified) rather than allocate instants for a motion
+    that lasts for ever (a time law that crawls through a segment); the answer then keeps its uniform timing."""
+    from r2opt.kernel_params import arm_params
+    from store.adapt import _smallest_u, answer_table
+
+    prm = answer_table(arm_params(r2opt.Arm()), np.zeros((0, 15)), 1.0, 0.05, 0.002)
+    c = np.zeros((4, 1, 2))
+    c[3, 0] = (0.1, 0.2)
+    assert _smallest_u(np.array([0.0, 1e9]), c, prm, 2, 0.004, 1e-3) <= 0.0
+    assert _smallest_u(np.array([0.0, 1.0]), c, prm, 2, 0.004, 1e-3) > 0.0
+
+
+def test_coarse_path_timings_still_answer_feasibly(store16):
+    """Two segments an interval time the path badly (the certificate slows it down or gives it up for the uniform
+    timing): every answer is still exact and dense-feasible."""
+    pl = store16.planner(answer=AnswerSettings(segments=2, timed=4))
+    arm = store16.grid.arm
+    rng = np.random.default_rng(21)
+    for _ in range(40):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        if r2opt.reachable(arm, A) and r2opt.reachable(arm, B):
+            check_answer(pl.query(A, B), arm, inverse(arm, A), inverse(arm, B))
