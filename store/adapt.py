@@ -12,15 +12,16 @@ as such) is answered in three steps, with no solver and no full dense check:
    default: up to 81 pairs), leaving out a cell whose representative configuration's q1 lies more
    than π from its end's (a cell crossed by the ±π line of q1: its stored motion ends on the other
    side of the joint range's end, and adapting it would swing q1 through 2π). Each candidate is
-   adapted (step 2) and screened by its uniform timing (step 3 at :data:`_SCREEN` + 1 instants per
-   knot interval, no margin for what lies between them): its duration under minimum time, the
+   adapted (step 2) and screened by its uniform timing (step 3 at μ = ``margin`` but at only
+   :data:`_SCREEN` + 1 instants per knot interval, an estimate): its duration under minimum time, the
    trapezoid estimate of its E_a under minimum energy. The best ``timed`` candidates are timed in
    full and the fastest is the answer (under minimum energy, the best screened one): a motion
    stored for a neighbouring pair often adapts to the requested points better than the points' own
    pair's (on the compare study's queries the own pair is the best candidate about one time in
    seven). With r = 0 the seed is the points' own pair; an end whose q1 lies more than π from its
    cell's takes instead the cell of the 3 × 3 block around its own whose configuration lies
-   nearest, and the other end keeps its cell. That is also the seed when no candidate passes.
+   nearest, and the other end keeps its cell. That rule also answers when no candidate passes
+   the screen or none of the timed ones can be timed.
 2. **Adapt.** The offsets d_A = q_A − q̄_s and d_B = q_B − q̄_g are blended along the string::
 
        Q_j,i = q^j_i + (1 − λ_j,i) d_A,i + λ_j,i d_B,i,   j = 0 … m + 1,
@@ -114,7 +115,9 @@ _SCREEN = 2
 #: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
 ERR_GRAVITY = 7
 
-#: fields at the head of an answer array: k, seed start cell, seed goal cell, T, string length
+#: fields at the head of an answer array: the time scale k (T over the seed string's duration at its stored Δt),
+#: the seed pair's start and goal cells, T, the nominal Δt, the curve, the motion's pieces and polynomial order,
+#: whether it is timed along its path, the candidates screened
 HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", "order", "path_timed", "candidates")
 #: the curve through the knots: the clamped cubic spline, or the shape-preserving Hermite curve
 CURVE_SPLINE = 0
@@ -303,7 +306,7 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
         if tstep > 0.0:
             nj[j] = max(nj[j], int(math.ceil(min((x[j + 1] - x[j]) / tstep, _MAX_INSTANTS))))
         N += nj[j] + 1
-    if N > _MAX_INSTANTS:  # a motion too long to check at this spacing: not certified
+    if tstep > 0.0 and N > _MAX_INSTANTS:  # a motion too long to check at this spacing: not certified
         for j in range(n):
             u[j] = -1.0
         return
@@ -585,6 +588,7 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
     K = (L - 1) // 2 + 2
     if _row_of(I, s, g) < 0:
         return ERR_PAIR, s, np.zeros(0)
+    count = 0
     if reach > 0 and not (qa1 == qb1 and qa2 == qb2):
         side = I[9]
         t = np.empty(K)
@@ -595,7 +599,6 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
         best_s = np.full(timed, -1, dtype=np.int64)
         best_g = np.full(timed, -1, dtype=np.int64)
         best_r = np.full(timed, -1, dtype=np.int64)
-        count = 0
         for dxs in range(-reach, reach + 1):
             for dys in range(-reach, reach + 1):
                 s2 = _cell_at(s, side, dxs, dys)
@@ -650,10 +653,12 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
         if brow >= 0:
             best[9] = count
             return OK, brow, best
+    # r = 0, the arm held, or none of the timed candidates could be timed: the own pair's seed rule
     s2, g2, row = _seed(I, F, s, g, qa1, qa2, qb1, qb2)
     status, out = _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, segments)
     if status != OK:
         return status, row, out[:0]
+    out[9] = max(count, 1)
     return OK, row, out
 
 
@@ -706,7 +711,9 @@ def substore_goals(grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NE
     ``neighbours`` (the planner's ``AnswerSettings.neighbours``: its candidates seed from the pairs
     of those goal cells, :mod:`store.adapt`, step 1), and, for a cell whose points' q1 (elbow branch
     q2 ≥ 0) lie more than π from its representative configuration's (a cell crossed by q1's ±π line,
-    tested at its corners), at least its 3 × 3 block: the seed may move to a neighbour there.
+    tested on a lattice of its points), at least its 3 × 3 block: the seed may move to a neighbour there.
+    A planner answers like the full store when its ``AnswerSettings.neighbours`` is the ``neighbours``
+    given here; the tree methods read the goal cells themselves only.
     """
     out = set()
     for b in goals:

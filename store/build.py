@@ -300,8 +300,9 @@ def build_store(
         Root of the per-pair seeds ``SeedSequence(seed, spawn_key=(start, goal))``.
     arm : Arm
     goals : iterable of int or None
-        Build only the pairs (s, g) with g in ``goals`` (every reachable s); a query to another
-        goal is then an error. None: every goal.
+        Build only the pairs (s, g) with g in ``goals`` (every reachable s); a tree query to another
+        goal is then an error, and an adapted answer equals the full store's for the goals of
+        :func:`store.substore_goals`. None: every goal.
     workers : int or None
         Processes of the default local executor (None: the CPU count; 0: run in this process).
     executor : concurrent.futures.Executor or None

@@ -162,9 +162,9 @@ def time_path(x, c, prm, sub, margin):
         N += counts[j]
     s = np.empty(N + 1)
     piece = np.empty(N, dtype=np.int64)
-    A = np.empty((N + 1, 2))
-    B = np.empty((N + 1, 2))
-    Cc = np.empty((N + 1, 2))
+    A = np.empty((N, 2))
+    B = np.empty((N, 2))
+    Cc = np.empty((N, 2))
     AE = np.empty((N, 2))
     BE = np.empty((N, 2))
     CE = np.empty((N, 2))
@@ -191,8 +191,6 @@ def time_path(x, c, prm, sub, margin):
             for i in range(2):
                 AE[k, i], BE[k, i], CE[k, i] = A[k + 1, i], B[k + 1, i], Cc[k + 1, i]
     s[N] = 1.0
-    for i in range(2):
-        A[N, i], B[N, i], Cc[N, i] = AE[N - 1, i], BE[N - 1, i], CE[N - 1, i]
     lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
     lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
     X = np.empty(N + 1)

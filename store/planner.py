@@ -3,9 +3,9 @@
 Three methods answer a query (``method=``):
 
 * ``"adapted"`` (the default) — the motion between the requested points themselves: the stored
-  answer of their cells' pair, adapted to the exact end configurations and timed to meet the
-  limits (:mod:`store.adapt`, compiled, no solver). It starts and ends at rest exactly at the
-  requested configurations.
+  answers of the pairs of cells around the points' cells, each adapted to the exact end
+  configurations and screened, the best timed to meet the limits (:mod:`store.adapt`, compiled, no
+  solver). It starts and ends at rest exactly at the requested configurations.
 * ``"smoothed"`` — the tree reconstruction of section 7 made smooth: the visited cells'
   configurations resampled at K knots and timed (:mod:`store.reconstruct`); it runs between the
   cells' representative points.
@@ -55,7 +55,7 @@ REFINED = "refined"
 
 @dataclass(frozen=True)
 class AnswerSettings:
-    """How an adapted answer is timed (:mod:`store.adapt`, step 3).
+    """How an adapted answer is seeded and timed (:mod:`store.adapt`, steps 1 and 3).
 
     Parameters
     ----------
@@ -439,7 +439,7 @@ class Planner:
         planner is made and keeps the walks' output as per-pair flat answers, so a query reads one
         contiguous run of memory. Both give identical answers (tested).
     answer : AnswerSettings
-        How adapted answers are timed.
+        How adapted answers are seeded and timed.
     """
 
     def __init__(self, store: PlannerStore, layout: str = "flat", answer: AnswerSettings = AnswerSettings()) -> None:
@@ -573,7 +573,9 @@ class Planner:
             if obj[0] and (not before[0] or obj[1] < before[1]):
                 best, after, improved = cand, obj, True
         if not improved:
-            best = Answer(REFINED, self, answer._row, answer._points, answer._cells, answer._out.copy(), answer._ends)
+            out = answer._out.copy()
+            out[len(AD.HEADER) - 1] = 1.0  # a refined answer is made from one string
+            best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, answer._ends)
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
         return best
 

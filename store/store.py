@@ -185,7 +185,7 @@ class Store:
 
     def planner(self, layout: str = "flat", answer: AnswerSettings | None = None) -> Planner:
         """A :class:`store.Planner` over this store (``layout``: "flat" or "trie"; ``answer``: how adapted
-        answers are timed, :class:`store.AnswerSettings`; see there)."""
+        answers are seeded and timed, :class:`store.AnswerSettings`; see there)."""
         return Planner(self, layout, AnswerSettings() if answer is None else answer)
 
     def paths(self) -> list[CellPath]:

@@ -12,7 +12,8 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
   sampling an answer at one instant from Python and at 10,000 instants in one call;
 * on the first ``reference_pairs`` queries: :func:`baselines.reference` between the same points,
   the refined answer (:meth:`store.Planner.refine`, its wall time), and one barrier polish of the
-  stored GA string of the pair's cells (the cost the refinement is compared with); the gap of the
+  stored GA string of the answer's seed pair (the cost the refinement is compared with; none where
+  the seed is a cell's pair with itself, which holds no string); the gap of the
   adapted answer, of the own pair's adapted answer and of the refined answer to the reference (T,
   or dense E_a), with bootstrap 95 % intervals of the medians in the summary.
 
@@ -190,9 +191,9 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
                 continue
             lo, hi = bootstrap_median(ratio)
             rows.append({**base, "figure": f"{label} / reference: median", "value": float(np.median(ratio)),
-                         "ci_low": lo, "ci_high": hi, "count": len(ok)})  # fmt: skip
+                         "ci_low": lo, "ci_high": hi, "count": len(ratio)})  # fmt: skip
             rows.append({**base, "figure": f"{label} / reference: 90th percentile",
-                         "value": float(np.percentile(ratio, 90)), "count": len(ok)})  # fmt: skip
+                         "value": float(np.percentile(ratio, 90)), "count": len(ratio)})  # fmt: skip
         if len(ok):
             rows.append(
                 {

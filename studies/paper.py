@@ -8,8 +8,8 @@ and from the straight joint line):
 * the tree answers for n_C ∈ ``cells``: the paper's reconstruction (each visited cell's
   configuration held for its sample count), r2opt's smoothed one (both between the cells'
   representative points) and the planner's adapted answer between A and B themselves, from stores
-  of the pairs into B's cell (and its neighbours where the adapted answer may seed from them:
-  :func:`store.substore_goals`; answers are those of the full store),
+  of the pairs into B's cell and the cells around it, whose pairs the adapted answer screens
+  (:func:`store.substore_goals`; answers are those of the full store),
 * every answer scored by the one scorer (f and its six parts, T, E_a, the dense torque check) and
   the energy error criteria of Tables 2–3 against the continuous answer.
 

@@ -300,6 +300,7 @@ def test_candidates_come_from_the_blocks_and_timing_more_of_them_is_never_slower
     own = store16.planner(answer=AnswerSettings(neighbours=0))
     rng = np.random.default_rng(11)
     ratios = []
+    faster = 0
     for _ in range(40):
         A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
         if not (r2opt.reachable(arm, A) and r2opt.reachable(arm, B)):
@@ -312,8 +313,10 @@ def test_candidates_come_from_the_blocks_and_timing_more_of_them_is_never_slower
             assert 1 <= ans.how["candidates"] <= 81
             T[k] = ans.duration
         assert T[2] <= T[1] and T[4] <= T[2]
+        faster += T[2] < T[1]
         ratios.append(T[2] / own.query(A, B).duration)
     assert len(ratios) > 20 and np.median(ratios) < 1.0
+    assert faster > 0  # timing the second candidate matters on some queries
 
 
 def test_energy_candidates_keep_the_lowest_screened_energy(energy_store4):
@@ -323,18 +326,21 @@ def test_energy_candidates_keep_the_lowest_screened_energy(energy_store4):
     own = energy_store4.planner(answer=AnswerSettings(neighbours=0))
     arm = energy_store4.grid.arm
     rng = np.random.default_rng(4)
-    better = []
+    better, moved = [], 0
     for _ in range(20):
         A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
-        ans = pl.query(A, B)
+        ans, base = pl.query(A, B), own.query(A, B)
         f = check_answer(ans, arm, inverse(arm, A), inverse(arm, B), "energy")
-        f0 = dense_figures_fast(own.query(A, B).trajectory, arm)
+        f0 = dense_figures_fast(base.trajectory, arm)
         better.append(f.E_a <= f0.E_a * (1 + 1e-9))
-    assert np.mean(better) >= 0.75
+        moved += ans.how["seed"] != base.how["seed"] and f.E_a < f0.E_a * (1 - 1e-6)
+    assert np.mean(better) >= 0.75 and moved > 0
 
 
-def test_answer_settings_reject_bad_neighbours_and_timed():
-    for bad in (dict(neighbours=-1), dict(neighbours=4), dict(neighbours=True), dict(timed=0), dict(timed=1.5)):
+def test_answer_settings_reject_bad_neighbours_timed_and_path_margin():
+    bad_ones = (dict(neighbours=-1), dict(neighbours=4), dict(neighbours=True), dict(timed=0), dict(timed=1.5),
+                dict(path_margin=-0.1), dict(path_margin=0.5), dict(path_margin="x"))  # fmt: skip
+    for bad in bad_ones:
         with pytest.raises(ValueError, match="AnswerSettings"):
             AnswerSettings(**bad)
 
@@ -366,7 +372,8 @@ def test_the_timing_certificate_catches_a_torque_swing_inside_one_segment(defaul
 
 def test_a_motion_too_long_to_check_is_not_certified_instead_of_allocating_its_instants():
     """The certificate's sampled bound gives up (u ≤ 0: not certified) rather than allocate instants for a motion
-    that lasts for ever (a time law that crawls through a segment); the answer then keeps its uniform timing."""
+    that lasts for ever (a time law that crawls through a segment); the uniform timing's bound (no time spacing)
+    is not capped, so a fine ``path_step`` still answers."""
     from r2opt.kernel_params import arm_params
     from store.adapt import _smallest_u, answer_table
 
@@ -375,15 +382,26 @@ def test_a_motion_too_long_to_check_is_not_certified_instead_of_allocating_its_i
     c[3, 0] = (0.1, 0.2)
     assert _smallest_u(np.array([0.0, 1e9]), c, prm, 2, 0.004, 1e-3) <= 0.0
     assert _smallest_u(np.array([0.0, 1.0]), c, prm, 2, 0.004, 1e-3) > 0.0
+    assert _smallest_u(np.array([0.0, 1e9]), c, prm, 2, 0.004, 0.0) > 0.0
 
 
-def test_coarse_path_timings_still_answer_feasibly(store16):
-    """Two segments an interval time the path badly (the certificate slows it down or gives it up for the uniform
-    timing): every answer is still exact and dense-feasible."""
-    pl = store16.planner(answer=AnswerSettings(segments=2, timed=4))
-    arm = store16.grid.arm
-    rng = np.random.default_rng(21)
-    for _ in range(40):
-        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
-        if r2opt.reachable(arm, A) and r2opt.reachable(arm, B):
-            check_answer(pl.query(A, B), arm, inverse(arm, A), inverse(arm, B))
+def test_queries_screen_every_pair_of_the_blocks_within_pi_and_refined_answers_count_one(store16):
+    """A query screens every stored pair of the two 3 × 3 blocks whose representative configurations lie within π
+    of the ends' q1 (counted here independently); a refined answer is made from one string, whether the
+    refinement improved it or not."""
+    grid = store16.grid
+    arm = grid.arm
+    pl = store16.planner()
+    for A, B in (((0.45, 0.35), (-0.35, 0.5)), ((1.2, 0.4), (0.3, -1.1)), ((-1.0, -0.2), (1.4, 1.4))):
+        qa, qb = inverse(arm, np.array(A)), inverse(arm, np.array(B))
+        near = [
+            (s, g)
+            for s in neighbourhood(grid, grid.cell_of(np.array(A)))
+            for g in neighbourhood(grid, grid.cell_of(np.array(B)))
+            if abs(qa[0] - grid.config(s)[0]) <= np.pi and abs(qb[0] - grid.config(g)[0]) <= np.pi
+        ]
+        ans = pl.query(A, B)
+        assert ans.how["candidates"] == len(near) and tuple(ans.how["seed"]) in near
+        assert pl.refine(ans).how["candidates"] == 1
+    fine = store16.planner(answer=AnswerSettings(path_step=1e-3)).query(A, B)
+    check_answer(fine, arm, qa, qb)
