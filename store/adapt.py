@@ -123,6 +123,7 @@ HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", 
 CURVE_SPLINE = 0
 CURVE_HERMITE = 1
 _OH = len(HEADER)
+_CANDIDATES = HEADER.index("candidates")
 _AH = ARM_PARAMS + 4  # answer table header: arm params, string length L, Δt of a trivial seed, path step, path margin
 _STEP = ARM_PARAMS + 2
 _PATH_MARGIN = ARM_PARAMS + 3
@@ -182,10 +183,10 @@ def _cfg(F, cell):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def _neighbour(cell, side, n):
-    """Cell n (0 … 8) of the 3 × 3 block around ``cell``, −1 outside the grid."""
-    x = cell // side + n // 3 - 1
-    y = cell % side + n % 3 - 1
+def _cell_at(cell, side, dx, dy):
+    """The cell ``dx``, ``dy`` cells away from ``cell`` on the grid's axes, −1 outside the grid."""
+    x = cell // side + dx
+    y = cell % side + dy
     if x < 0 or x >= side or y < 0 or y >= side:
         return -1
     return x * side + y
@@ -199,7 +200,7 @@ def _nearest(I, F, cell, q1, q2, other, start_side):
     best = np.inf
     out = cell
     for n in range(9):
-        c = _neighbour(cell, side, n)
+        c = _cell_at(cell, side, n // 3 - 1, n % 3 - 1)
         if c < 0 or (_row_of(I, c, other) if start_side else _row_of(I, other, c)) < 0:
             continue
         e1, e2 = _cfg(F, c)
@@ -281,13 +282,31 @@ def _pchip_coefficients(t, y, c):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _instants(x, c, prm, nj, N):
+    """(V (6, N), τ (2, N), G (2, N)) at n_j + 1 equally spaced instants of each piece j of (x, c), both ends
+    included (a piece's end is its left limit, where q̈ of the Hermite curve jumps); N = Σ (n_j + 1). The states
+    are evaluated first, then their torques in one branch-free loop (:func:`r2opt.dense_fast.torques`)."""
+    V = np.empty((6, N))
+    v = np.empty(6)
+    i = 0
+    for j in range(x.shape[0] - 1):
+        h = x[j + 1] - x[j]
+        for r in range(nj[j] + 1):
+            eval_piece(c, j, h * (r / nj[j]), v)
+            for k in range(6):
+                V[k, i] = v[k]
+            i += 1
+    tau, G = torques(prm, V, True)
+    return V, tau, G
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _piece_bounds(x, c, prm, points, margin, u, tstep):
     """Per piece j the largest u_j at n_j + 1 equally spaced instants of it, both ends included:
     n_j = max(points, ⌈chord_j / step⌉, ⌈h_j / tstep⌉), chord_j the joint-space distance of the piece's
     knots, h_j its duration (``tstep`` 0: no time rule).
 
-    The instants' states are evaluated first, then their torques in one branch-free loop
-    (:func:`r2opt.dense_fast.torques`), then the bounds.
+    The instants are :func:`_instants`'; more than :data:`_MAX_INSTANTS` of them with a time rule: all −1.
     """
     lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
     lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
@@ -310,16 +329,7 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
         for j in range(n):
             u[j] = -1.0
         return
-    V = np.empty((6, N))
-    i = 0
-    for j in range(n):  # each piece's end too: its left limit, where q̈ of the Hermite curve jumps
-        h = x[j + 1] - x[j]
-        for r in range(nj[j] + 1):
-            eval_piece(c, j, h * (r / nj[j]), v)
-            for k in range(6):
-                V[k, i] = v[k]
-            i += 1
-    tau, G = torques(prm, V, True)
+    _, tau, G = _instants(x, c, prm, nj, N)
     i = 0
     for j in range(n):
         uj = np.inf
@@ -327,6 +337,26 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
             uj = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, uj)
             i += 1
         u[j] = uj
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _knot_step(A, dt, speed):
+    """The stored Δt, or for a cell's pair with itself (Δt = 0: the straight joint line) a nominal one: 1 s under
+    minimum time, the GA's upper bound under minimum energy; the timing sets the motion's own."""
+    if dt > 0.0:
+        return dt
+    return 1.0 if speed else A[ARM_PARAMS + 1]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _curve(t, Q, c):
+    """The curve through the knots (t, Q) into ``c``: the clamped cubic spline, or where it overshoots the joint
+    range the shape-preserving Hermite curve, which cannot (module docstring). Returns its CURVE_ code."""
+    clamped_coefficients(t, Q, c)
+    if _range_ok(t, c):
+        return CURVE_SPLINE
+    _pchip_coefficients(t, Q, c)
+    return CURVE_HERMITE
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -399,17 +429,11 @@ def _finish(out, A, dt, speed, points, margin, segments):
         out[4] = 0.0
         _write_motion(out, K, t, c)
         return OK
-    if dt <= 0.0:  # a cell with itself: the straight joint line at a nominal Δt
-        dt = 1.0 if speed else A[ARM_PARAMS + 1]
+    dt = _knot_step(A, dt, speed)
     out[4] = dt
     for j in range(K):
         t[j] = j * dt
-    curve = CURVE_SPLINE
-    clamped_coefficients(t, Q, c)
-    if not _range_ok(t, c):  # the spline overshoots the joint range: the shape-preserving curve cannot
-        curve = CURVE_HERMITE
-        _pchip_coefficients(t, Q, c)
-    out[5] = curve
+    out[5] = _curve(t, Q, c)
     umin = _smallest_u(t, c, A, points, margin, 0.0)
     if umin <= 0.0:
         return ERR_GRAVITY
@@ -425,8 +449,7 @@ def _finish(out, A, dt, speed, points, margin, segments):
         if status == 0 and br[br.shape[0] - 1] < t[K - 1] * k:
             # certify between the grid points: the sampled bound on the timed motion, slowed down where needed,
             # as long as it stays faster than the uniform timing
-            per = _CERT_POINTS
-            u2 = _smallest_u(br, co, A, per, pm, _CERT_DT)
+            u2 = _smallest_u(br, co, A, _CERT_POINTS, pm, _CERT_DT)
             for _ in range(_CERT_ROUNDS):  # the checked instants follow the timing: check the slowed motion again
                 if u2 <= 0.0 or u2 >= 1.0:
                     break
@@ -434,21 +457,20 @@ def _finish(out, A, dt, speed, points, margin, segments):
                 if br[br.shape[0] - 1] >= t[K - 1] * k:
                     u2 = -1.0
                     break
-                u2 = _smallest_u(br, co, A, per, pm, _CERT_DT)
+                u2 = _smallest_u(br, co, A, _CERT_POINTS, pm, _CERT_DT)
             if u2 >= 1.0:
-                if br[br.shape[0] - 1] < t[K - 1] * k:
-                    # the knots' times: the grid points where the pieces of the path start
-                    g = 0
-                    for j in range(K - 1):
-                        tj = br[g]
-                        g += segments * END_REFINE if (j == 0 or j == K - 2) else segments
-                        t[j] = tj
-                    t[K - 1] = br[br.shape[0] - 1]
-                    _write_motion(out, K, br, co)
-                    out[0] = t[K - 1] / ((K - 1) * dt)
-                    out[3] = t[K - 1]
-                    out[8] = 1.0
-                    return OK
+                # the knots' times: the grid points where the pieces of the path start
+                g = 0
+                for j in range(K - 1):
+                    tj = br[g]
+                    g += segments * END_REFINE if (j == 0 or j == K - 2) else segments
+                    t[j] = tj
+                t[K - 1] = br[br.shape[0] - 1]
+                _write_motion(out, K, br, co)
+                out[0] = t[K - 1] / ((K - 1) * dt)
+                out[3] = t[K - 1]
+                out[8] = 1.0
+                return OK
     _slow_down(t, c, k)
     _write_motion(out, K, t, c)
     out[0] = k
@@ -472,7 +494,7 @@ def time_string(A, x, qa1, qa2, qb1, qb2, speed, points, margin, segments):
         Q[j, 1] = x[2 * j]
     out[1] = -1.0
     out[2] = -1.0
-    out[9] = 1.0
+    out[_CANDIDATES] = 1.0
     status = _finish(out, A, x[0], speed, points, margin, segments)
     if status != OK:
         return status, out[:0]
@@ -518,17 +540,7 @@ def _screen_value(t, c, prm, speed, margin):
     """
     n = t.shape[0] - 1
     N = n * (_SCREEN + 1)
-    V = np.empty((6, N))
-    v = np.empty(6)
-    i = 0
-    for j in range(n):
-        h = t[j + 1] - t[j]
-        for r in range(_SCREEN + 1):
-            eval_piece(c, j, h * (r / _SCREEN), v)
-            for k in range(6):
-                V[k, i] = v[k]
-            i += 1
-    tau, G = torques(prm, V, True)
+    V, tau, G = _instants(t, c, prm, np.full(n, _SCREEN, dtype=np.int64), N)
     lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
     lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
     u = np.inf
@@ -554,16 +566,6 @@ def _screen_value(t, c, prm, speed, margin):
     return e
 
 
-@nb.njit(cache=True, inline="always", error_model="numpy")
-def _cell_at(cell, side, dx, dy):
-    """The cell ``dx``, ``dy`` cells away from ``cell`` on the grid's axes, −1 outside the grid."""
-    x = cell // side + dx
-    y = cell % side + dy
-    if x < 0 or x >= side or y < 0 or y >= side:
-        return -1
-    return x * side + y
-
-
 @nb.njit(cache=True, error_model="numpy")
 def _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, segments):
     """(status, out): steps 2 and 3 from the stored pair (s2, g2) at table row ``row``."""
@@ -577,7 +579,7 @@ def _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, 
     _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, np.empty((K, 2)))
     out[1] = s2
     out[2] = g2
-    out[9] = 1.0
+    out[_CANDIDATES] = 1.0
     return _finish(out, A, A[o], speed, points, margin, segments), out
 
 
@@ -618,14 +620,10 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
                             continue
                         o = _AH + row * L
                         _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
-                        dt = A[o]
-                        if dt <= 0.0:
-                            dt = 1.0 if speed else A[ARM_PARAMS + 1]
+                        dt = _knot_step(A, A[o], speed)
                         for j in range(K):
                             t[j] = j * dt
-                        clamped_coefficients(t, Q, c)
-                        if not _range_ok(t, c):
-                            _pchip_coefficients(t, Q, c)
+                        _curve(t, Q, c)
                         v = _screen_value(t, c, A, speed, margin)
                         count += 1
                         if v < best_v[timed - 1]:  # insert; of equal candidates the first screened stays ahead
@@ -651,26 +649,31 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
                 best = out
                 brow = best_r[r]
         if brow >= 0:
-            best[9] = count
+            best[_CANDIDATES] = count
             return OK, brow, best
     # r = 0, the arm held, or none of the timed candidates could be timed: the own pair's seed rule
     s2, g2, row = _seed(I, F, s, g, qa1, qa2, qb1, qb2)
     status, out = _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, segments)
     if status != OK:
         return status, row, out[:0]
-    out[9] = max(count, 1)
+    out[_CANDIDATES] = max(count, 1)
     return OK, row, out
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1):
-    """(status, row or info, answer array) for configurations q_A → q_B whose tips lie in cells s → g."""
+    """(status, row or info, answer array) for configurations q_A → q_B whose tips lie in cells s → g.
+
+    ``speed`` … ``segments`` as :class:`store.AnswerSettings` (``speed``: minimum time); ``reach`` r and
+    ``timed`` its ``neighbours`` and ``timed`` (the defaults 0, 1: the own pair's seed rule).
+    """
     return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
 def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0, reach=0, timed=1):
-    """(status, row or info, answer array) between points (x0, y0) → (x1, y1) on elbow branches b0, b1.
+    """(status, row or info, answer array) between points (x0, y0) → (x1, y1) on elbow branches b0, b1
+    (the other arguments as :func:`adapt_cells`).
 
     ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`).
     """

@@ -574,7 +574,7 @@ class Planner:
                 best, after, improved = cand, obj, True
         if not improved:
             out = answer._out.copy()
-            out[len(AD.HEADER) - 1] = 1.0  # a refined answer is made from one string
+            out[AD.HEADER.index("candidates")] = 1.0  # a refined answer is made from one string
             best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, answer._ends)
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
         return best

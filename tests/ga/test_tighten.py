@@ -109,11 +109,12 @@ def test_a_ga_with_the_pass_answers_feasible_motions_and_says_which_it_changed()
 
 
 def test_energy_answers_pass_too():
+    """Under minimum energy too: some answers need the pass (the two near q1 = ±π here), and every answer passes."""
     s = GASettings.default(**SMALL)
-    b = solve_many(QS[:3], QG[:3], "energy", s, [1, 2, 3], ARM)
-    for i in range(3):
-        if b.tightened[i]:
-            assert _dense(b.x[i], QS[i], QG[i]).feasible
+    b = solve_many(QS, QG, "energy", s, [1, 2, 3, 4, 5, 6], ARM)
+    assert b.tightened.any()
+    for i in range(6):
+        assert _dense(b.x[i], QS[i], QG[i]).feasible
 
 
 def test_bad_settings_and_arguments_are_clear_errors(polished):
