@@ -14,8 +14,12 @@ as such) is answered in three steps, with no solver and no full dense check:
    side of the joint range's end, and adapting it would swing q1 through 2π). Each candidate is
    adapted (step 2) and screened by its uniform timing (step 3 at μ = ``margin`` but at only
    :data:`_SCREEN` + 1 instants per knot interval, an estimate): its duration under minimum time, the
-   trapezoid estimate of its E_a under minimum energy. The best ``timed`` candidates are timed in
-   full and the fastest is the answer (under minimum energy, the best screened one): a motion
+   trapezoid estimate of its E_a under minimum energy. Under minimum time the ``shortlist`` best of
+   that screen are screened again by the duration of their timing along the path on a coarse grid
+   (:func:`store.path_timing.path_duration`, :data:`_SCREEN_SEGMENTS` segments per knot interval),
+   which ranks them far closer to their full timing than the uniform screen does. The best ``timed``
+   candidates of the last ranking are timed in full and the fastest is the answer (under minimum
+   energy, the best screened one): a motion
    stored for a neighbouring pair often adapts to the requested points better than the points' own
    pair's (on the compare study's queries the own pair is the best candidate about one time in
    seven). With r = 0 the seed is the points' own pair; an end whose q1 lies more than π from its
@@ -76,7 +80,7 @@ from r2opt.kernel_params import ARM_PARAMS, PRM_L1, PRM_L2, PRM_TAU1_MAX, PRM_TA
 from r2opt.spline import clamped_coefficients
 
 from .grid import Grid
-from .path_timing import DEGREE, END_REFINE, time_path
+from .path_timing import DEGREE, END_REFINE, path_duration, time_path
 from .walk import ERR_GOAL, ERR_PAIR, ERR_START, OK, _cell_of, _point_ok
 
 __all__ = [
@@ -112,6 +116,8 @@ _CERT_ROUNDS = 4
 NEIGHBOURS = 1
 #: a candidate seed is screened at _SCREEN + 1 equally spaced instants of each knot interval, its ends included
 _SCREEN = 2
+#: grid segments per knot interval of the path screen (:func:`store.path_timing.path_duration`)
+_SCREEN_SEGMENTS = 2
 #: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
 ERR_GRAVITY = 7
 
@@ -584,7 +590,42 @@ def _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, 
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed):
+def _candidate_curve(A, F, row, s2, g2, qa1, qa2, qb1, qb2, speed, t, c, Q, w):
+    """Step 2 of the stored pair (s2, g2) at table row ``row``: its knots into ``Q``, knot times into ``t`` and
+    curve into ``c`` (``w`` scratch)."""
+    K = t.shape[0]
+    L = int(A[ARM_PARAMS])
+    o = _AH + row * L
+    ps1, ps2 = _cfg(F, s2)
+    pg1, pg2 = _cfg(F, g2)
+    _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
+    dt = _knot_step(A, A[o], speed)
+    for j in range(K):
+        t[j] = j * dt
+    _curve(t, Q, c)
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _insert(v, s2, g2, row, best_v, best_s, best_g, best_r):
+    """Insert a candidate into the ranked arrays (ascending ``best_v``); of equal ones the first stays ahead."""
+    n = best_v.shape[0]
+    if not v < best_v[n - 1]:
+        return
+    r = n - 1
+    while r > 0 and v < best_v[r - 1]:
+        best_v[r] = best_v[r - 1]
+        best_s[r] = best_s[r - 1]
+        best_g[r] = best_g[r - 1]
+        best_r[r] = best_r[r - 1]
+        r -= 1
+    best_v[r] = v
+    best_s[r] = s2
+    best_g[r] = g2
+    best_r[r] = row
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist):
     """(status, row, out) of the query q_A → q_B whose points lie in the cells s, g (module docstring)."""
     L = int(A[ARM_PARAMS])
     K = (L - 1) // 2 + 2
@@ -597,47 +638,41 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
         c = np.empty((4, K - 1, 2))
         Q = np.empty((K, 2))
         w = np.empty((K, 2))
-        best_v = np.full(timed, np.inf)
-        best_s = np.full(timed, -1, dtype=np.int64)
-        best_g = np.full(timed, -1, dtype=np.int64)
-        best_r = np.full(timed, -1, dtype=np.int64)
+        ranked = speed and segments > 0 and shortlist > timed  # the uniform screen's best go on to the path screen
+        n = shortlist if ranked else timed
+        best_v = np.full(n, np.inf)
+        best_s = np.full(n, -1, dtype=np.int64)
+        best_g = np.full(n, -1, dtype=np.int64)
+        best_r = np.full(n, -1, dtype=np.int64)
         for dxs in range(-reach, reach + 1):
             for dys in range(-reach, reach + 1):
                 s2 = _cell_at(s, side, dxs, dys)
-                if s2 < 0:
-                    continue
-                ps1, ps2 = _cfg(F, s2)
-                if abs(qa1 - ps1) > np.pi:  # the stored motion starts across q1's ±π line
+                if s2 < 0 or abs(qa1 - _cfg(F, s2)[0]) > np.pi:  # the stored motion starts across q1's ±π line
                     continue
                 for dxg in range(-reach, reach + 1):
                     for dyg in range(-reach, reach + 1):
                         g2 = _cell_at(g, side, dxg, dyg)
                         row = _row_of(I, s2, g2)
-                        if row < 0:
+                        if row < 0 or abs(qb1 - _cfg(F, g2)[0]) > np.pi:
                             continue
-                        pg1, pg2 = _cfg(F, g2)
-                        if abs(qb1 - pg1) > np.pi:
-                            continue
-                        o = _AH + row * L
-                        _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
-                        dt = _knot_step(A, A[o], speed)
-                        for j in range(K):
-                            t[j] = j * dt
-                        _curve(t, Q, c)
-                        v = _screen_value(t, c, A, speed, margin)
+                        _candidate_curve(A, F, row, s2, g2, qa1, qa2, qb1, qb2, speed, t, c, Q, w)
                         count += 1
-                        if v < best_v[timed - 1]:  # insert; of equal candidates the first screened stays ahead
-                            r = timed - 1
-                            while r > 0 and v < best_v[r - 1]:
-                                best_v[r] = best_v[r - 1]
-                                best_s[r] = best_s[r - 1]
-                                best_g[r] = best_g[r - 1]
-                                best_r[r] = best_r[r - 1]
-                                r -= 1
-                            best_v[r] = v
-                            best_s[r] = s2
-                            best_g[r] = g2
-                            best_r[r] = row
+                        _insert(_screen_value(t, c, A, speed, margin), s2, g2, row, best_v, best_s, best_g, best_r)
+        if ranked:
+            # the path screen: the shortlist ranked by the duration of its timing along the path on a coarse grid
+            pm = A[_PATH_MARGIN] if A[_PATH_MARGIN] > 0.0 else margin
+            top_v = np.full(timed, np.inf)
+            top_s = np.full(timed, -1, dtype=np.int64)
+            top_g = np.full(timed, -1, dtype=np.int64)
+            top_r = np.full(timed, -1, dtype=np.int64)
+            for r in range(n):
+                if best_r[r] < 0 or best_v[r] == np.inf:
+                    break
+                _candidate_curve(A, F, best_r[r], best_s[r], best_g[r], qa1, qa2, qb1, qb2, speed, t, c, Q, w)
+                v = path_duration(t, c, A, _SCREEN_SEGMENTS, 2.0 * pm)
+                _insert(v, best_s[r], best_g[r], best_r[r], top_v, top_s, top_g, top_r)
+            if top_r[0] >= 0:
+                best_s, best_g, best_r = top_s, top_g, top_r
         best = np.zeros(0)
         brow = -1
         for r in range(timed if speed else 1):
@@ -661,17 +696,17 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1):
+def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
     """(status, row or info, answer array) for configurations q_A → q_B whose tips lie in cells s → g.
 
     ``speed`` … ``segments`` as :class:`store.AnswerSettings` (``speed``: minimum time); ``reach`` r and
     ``timed`` its ``neighbours`` and ``timed`` (the defaults 0, 1: the own pair's seed rule).
     """
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0, reach=0, timed=1):
+def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
     """(status, row or info, answer array) between points (x0, y0) → (x1, y1) on elbow branches b0, b1
     (the other arguments as :func:`adapt_cells`).
 
@@ -688,11 +723,11 @@ def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segment
     qb1, qb2 = _ik(l1, l2, x1, y1, b1)
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1):
+def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
     """(status, row or info, answer array) between two configurations (checked by the caller: finite, in
     ]−π, π]); their cells are those of their tips."""
     side = I[9]
@@ -704,7 +739,7 @@ def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, seg
     y1 = l1 * math.sin(qb1) + l2 * math.sin(qb1 + qb2)
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
-    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed)
+    return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 
 
 def substore_goals(grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NEIGHBOURS) -> list[int]:

@@ -35,7 +35,7 @@ import numpy as np
 from r2opt.kernel_ops import eval_piece, sincos, torque
 from r2opt.kernel_params import PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX
 
-__all__ = ["time_path", "DEGREE"]
+__all__ = ["time_path", "path_duration", "DEGREE"]
 
 #: degree of the timed motion's pieces: a cubic path of a quadratic time law
 DEGREE = 6
@@ -146,12 +146,9 @@ def _x_max(ra, rb, rc, rl, d, X_next, al, be, ga, de):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def time_path(x, c, prm, sub, margin):
-    """(status, breakpoints (n + 1,), coefficients (DEGREE + 1, n, 2)) of the fastest timing of the path (x, c).
-
-    ``x``, ``c``: breakpoints (from 0) and cubic coefficient table (4, P, 2) of the path q(σ);
-    ``sub`` grid segments per piece; ``margin`` μ. Module docstring; status 0, or −1 without a timing.
-    """
+def _time_law(x, c, prm, sub, margin):
+    """(status, s (N + 1,), piece (N,), ṡ² (N + 1,), t (N + 1,)) of the fastest time law on the grid of the path
+    (x, c): steps 1 and 2 of the module docstring and the grid points' times; status 0, or −1 without a timing."""
     P = x.shape[0] - 1
     sig_end = x[P]
     # the path's tangent vanishes at both ends (rest to rest): the end pieces get END_REFINE times the segments
@@ -205,7 +202,7 @@ def time_path(x, c, prm, sub, margin):
         _rows(A, B, Cc, AE, BE, CE, k, d, lim1, lim2, ra, rb, rc, rl)
         X[k] = _x_max(ra, rb, rc, rl, d, X[k + 1], scratch[0], scratch[1], scratch[2], scratch[3])
         if X[k] < 0.0:
-            return -1, np.empty(0), np.empty((DEGREE + 1, 0, 2))
+            return -1, s, piece, X, X
     xs = np.empty(N + 1)
     xs[0] = 0.0
     for k in range(N):
@@ -221,8 +218,23 @@ def time_path(x, c, prm, sub, margin):
     for k in range(N):
         vs = math.sqrt(xs[k]) + math.sqrt(xs[k + 1])
         if vs <= 0.0:
-            return -1, np.empty(0), np.empty((DEGREE + 1, 0, 2))
+            return -1, s, piece, X, X
         t[k + 1] = t[k] + 2.0 * (s[k + 1] - s[k]) / vs
+    return 0, s, piece, xs, t
+
+
+@nb.njit(cache=True, error_model="numpy")
+def time_path(x, c, prm, sub, margin):
+    """(status, breakpoints (n + 1,), coefficients (DEGREE + 1, n, 2)) of the fastest timing of the path (x, c).
+
+    ``x``, ``c``: breakpoints (from 0) and cubic coefficient table (4, P, 2) of the path q(σ);
+    ``sub`` grid segments per piece; ``margin`` μ. Module docstring; status 0, or −1 without a timing.
+    """
+    status, s, piece, xs, t = _time_law(x, c, prm, sub, margin)
+    if status != 0:
+        return -1, np.empty(0), np.empty((DEGREE + 1, 0, 2))
+    N = piece.shape[0]
+    sig_end = x[x.shape[0] - 1]
     out = np.zeros((DEGREE + 1, N, 2))
     e = np.empty(7)  # ascending coefficients of one composition
     sq = np.empty(5)  # the square of the time law's quadratic
@@ -262,3 +274,11 @@ def time_path(x, c, prm, sub, margin):
             for r in range(7):
                 out[DEGREE - r, k, i] = e[r]
     return 0, t, out
+
+
+@nb.njit(cache=True, error_model="numpy")
+def path_duration(x, c, prm, sub, margin):
+    """The duration of :func:`time_path`'s timing of the path (x, c) (steps 1 and 2 only, no motion built), +inf
+    without a timing: the estimate by which the adapted answer's candidates are ranked on a coarse grid."""
+    status, _, _, _, t = _time_law(x, c, prm, sub, margin)
+    return t[t.shape[0] - 1] if status == 0 else np.inf

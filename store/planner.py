@@ -81,6 +81,11 @@ class AnswerSettings:
         around the start's and the goal's cells (:mod:`store.adapt`, step 1; 81 pairs at the default
         r = 1); each candidate is adapted and screened by its uniform timing, and the best are timed
         in full. 0 adapts the points' own pair only (the fastest query, further from the optimum).
+    shortlist : int
+        Under minimum time (``segments`` > 0), the candidates of the best uniform screen that are screened
+        again by their timing along the path on a coarse grid (2 segments per knot interval), which ranks
+        them closer to their full timing; the best ``timed`` of that ranking are timed in full. At most
+        ``timed``: the uniform screen alone chooses.
     timed : int
         Under minimum time, the best screened candidates timed along their paths; the fastest is the
         answer (under minimum energy the best screened one is timed).
@@ -92,7 +97,8 @@ class AnswerSettings:
     path_margin: float = 0.002
     path_step: float = 0.05
     neighbours: int = AD.NEIGHBOURS
-    timed: int = 2
+    shortlist: int = 16
+    timed: int = 1
 
     def __post_init__(self) -> None:
         if isinstance(self.points, bool) or not (isinstance(self.points, int) and 1 <= self.points <= 10_000):
@@ -109,6 +115,8 @@ class AnswerSettings:
             raise ValueError(f"AnswerSettings.neighbours must be an integer in [0, 3], got {self.neighbours!r}")
         if isinstance(self.timed, bool) or not (isinstance(self.timed, int) and 1 <= self.timed <= 16):
             raise ValueError(f"AnswerSettings.timed must be an integer in [1, 16], got {self.timed!r}")
+        if isinstance(self.shortlist, bool) or not (isinstance(self.shortlist, int) and 0 <= self.shortlist <= 1000):
+            raise ValueError(f"AnswerSettings.shortlist must be an integer in [0, 1000], got {self.shortlist!r}")
 
 
 @dataclass(frozen=True)
@@ -461,7 +469,7 @@ class Planner:
             arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step), float(answer.path_margin)
         )
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
-        self._args = (*self._timing, answer.neighbours, answer.timed)
+        self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist)
         self._K = AD.knot_count(self._A)
 
     def __repr__(self) -> str:

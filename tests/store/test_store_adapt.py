@@ -337,9 +337,9 @@ def test_energy_candidates_keep_the_lowest_screened_energy(energy_store4):
     assert np.mean(better) >= 0.75 and moved > 0
 
 
-def test_answer_settings_reject_bad_neighbours_timed_and_path_margin():
+def test_answer_settings_reject_bad_neighbours_timed_shortlist_and_path_margin():
     bad_ones = (dict(neighbours=-1), dict(neighbours=4), dict(neighbours=True), dict(timed=0), dict(timed=1.5),
-                dict(path_margin=-0.1), dict(path_margin=0.5), dict(path_margin="x"))  # fmt: skip
+                dict(shortlist=-1), dict(shortlist=True), dict(path_margin=-0.1), dict(path_margin=0.5), dict(path_margin="x"))  # fmt: skip
     for bad in bad_ones:
         with pytest.raises(ValueError, match="AnswerSettings"):
             AnswerSettings(**bad)
@@ -405,3 +405,53 @@ def test_queries_screen_every_pair_of_the_blocks_within_pi_and_refined_answers_c
         assert pl.refine(ans).how["candidates"] == 1
     fine = store16.planner(answer=AnswerSettings(path_step=1e-3)).query(A, B)
     check_answer(fine, arm, qa, qb)
+
+
+def test_the_path_screen_times_the_shortlisted_candidate_of_shortest_path_duration(store16):
+    """Under minimum time the answer is the candidate of shortest coarse path timing among the ``shortlist`` best
+    of the uniform screen (recomputed here from the candidates one by one, ties to rounding); a shortlist no longer than ``timed``
+    leaves the uniform screen's choice; on random queries the path screen's answer is faster than the uniform
+    screen's more than twice as often as it is slower, and faster on average."""
+    from store import adapt as AD
+    from store.path_timing import path_duration
+
+    grid = store16.grid
+    arm = grid.arm
+    shortlisted = store16.planner(answer=AnswerSettings(shortlist=6, timed=1))
+    uniform = store16.planner(answer=AnswerSettings(shortlist=0, timed=1))
+    assert np.array_equal(
+        store16.planner(answer=AnswerSettings(shortlist=1, timed=1)).query((0.45, 0.35), (-0.35, 0.5))._out,
+        uniform.query((0.45, 0.35), (-0.35, 0.5))._out,
+    )
+    A_ = shortlisted._A
+    K = AD.knot_count(A_)
+    t, c, Q, w = np.empty(K), np.empty((4, K - 1, 2)), np.empty((K, 2)), np.empty((K, 2))
+    rng = np.random.default_rng(5)
+    ratios, checked = [], 0
+    for _ in range(80):
+        A, B = rng.uniform(-1.3, 1.3, 2), rng.uniform(-1.3, 1.3, 2)
+        if not (r2opt.reachable(arm, A) and r2opt.reachable(arm, B)) or grid.cell_of(A) == grid.cell_of(B):
+            continue
+        qa, qb = inverse(arm, A), inverse(arm, B)
+        screened = []
+        for s in neighbourhood(grid, grid.cell_of(A)):
+            for g in neighbourhood(grid, grid.cell_of(B)):
+                row = AD._row_of(shortlisted._I, s, g)
+                if row < 0 or abs(qa[0] - grid.config(s)[0]) > np.pi or abs(qb[0] - grid.config(g)[0]) > np.pi:
+                    continue
+                AD._candidate_curve(A_, shortlisted._F, row, s, g, *qa, *qb, True, t, c, Q, w)
+                screened.append((AD._screen_value(t, c, A_, True, 0.004), len(screened), s, g, row))
+        shortlist = sorted(screened)[:6]  # ties keep the screening order, as the compiled ranking does
+        durations = []
+        for _, _, s, g, row in shortlist:
+            AD._candidate_curve(A_, shortlisted._F, row, s, g, *qa, *qb, True, t, c, Q, w)
+            durations.append(path_duration(t, c, A_, 2, 0.004))
+        ans = shortlisted.query(A, B)
+        # the chosen one has the shortest duration (to rounding: a cell's pairs with itself are all the straight line)
+        chosen = [(s, g) for _, _, s, g, _ in shortlist].index(tuple(ans.how["seed"]))
+        assert durations[chosen] <= min(durations) * (1 + 1e-12)
+        check_answer(ans, arm, qa, qb)
+        ratios.append(ans.duration / uniform.query(A, B).duration)
+        checked += 1
+    ratios = np.array(ratios)
+    assert checked > 40 and np.sum(ratios < 1 - 1e-9) > 2 * np.sum(ratios > 1 + 1e-9) and np.mean(ratios) < 1.0
