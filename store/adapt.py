@@ -699,8 +699,9 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
 def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
     """(status, row or info, answer array) for configurations q_A → q_B whose tips lie in cells s → g.
 
-    ``speed`` … ``segments`` as :class:`store.AnswerSettings` (``speed``: minimum time); ``reach`` r and
-    ``timed`` its ``neighbours`` and ``timed`` (the defaults 0, 1: the own pair's seed rule).
+    ``speed`` … ``segments`` as :class:`store.AnswerSettings` (``speed``: minimum time); ``reach`` r, ``timed``
+    and ``shortlist`` its ``neighbours``, ``timed`` and ``shortlist`` (the defaults 0, 1, 0: the own pair's seed
+    rule).
     """
     return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 

@@ -6,7 +6,8 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
 * every query: the adapted answer (:meth:`store.Planner.query`), checked on the 1 ms dense grid
   (feasibility, peak ratios, joint range) and its end configurations against the points' inverse
   kinematics;
-* latency, all in the same run and in the same loop order: the adapted answer with the points as
+* latency, all in the same run and interleaved (each of three passes times query i of every variant before
+  query i + 1; the fastest pass counts per call): the adapted answer with the points as
   tuples and as numpy arrays, the adapted answer of the points' own pair only
   (``AnswerSettings(neighbours=0)``), the smoothed and the paper's tree reconstructions (tuples), and
   sampling an answer at one instant from Python and at 10,000 instants in one call;
@@ -62,18 +63,25 @@ QUICK = {
 STORE_SEED = 0
 
 
-def _latency(fn, args: list, repeats: int = 3) -> np.ndarray:
-    """Per-call wall times [µs] of ``fn(*a)`` over ``args``, the fastest of ``repeats`` passes per call."""
-    for a in args[:50]:  # compilation and caches
-        fn(*a)
-    clock = time.perf_counter_ns
-    best = np.full(len(args), np.inf)
-    for _ in range(repeats):
-        for i, a in enumerate(args):
-            t0 = clock()
+def _latencies(calls: dict, repeats: int = 3) -> dict[str, np.ndarray]:
+    """Per-call wall times [µs] of each ``fn(*a)`` over its ``args`` (``calls``: name → (fn, args)), the fastest of
+    ``repeats`` passes per call. The calls are interleaved (each pass times call i of every name before call
+    i + 1), so a change of the machine's speed during the run falls on every name alike and their ratios hold."""
+    for fn, args in calls.values():
+        for a in args[:50]:  # compilation and caches
             fn(*a)
-            best[i] = min(best[i], clock() - t0)
-    return best / 1e3
+    clock = time.perf_counter_ns
+    best = {name: np.full(len(args), np.inf) for name, (_, args) in calls.items()}
+    n = max(len(args) for _, args in calls.values())
+    for _ in range(repeats):
+        for i in range(n):
+            for name, (fn, args) in calls.items():
+                if i < len(args):
+                    a = args[i]
+                    t0 = clock()
+                    fn(*a)
+                    best[name][i] = min(best[name][i], clock() - t0)
+    return {name: b / 1e3 for name, b in best.items()}
 
 
 def _reference_job(job: tuple) -> dict:
@@ -110,16 +118,17 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         })  # fmt: skip
     tuples = [(tuple(a), tuple(b)) for a, b in zip(starts.tolist(), goals.tolist())]
     arrays = [(np.array(a), np.array(b)) for a, b in tuples]
-    lat = {
-        "adapted (tuples)": _latency(planner.query, tuples),
-        "adapted (numpy points)": _latency(planner.query, arrays),
-        "adapted, own pair only (tuples)": _latency(own.query, tuples),
-        "smoothed (tuples)": _latency(lambda a, b: planner.query(a, b, "smoothed"), tuples),
-        "paper (tuples)": _latency(lambda a, b: planner.query(a, b, "paper"), tuples),
-        "sample one instant": _latency(lambda ans: ans.sample(0.5 * ans.duration), [(x,) for x in answers]),
-    }
     ts = np.linspace(0.0, 1.0, 10_000)
-    vec = _latency(lambda ans: ans.sample(ts * ans.duration), [(x,) for x in answers[:100]]) / len(ts) * 1e3
+    lat = _latencies({
+        "adapted (tuples)": (planner.query, tuples),
+        "adapted (numpy points)": (planner.query, arrays),
+        "adapted, own pair only (tuples)": (own.query, tuples),
+        "smoothed (tuples)": (lambda a, b: planner.query(a, b, "smoothed"), tuples),
+        "paper (tuples)": (lambda a, b: planner.query(a, b, "paper"), tuples),
+        "sample one instant": (lambda ans: ans.sample(0.5 * ans.duration), [(x,) for x in answers]),
+        "vectorised": (lambda ans: ans.sample(ts * ans.duration), [(x,) for x in answers[:100]]),
+    })  # fmt: skip
+    vec = lat.pop("vectorised") / len(ts) * 1e3
     l_rows = [{"n_cells": n, "criterion": criterion, "what": k, "median_us": float(np.median(v)),
                "p99_us": float(np.percentile(v, 99)), "calls": len(v)} for k, v in lat.items()]  # fmt: skip
     l_rows.append({"n_cells": n, "criterion": criterion, "what": "sample 10,000 instants, per instant (ns)",
