@@ -24,6 +24,7 @@ module does not import the store's: :mod:`store.store` imports this one (``Store
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 from typing import Protocol
@@ -41,6 +42,8 @@ from . import adapt as AD
 from . import walk as W
 from .grid import Grid
 from .reconstruct import smooth_curve
+
+logger = logging.getLogger(__name__)
 
 __all__ = [
     "Planner", "PlannerStore", "Answer", "AnswerSettings", "Refinement", "METHODS", "WalkError", "MissingKeyError",
@@ -471,6 +474,9 @@ class Planner:
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
         self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist)
         self._K = AD.knot_count(self._A)
+        # a goal-restricted store's goal cells whose candidates are not all stored (store.substore_goals' rule)
+        self._thin_goals = _thin_goals(store, answer.neighbours) if store.goals is not None else frozenset()
+        self._warned_thin = False
 
     def __repr__(self) -> str:
         return f"Planner({self.store!r}, layout={self.layout!r})"
@@ -493,6 +499,8 @@ class Planner:
             status, row, out = AD.adapt_points(self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args)
             if status:
                 self._raise(status, row, points=(start, goal))
+            if self._thin_goals:
+                self._check_goal(int(self.store.grid.cell_of(np.array([x1, y1]))))
             return Answer("adapted", self, row, (start, goal), None, out)
         status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
@@ -511,6 +519,9 @@ class Planner:
         status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args)
         if status:
             self._raise(status, row, ends=(qa, qb))
+        if self._thin_goals:
+            grid = self.store.grid
+            self._check_goal(int(grid.cell_of(forward(grid.arm, np.array(qb)))))
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
     def query_cells(self, c_start: int, c_goal: int, method: str = "smoothed") -> Answer:
@@ -527,6 +538,8 @@ class Planner:
             status, row, out = AD.adapt_cells(self._I, self._F, self._A, s, g, *qa, *qb, *self._args)
             if status:
                 self._raise(status, row, cells=(s, g))
+            if self._thin_goals:
+                self._check_goal(g)
             return Answer("adapted", self, row, None, (s, g), out)
         status, row, out = W.query_cells(self._I, self._F, s, g, _method(method) == "smoothed")
         if status:
@@ -587,6 +600,16 @@ class Planner:
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
         return best
 
+    def _check_goal(self, g: int) -> None:
+        """Warn once when an adapted answer's goal cell lacks stored candidates a full store holds."""
+        if g in self._thin_goals and not self._warned_thin:
+            self._warned_thin = True
+            logger.warning(
+                "goal cell %d: this store holds only some of the goal cells around it, so adapted answers to it "
+                "screen fewer candidates than a full store's and can differ from them; build the sub-store for "
+                "store.substore_goals(grid, goals, neighbours=%d)", g, self.answer.neighbours,
+            )  # fmt: skip
+
     def _objective(self, traj: Trajectory, criterion: str) -> tuple[bool, float]:
         f = dense_figures_fast(traj, self.store.grid.arm)
         return f.feasible, (f.T if criterion == "time" else f.E_a)
@@ -641,3 +664,19 @@ class Planner:
         if status == W.ERR_STEPS:
             raise StepLimitError(f"walk of {what}: more steps than the {grid.n_cells} cells")
         raise WalkError(f"walk of {what}: unknown status {status}")  # pragma: no cover
+
+
+def _thin_goals(store: PlannerStore, r: int) -> frozenset[int]:
+    """The goal cells of a goal-restricted ``store`` whose candidates' goal cells (the (2r + 1) × (2r + 1) block
+    around each, and the 3 × 3 block of a cell crossed by q1's ±π line: :func:`store.adapt.substore_goals`) are
+    not all among its goals."""
+    grid = store.grid
+    goals = {int(g) for g in store.goals}
+    thin = set()
+    for g in goals:
+        need = set(AD.neighbourhood(grid, g, r))
+        if AD.crosses_pi(grid, g):
+            need |= set(AD.neighbourhood(grid, g))
+        if not need <= goals:
+            thin.add(g)
+    return frozenset(thin)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -264,9 +266,10 @@ def test_energy_answers_are_only_ever_slowed_down(energy_store4):
 
 
 @pytest.mark.parametrize("neighbours", [0, 1])
-def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_settings, neighbours):
+def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_settings, neighbours, caplog):
     """A sub-store holding ``substore_goals`` answers its goals' queries bit for bit as the full store: for a
-    goal cell crossed by q1's ±π line (whose seed may move to a neighbour) and for one far from it."""
+    goal cell crossed by q1's ±π line (whose seed may move to a neighbour) and for one far from it; its planner
+    does not warn of missing candidates."""
     grid = store16.grid
     crossing = [c for c in grid.cells.tolist() if crosses_pi(grid, c)]
     plain = next(c for c in grid.cells.tolist() if not crosses_pi(grid, c) and len(neighbourhood(grid, c)) < 9)
@@ -285,9 +288,36 @@ def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_set
             G = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
             if not r2opt.reachable(grid.arm, G):
                 continue
-            assert np.array_equal(full_pl.query(A, G)._out, sub_pl.query(A, G)._out)
+            with caplog.at_level(logging.WARNING, logger="store.planner"):
+                assert np.array_equal(full_pl.query(A, G)._out, sub_pl.query(A, G)._out)
             checked += 1
     assert checked > 20
+    assert not [r for r in caplog.records if r.name == "store.planner"]
+
+
+def test_a_sub_store_lacking_its_goals_neighbours_warns_once(ga_settings, caplog):
+    """A sub-store built for one goal cell only, queried by an adapted planner whose candidates read the cells
+    around it, warns once (naming store.substore_goals) and still answers; with neighbours=0 it needs only its
+    own goal cell (one not crossed by q1's ±π line) and does not warn."""
+    from store import Grid
+
+    grid = Grid(16)
+    g = next(c for c in grid.cells.tolist() if not crosses_pi(grid, c) and len(neighbourhood(grid, c)) > 1)
+    sub = build_store(16, "time", ga_settings, seed=3, workers=0, goals=[g], settings=build_settings())
+    G = grid.representative(g)
+    A = (0.3, -1.1)
+    with caplog.at_level(logging.WARNING, logger="store.planner"):
+        sub.planner(answer=AnswerSettings(neighbours=0)).query(A, G)
+        assert not [r for r in caplog.records if r.name == "store.planner"]
+        pl = sub.planner()
+        answers = [
+            pl.query(A, G),
+            pl.query(A, G),
+            pl.query_configurations(inverse(grid.arm, np.array(A)), pl.query(A, G).q[-1]),
+        ]
+    warned = [r for r in caplog.records if r.name == "store.planner"]
+    assert len(warned) == 1 and "substore_goals" in warned[0].getMessage()
+    check_answer(answers[0], grid.arm, inverse(grid.arm, np.array(A)), inverse(grid.arm, np.asarray(G)))
 
 
 def test_candidates_come_from_the_blocks_and_timing_more_of_them_is_never_slower(store16):
