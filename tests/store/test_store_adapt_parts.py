@@ -1,0 +1,147 @@
+"""The compiled parts of the adapted answer (store.adapt) against independent references: scipy's PCHIP, exact
+cubic extrema, PPoly evaluation, the blend formula of the docstring and r2opt's dense E_a."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.interpolate import PchipInterpolator, PPoly
+
+import r2opt
+from r2opt.kernel_params import arm_params
+from r2opt.spline import clamped_coefficients
+from store import adapt as AD
+
+ARM = r2opt.Arm()
+
+
+def _prm() -> np.ndarray:
+    return AD.answer_table(arm_params(ARM), np.zeros((0, 15)), 1.0, 0.05, 0.002)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_hermite_curve_is_scipys_pchip_inside_with_zero_end_slopes(seed):
+    """The shape-preserving curve: scipy's PCHIP slopes (Fritsch–Carlson) at the interior knots, zero slopes at
+    both ends, the knot values, and every piece between its two knot values."""
+    rng = np.random.default_rng(seed)
+    K = 9
+    t = np.cumsum(np.r_[0.0, rng.uniform(0.05, 0.3, K - 1)])
+    Q = np.cumsum(rng.normal(0.0, 0.6, (K, 2)), axis=0)
+    Q[rng.integers(1, K - 1)] = Q[rng.integers(1, K - 1)]  # a flat stretch somewhere
+    c = np.empty((4, K - 1, 2))
+    AD._pchip_coefficients(t, Q, c)
+    ours = PPoly(c, t)
+    theirs = PchipInterpolator(t, Q)
+    np.testing.assert_allclose(ours(t), Q, atol=1e-12)
+    np.testing.assert_allclose(ours.derivative()(t[1:-1]), theirs.derivative()(t[1:-1]), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(ours.derivative()(t[[0, -1]]), 0.0, atol=1e-12)
+    for j in range(K - 1):
+        s = np.linspace(t[j], t[j + 1], 201)
+        lo, hi = np.minimum(Q[j], Q[j + 1]), np.maximum(Q[j], Q[j + 1])
+        assert np.all(ours(s) >= lo - 1e-12) and np.all(ours(s) <= hi + 1e-12)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_range_certificate_is_the_exact_extrema_of_each_cubic(seed):
+    """_range_ok says whether every piece stays in [−π, π]; compared with each piece's extrema from numpy's roots of
+    its derivative (clamped splines through knots near ±π; 11 of these 40 overshoot)."""
+    rng = np.random.default_rng(seed)
+    K = 7
+    t = np.arange(K) * 0.2
+    Q = np.clip(rng.uniform(2.0, rng.uniform(2.9, 3.3), (K, 2)) * rng.choice([-1.0, 1.0], 2), -np.pi, np.pi)
+    c = np.empty((4, K - 1, 2))
+    clamped_coefficients(t, Q, c)
+    worst = 0.0
+    for j in range(K - 1):
+        h = t[j + 1] - t[j]
+        for i in range(2):
+            p = np.poly1d(c[:, j, i])
+            cands = [0.0, h] + [r.real for r in p.deriv().roots if abs(r.imag) < 1e-12 and 0.0 < r.real < h]
+            worst = max(worst, max(abs(p(x)) for x in cands))
+    assert AD._range_ok(t, c) == (worst <= np.pi)
+
+
+def test_slow_down_is_the_motion_run_k_times_slower():
+    """_slow_down(x, c, k) in place gives q_k(t) = q(t / k), and its derivatives scale by 1/k and 1/k²."""
+    rng = np.random.default_rng(1)
+    x = np.cumsum(np.r_[0.0, rng.uniform(0.01, 0.1, 12)])
+    c = rng.normal(size=(7, 12, 2))  # degree 6, as a timed answer's pieces
+    k = 1.7
+    xs, cs = x.copy(), c.copy()
+    AD._slow_down(xs, cs, k)
+    fast, slow = PPoly(c, x), PPoly(cs, xs)
+    tt = np.linspace(0.0, x[-1], 333)
+    np.testing.assert_allclose(slow(k * tt), fast(tt), rtol=1e-11, atol=1e-11)
+    np.testing.assert_allclose(slow.derivative()(k * tt), fast.derivative()(tt) / k, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(slow.derivative(2)(k * tt), fast.derivative(2)(tt) / k**2, rtol=1e-10, atol=1e-9)
+
+
+def _blend_reference(x, qs, qg, qa, qb):
+    """Q_j = q^j + (1 − λ_j) d_A + λ_j d_B with λ_j joint i's share of its own travel (module docstring)."""
+    knots = np.vstack([qs, x[1:].reshape(-1, 2), qg])
+    travel = np.vstack([np.zeros(2), np.cumsum(np.abs(np.diff(knots, axis=0)), axis=0)])
+    lam = np.where(travel[-1] > 1e-9, travel / np.where(travel[-1] > 1e-9, travel[-1], 1.0), 0.0)
+    flat = travel[-1] <= 1e-9
+    lam[:, flat] = (np.arange(len(knots)) / (len(knots) - 1))[:, None]
+    Q = np.clip(knots + (1 - lam) * (qa - qs) + lam * (qb - qg), -np.pi, np.pi)
+    Q[0], Q[-1] = qa, qb
+    return Q
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_blend_is_the_docstrings_formula_and_ends_exactly_at_the_points(seed):
+    rng = np.random.default_rng(seed)
+    m = 7
+    qs, qg = rng.uniform(-2, 2, 2), rng.uniform(-2, 2, 2)
+    x = np.r_[0.1, (qs + (qg - qs) * np.linspace(0, 1, m + 2)[1:-1, None] + rng.normal(0, 0.2, (m, 2))).ravel()]
+    if seed == 0:
+        x[2::2] = qs[1]
+        qg[1] = qs[1]  # joint 2 does not move: λ_j = j / (m + 1)
+    qa, qb = qs + rng.normal(0, 0.1, 2), qg + rng.normal(0, 0.1, 2)
+    A = AD.answer_table(arm_params(ARM), x[None, :], 1.0, 0.05, 0.002)
+    Q = np.empty((m + 2, 2))
+    AD._blend(A, AD._AH, *qs, *qg, *qa, *qb, Q, np.empty((m + 2, 2)))
+    np.testing.assert_allclose(Q, _blend_reference(x, qs, qg, qa, qb), atol=1e-12)
+    assert np.array_equal(Q[0], qa) and np.array_equal(Q[-1], qb)
+    Q0 = np.empty((m + 2, 2))
+    AD._blend(A, AD._AH, *qs, *qg, *qs, *qg, Q0, np.empty((m + 2, 2)))
+    np.testing.assert_allclose(Q0[1:-1], x[1:].reshape(-1, 2), atol=1e-15)  # no offsets: the stored knots
+
+
+def _screen_bound(t, c, margin):
+    """The largest u with |G + (τ − G) u| ≤ τ_max (1 − μ) at _SCREEN + 1 equally spaced instants of each piece,
+    from r2opt's inverse dynamics (G: the torque at rest)."""
+    path = PPoly(c, t)
+    s = np.concatenate([np.linspace(t[j], t[j + 1], AD._SCREEN + 1) for j in range(len(t) - 1)])
+    inv = r2opt.InverseDynamics(ARM)
+    q = path(s)
+    tau = inv(q, path.derivative()(s), path.derivative(2)(s))
+    G = inv(q, np.zeros_like(q), np.zeros_like(q))
+    lim = np.asarray(ARM.tau_max) * (1 - margin)
+    a = tau - G
+    with np.errstate(divide="ignore", invalid="ignore"):
+        up = np.where(a > 0, (lim - G) / a, np.where(a < 0, (-lim - G) / a, np.inf))
+    return float(np.min(up))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_screens_are_the_uniform_timings_duration_and_an_estimate_of_its_dense_energy(seed):
+    """The minimum-time screen is T / √u, u the bound at the screen's instants (recomputed from r2opt's inverse
+    dynamics); the minimum-energy screen's trapezoid E_a of the curve slowed by k = max(u^(−1/2), 1) is within
+    10 % of r2opt's dense E_a of that slowed motion (within 5 % on these curves)."""
+    rng = np.random.default_rng(seed)
+    K = 9
+    t = np.arange(K) * 0.25
+    Q = np.cumsum(rng.normal(0.0, 0.3, (K, 2)), axis=0) + rng.uniform(-1, 1, 2)
+    c = np.empty((4, K - 1, 2))
+    clamped_coefficients(t, Q, c)
+    prm = _prm()
+    margin = 0.004
+    u = _screen_bound(t, c, margin)
+    assert u > 0.0
+    assert AD._screen_value(t, c, prm, True, margin) == pytest.approx(t[-1] / math.sqrt(u), rel=1e-9)
+    k = max(1.0 / math.sqrt(u), 1.0)
+    dense = r2opt.dense_figures(r2opt.Trajectory.from_ppoly(PPoly(c.copy(), t.copy())).time_scaled(k), ARM)
+    assert AD._screen_value(t, c, prm, False, margin) == pytest.approx(dense.E_a, rel=0.10)
