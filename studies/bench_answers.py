@@ -9,13 +9,14 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
 * latency, all in the same run and interleaved (each of three passes times query i of every variant before
   query i + 1; the fastest pass counts per call): the adapted answer with the points as
   tuples and as numpy arrays, the adapted answer of the points' own pair only
-  (``AnswerSettings(neighbours=0)``), the smoothed and the paper's tree reconstructions (tuples), and
+  (``AnswerSettings(neighbours=0)``) and that answer timed uniformly (``segments=0``: no timing along the path,
+  the fastest adapted answer), the smoothed and the paper's tree reconstructions (tuples), and
   sampling an answer at one instant from Python and at 10,000 instants in one call;
 * on the first ``reference_pairs`` queries: :func:`baselines.reference` between the same points,
   the refined answer (:meth:`store.Planner.refine`, its wall time), and one barrier polish of the
   stored GA string of the answer's seed pair (the cost the refinement is compared with; none where
   the seed is a cell's pair with itself, which holds no string); the gap of the
-  adapted answer, of the own pair's adapted answer and of the refined answer to the reference (T,
+  adapted answer, of the own pair's adapted answers and of the refined answer to the reference (T,
   or dense E_a), with bootstrap 95 % intervals of the medians in the summary.
 
 Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` and
@@ -99,6 +100,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
                       directory=cache)  # fmt: skip
     planner = st.planner()
     own = st.planner(answer=AnswerSettings(neighbours=0))
+    uniform = st.planner(answer=AnswerSettings(neighbours=0, segments=0))
     pts = random_points(arm, 2 * cfg["queries"], seed + n + (0 if criterion == "time" else 1))
     starts, goals = pts[0::2], pts[1::2]
     q_rows = []
@@ -123,6 +125,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         "adapted (tuples)": (planner.query, tuples),
         "adapted (numpy points)": (planner.query, arrays),
         "adapted, own pair only (tuples)": (own.query, tuples),
+        "adapted, own pair, uniform timing (tuples)": (uniform.query, tuples),
         "smoothed (tuples)": (lambda a, b: planner.query(a, b, "smoothed"), tuples),
         "paper (tuples)": (lambda a, b: planner.query(a, b, "paper"), tuples),
         "sample one instant": (lambda ans: ans.sample(0.5 * ans.duration), [(x,) for x in answers]),
@@ -154,6 +157,8 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         rf = dense_figures_fast(refined.trajectory, arm)
         fo = dense_figures_fast(own.query(tuple(starts[i]), tuple(goals[i])).trajectory, arm)
         own_value = (fo.T if criterion == "time" else fo.E_a) if fo.feasible else float("nan")
+        fu = dense_figures_fast(uniform.query(tuple(starts[i]), tuple(goals[i])).trajectory, arm)
+        uniform_value = (fu.T if criterion == "time" else fu.E_a) if fu.feasible else float("nan")
         g_rows.append({
             "n_cells": n, "criterion": criterion, "query": i, **ref, "adapted": value,
             "refined": rf.T if criterion == "time" else rf.E_a, "refined_feasible": rf.feasible,
@@ -161,6 +166,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "stored_polish_time_s": polish_s,
             "gap_adapted": value / ref["ref_objective"] - 1.0,
             "gap_own_pair": own_value / ref["ref_objective"] - 1.0,
+            "gap_own_uniform": uniform_value / ref["ref_objective"] - 1.0,
             "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0,
         })  # fmt: skip
     return q_rows, l_rows, g_rows
@@ -182,7 +188,8 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
                 {**base, "figure": f"latency median [µs]: {what}", "value": r["median_us"], "count": r["calls"]}
             )
             rows.append({**base, "figure": f"latency p99 [µs]: {what}", "value": r["p99_us"], "count": r["calls"]})
-        for what in ("adapted (tuples)", "adapted (numpy points)", "adapted, own pair only (tuples)"):
+        for what in ("adapted (tuples)", "adapted (numpy points)", "adapted, own pair only (tuples)",
+                     "adapted, own pair, uniform timing (tuples)"):  # fmt: skip
             rows.append({**base, "figure": f"latency median ratio to smoothed: {what}",
                          "value": lat.loc[what, "median_us"] / ref_med, "count": lat.loc[what, "calls"]})  # fmt: skip
         g = gaps[(gaps["n_cells"] == n) & (gaps["criterion"] == crit)] if len(gaps) else gaps
@@ -190,6 +197,7 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
         for col, label in (
             ("gap_adapted", "adapted"),
             ("gap_own_pair", "adapted, own pair only"),
+            ("gap_own_uniform", "adapted, own pair, uniform timing"),
             ("gap_refined", "refined"),
         ):
             if len(ok) == 0:

@@ -33,6 +33,7 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
         "adapted (tuples)",
         "adapted (numpy points)",
         "adapted, own pair only (tuples)",
+        "adapted, own pair, uniform timing (tuples)",
         "smoothed (tuples)",
         "paper (tuples)",
     } <= set(lat.index)
@@ -43,6 +44,8 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
     # no answer beats the verified reference, and refining never loses
     assert (ok["gap_adapted"] >= -1e-3).all() and (ok["gap_refined"] <= ok["gap_adapted"] + 1e-12).all()
     assert (ok["gap_own_pair"] >= -1e-3).all()
+    # the own pair timed along its path is never slower than the same pair timed uniformly
+    assert (ok["gap_own_uniform"] >= ok["gap_own_pair"] - 1e-12).all()
     med = summary[summary["figure"] == "adapted / reference: median"].iloc[0]
     assert med["ci_low"] <= med["value"] <= med["ci_high"]
     assert fig["latency median ratio to smoothed: adapted (tuples)"] == pytest.approx(
