@@ -11,7 +11,8 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
   tuples and as numpy arrays, the adapted answer of the points' own pair only
   (``AnswerSettings(neighbours=0)``) and that answer timed uniformly (``segments=0``: no timing along the path,
   the fastest adapted answer), the smoothed and the paper's tree reconstructions (tuples), and
-  sampling an answer at one instant from Python and at 10,000 instants in one call;
+  sampling an answer at one instant from Python (one answer at 20 successive instants, as a control loop
+  samples it, for 50 answers) and at 10,000 instants in one call;
 * on the first ``reference_pairs`` queries: :func:`baselines.reference` between the same points,
   the refined answer (:meth:`store.Planner.refine`, its wall time), and one barrier polish of the
   stored GA string of the answer's seed pair (the cost the refinement is compared with; none where
@@ -128,10 +129,16 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         "adapted, own pair, uniform timing (tuples)": (uniform.query, tuples),
         "smoothed (tuples)": (lambda a, b: planner.query(a, b, "smoothed"), tuples),
         "paper (tuples)": (lambda a, b: planner.query(a, b, "paper"), tuples),
-        "sample one instant": (lambda ans: ans.sample(0.5 * ans.duration), [(x,) for x in answers]),
-        "vectorised": (lambda ans: ans.sample(ts * ans.duration), [(x,) for x in answers[:100]]),
     })  # fmt: skip
-    vec = lat.pop("vectorised") / len(ts) * 1e3
+    # sampling as a control loop does: one answer at successive instants (here 20 of each of 50 answers), then the
+    # vectorised call on 100 answers
+    instants = [(x, (k + 0.5) / 20 * x.duration) for x in answers[:50] for k in range(20)]
+    samp = _latencies({
+        "sample one instant": (lambda ans, t: ans.sample(t), instants),
+    })  # fmt: skip
+    lat.update(samp)
+    vec = _latencies({"vectorised": (lambda ans: ans.sample(ts * ans.duration), [(x,) for x in answers[:100]])})
+    vec = vec["vectorised"] / len(ts) * 1e3
     l_rows = [{"n_cells": n, "criterion": criterion, "what": k, "median_us": float(np.median(v)),
                "p99_us": float(np.percentile(v, 99)), "calls": len(v)} for k, v in lat.items()]  # fmt: skip
     l_rows.append({"n_cells": n, "criterion": criterion, "what": "sample 10,000 instants, per instant (ns)",
