@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import logging
 
-from .adapt import crosses_pi, neighbourhood, substore_goals
+from .adapt import candidate_goals, crosses_pi, neighbourhood, substore_goals
 from .build import BuildSettings, build_store
 from .cache import cache_dir, cached_store
 from .grid import Grid
@@ -42,6 +42,7 @@ __all__ = [
     "Answer",
     "AnswerSettings",
     "Refinement",
+    "candidate_goals",
     "crosses_pi",
     "neighbourhood",
     "substore_goals",

@@ -96,6 +96,7 @@ __all__ = [
     "knot_count",
     "time_string",
     "substore_goals",
+    "candidate_goals",
     "neighbourhood",
     "crosses_pi",
 ]
@@ -414,6 +415,12 @@ def _write_motion(out, K, breaks, coef):
                 out[o + (r * n + j) * 2 + i] = coef[r, j, i]
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _path_margin(A, margin):
+    """μ_p of the timing along the path: the table's path margin, or the uniform timing's ``margin`` where it is 0."""
+    return A[_PATH_MARGIN] if A[_PATH_MARGIN] > 0.0 else margin
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _finish(out, A, dt, speed, points, margin, segments):
     """Step 3 and the range rule of the module docstring on the knots ``Q`` already in ``out``: the curve,
@@ -450,7 +457,7 @@ def _finish(out, A, dt, speed, points, margin, segments):
             k = max(k, 1.0)
     if speed and segments > 0 and umin < np.inf:
         # the time law aims twice the margin inside the limits: it rides them from grid point to grid point
-        pm = A[_PATH_MARGIN] if A[_PATH_MARGIN] > 0.0 else margin
+        pm = _path_margin(A, margin)
         status, br, co = time_path(t, c, A, segments, 2.0 * pm)
         if status == 0 and br[br.shape[0] - 1] < t[K - 1] * k:
             # certify between the grid points: the sampled bound on the timed motion, slowed down where needed,
@@ -660,17 +667,37 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
                         _insert(_screen_value(t, c, A, speed, margin), s2, g2, row, best_v, best_s, best_g, best_r)
         if ranked:
             # the path screen: the shortlist ranked by the duration of its timing along the path on a coarse grid
-            pm = A[_PATH_MARGIN] if A[_PATH_MARGIN] > 0.0 else margin
+            pm = _path_margin(A, margin)
             top_v = np.full(timed, np.inf)
             top_s = np.full(timed, -1, dtype=np.int64)
             top_g = np.full(timed, -1, dtype=np.int64)
             top_r = np.full(timed, -1, dtype=np.int64)
+            untimed = 0  # shortlisted candidates without a coarse timing (their uniform timing still answers)
             for r in range(n):
                 if best_r[r] < 0 or best_v[r] == np.inf:
                     break
                 _candidate_curve(A, F, best_r[r], best_s[r], best_g[r], qa1, qa2, qb1, qb2, speed, t, c, Q, w)
                 v = path_duration(t, c, A, _SCREEN_SEGMENTS, 2.0 * pm)
+                if v == np.inf:
+                    untimed += 1
                 _insert(v, best_s[r], best_g[r], best_r[r], top_v, top_s, top_g, top_r)
+            # slots the coarse timings leave empty are filled in the uniform screen's order
+            for r in range(n):
+                if untimed == 0 or best_r[r] < 0:
+                    break
+                if best_v[r] == np.inf:
+                    break
+                known = False
+                free = -1
+                for q in range(timed):
+                    if top_r[q] == best_r[r]:
+                        known = True
+                    if top_r[q] < 0 and free < 0:
+                        free = q
+                if free < 0:
+                    break
+                if not known:
+                    top_s[free], top_g[free], top_r[free] = best_s[r], best_g[r], best_r[r]
             if top_r[0] >= 0:
                 best_s, best_g, best_r = top_s, top_g, top_r
         best = np.zeros(0)
@@ -756,10 +783,17 @@ def substore_goals(grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NE
     """
     out = set()
     for b in goals:
-        c = int(grid.cell_of(b))
-        out.update(neighbourhood(grid, c, neighbours))
-        if crosses_pi(grid, c):
-            out.update(neighbourhood(grid, c))
+        out.update(candidate_goals(grid, int(grid.cell_of(b)), neighbours))
+    return sorted(out)
+
+
+def candidate_goals(grid: Grid, c: int, neighbours: int = NEIGHBOURS) -> list[int]:
+    """The goal cells whose stored pairs an adapted answer to a goal in cell ``c`` may read: the reachable cells of
+    the (2r + 1) × (2r + 1) block around ``c`` (r = ``neighbours``), and at least its 3 × 3 block when ``c`` is
+    crossed by q1's ±π line (:func:`crosses_pi`; the seed may move to a neighbour there)."""
+    out = set(neighbourhood(grid, c, neighbours))
+    if crosses_pi(grid, c):
+        out.update(neighbourhood(grid, c))
     return sorted(out)
 
 

@@ -25,6 +25,7 @@ module does not import the store's: :mod:`store.store` imports this one (``Store
 from __future__ import annotations
 
 import logging
+import math
 import time
 from dataclasses import dataclass
 from typing import Protocol
@@ -84,14 +85,14 @@ class AnswerSettings:
         around the start's and the goal's cells (:mod:`store.adapt`, step 1; 81 pairs at the default
         r = 1); each candidate is adapted and screened by its uniform timing, and the best are timed
         in full. 0 adapts the points' own pair only (the fastest query, further from the optimum).
+    timed : int
+        Under minimum time, the best screened candidates timed along their paths; the fastest is the
+        answer (under minimum energy the best screened one is timed).
     shortlist : int
         Under minimum time (``segments`` > 0), the candidates of the best uniform screen that are screened
         again by their timing along the path on a coarse grid (2 segments per knot interval), which ranks
         them closer to their full timing; the best ``timed`` of that ranking are timed in full. At most
         ``timed``: the uniform screen alone chooses.
-    timed : int
-        Under minimum time, the best screened candidates timed along their paths; the fastest is the
-        answer (under minimum energy the best screened one is timed).
     """
 
     points: int = 16
@@ -100,8 +101,8 @@ class AnswerSettings:
     path_margin: float = 0.002
     path_step: float = 0.05
     neighbours: int = AD.NEIGHBOURS
-    shortlist: int = 16
     timed: int = 1
+    shortlist: int = 16
 
     def __post_init__(self) -> None:
         if isinstance(self.points, bool) or not (isinstance(self.points, int) and 1 <= self.points <= 10_000):
@@ -474,9 +475,9 @@ class Planner:
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
         self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist)
         self._K = AD.knot_count(self._A)
-        # a goal-restricted store's goal cells whose candidates are not all stored (store.substore_goals' rule)
-        self._thin_goals = _thin_goals(store, answer.neighbours) if store.goals is not None else frozenset()
-        self._warned_thin = False
+        # a goal-restricted store is watched until it warns once of a goal cell whose candidates it lacks
+        self._watch_goals = store.goals is not None
+        self._thin_goals: frozenset[int] | None = None  # computed on the first adapted query
 
     def __repr__(self) -> str:
         return f"Planner({self.store!r}, layout={self.layout!r})"
@@ -499,8 +500,8 @@ class Planner:
             status, row, out = AD.adapt_points(self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args)
             if status:
                 self._raise(status, row, points=(start, goal))
-            if self._thin_goals:
-                self._check_goal(int(self.store.grid.cell_of(np.array([x1, y1]))))
+            if self._watch_goals:
+                self._check_goal(x1, y1)
             return Answer("adapted", self, row, (start, goal), None, out)
         status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
@@ -519,9 +520,12 @@ class Planner:
         status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args)
         if status:
             self._raise(status, row, ends=(qa, qb))
-        if self._thin_goals:
-            grid = self.store.grid
-            self._check_goal(int(grid.cell_of(forward(grid.arm, np.array(qb)))))
+        if self._watch_goals:
+            arm = self.store.grid.arm
+            self._check_goal(
+                arm.l1 * math.cos(qb[0]) + arm.l2 * math.cos(qb[0] + qb[1]),
+                arm.l1 * math.sin(qb[0]) + arm.l2 * math.sin(qb[0] + qb[1]),
+            )
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
     def query_cells(self, c_start: int, c_goal: int, method: str = "smoothed") -> Answer:
@@ -538,8 +542,8 @@ class Planner:
             status, row, out = AD.adapt_cells(self._I, self._F, self._A, s, g, *qa, *qb, *self._args)
             if status:
                 self._raise(status, row, cells=(s, g))
-            if self._thin_goals:
-                self._check_goal(g)
+            if self._watch_goals:
+                self._check_goal(*grid.representative(g))
             return Answer("adapted", self, row, None, (s, g), out)
         status, row, out = W.query_cells(self._I, self._F, s, g, _method(method) == "smoothed")
         if status:
@@ -600,10 +604,14 @@ class Planner:
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
         return best
 
-    def _check_goal(self, g: int) -> None:
-        """Warn once when an adapted answer's goal cell lacks stored candidates a full store holds."""
-        if g in self._thin_goals and not self._warned_thin:
-            self._warned_thin = True
+    def _check_goal(self, x: float, y: float) -> None:
+        """Warn once when the cell of an adapted answer's goal (x, y) lacks stored candidates a full store holds."""
+        if self._thin_goals is None:
+            self._thin_goals = _thin_goals(self.store, self.answer.neighbours)
+            self._watch_goals = bool(self._thin_goals)
+        g = int(W._cell_of(self._F, self.store.grid.side, x, y))
+        if g in self._thin_goals:
+            self._watch_goals = False
             logger.warning(
                 "goal cell %d: this store holds only some of the goal cells around it, so adapted answers to it "
                 "screen fewer candidates than a full store's and can differ from them; build the sub-store for "
@@ -667,16 +675,7 @@ class Planner:
 
 
 def _thin_goals(store: PlannerStore, r: int) -> frozenset[int]:
-    """The goal cells of a goal-restricted ``store`` whose candidates' goal cells (the (2r + 1) × (2r + 1) block
-    around each, and the 3 × 3 block of a cell crossed by q1's ±π line: :func:`store.adapt.substore_goals`) are
-    not all among its goals."""
-    grid = store.grid
+    """The goal cells of a goal-restricted ``store`` whose candidates' goal cells
+    (:func:`store.adapt.candidate_goals`) are not all among its goals."""
     goals = {int(g) for g in store.goals}
-    thin = set()
-    for g in goals:
-        need = set(AD.neighbourhood(grid, g, r))
-        if AD.crosses_pi(grid, g):
-            need |= set(AD.neighbourhood(grid, g))
-        if not need <= goals:
-            thin.add(g)
-    return frozenset(thin)
+    return frozenset(g for g in goals if not set(AD.candidate_goals(store.grid, g, r)) <= goals)

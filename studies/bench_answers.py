@@ -6,8 +6,8 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
 * every query: the adapted answer (:meth:`store.Planner.query`), checked on the 1 ms dense grid
   (feasibility, peak ratios, joint range) and its end configurations against the points' inverse
   kinematics;
-* latency, all in the same run and interleaved (each of three passes times query i of every variant before
-  query i + 1; the fastest pass counts per call): the adapted answer with the points as
+* latency, all in the same run, in three passes that each time every variant's queries in one block, the
+  variants in turn (the fastest pass counts per call): the adapted answer with the points as
   tuples and as numpy arrays, the adapted answer of the points' own pair only
   (``AnswerSettings(neighbours=0)``) and that answer timed uniformly (``segments=0``: no timing along the path,
   the fastest adapted answer), the smoothed and the paper's tree reconstructions (tuples), and
@@ -67,22 +67,23 @@ STORE_SEED = 0
 
 def _latencies(calls: dict, repeats: int = 3) -> dict[str, np.ndarray]:
     """Per-call wall times [µs] of each ``fn(*a)`` over its ``args`` (``calls``: name → (fn, args)), the fastest of
-    ``repeats`` passes per call. The calls are interleaved (each pass times call i of every name before call
-    i + 1), so a change of the machine's speed during the run falls on every name alike and their ratios hold."""
+    ``repeats`` passes per call. Each pass times every name's calls in one block, the names in turn (their order
+    rotated from pass to pass), so each name's passes spread over the whole run: a change of the machine's speed
+    falls on every name alike, while a block's calls run as a user's repeated calls of one method do."""
     for fn, args in calls.values():
         for a in args[:50]:  # compilation and caches
             fn(*a)
     clock = time.perf_counter_ns
     best = {name: np.full(len(args), np.inf) for name, (_, args) in calls.items()}
-    n = max(len(args) for _, args in calls.values())
-    for _ in range(repeats):
-        for i in range(n):
-            for name, (fn, args) in calls.items():
-                if i < len(args):
-                    a = args[i]
-                    t0 = clock()
-                    fn(*a)
-                    best[name][i] = min(best[name][i], clock() - t0)
+    names = list(calls)
+    for p in range(repeats):
+        for name in names[p % len(names) :] + names[: p % len(names)]:
+            fn, args = calls[name]
+            b = best[name]
+            for i, a in enumerate(args):
+                t0 = clock()
+                fn(*a)
+                b[i] = min(b[i], clock() - t0)
     return {name: b / 1e3 for name, b in best.items()}
 
 

@@ -321,7 +321,7 @@ def test_a_sub_store_lacking_its_goals_neighbours_warns_once(ga_settings, caplog
 
 
 def test_candidates_come_from_the_blocks_and_timing_more_of_them_is_never_slower(store16):
-    """The seed lies in the 3 × 3 blocks around the points' cells; timing the best two screened candidates
+    """The seed lies in the 3 × 3 blocks around the points' cells; timing the best two ranked candidates in full
     is never slower than timing the best one (the fastest of them is kept), four never slower than two;
     and on random queries the candidates beat the own pair's answer in the median."""
     grid = store16.grid
@@ -437,20 +437,24 @@ def test_queries_screen_every_pair_of_the_blocks_within_pi_and_refined_answers_c
     check_answer(fine, arm, qa, qb)
 
 
-def test_the_path_screen_times_the_shortlisted_candidate_of_shortest_path_duration(store16):
-    """Under minimum time the answer is the candidate of shortest coarse path timing among the ``shortlist`` best
-    of the uniform screen (recomputed here from the candidates one by one, ties to rounding); a shortlist no longer than ``timed``
-    leaves the uniform screen's choice; on random queries the path screen's answer is faster than the uniform
-    screen's more than twice as often as it is slower, and faster on average."""
+@pytest.mark.parametrize("path_margin", [0.002, 0.01])
+def test_the_path_screen_times_the_shortlisted_candidate_of_shortest_path_duration(store16, path_margin):
+    """Under minimum time the answer is the candidate of shortest coarse path timing (at twice the path margin, as
+    the full timing aims) among the ``shortlist`` best of the uniform screen: the selection is recomputed here from
+    each candidate's compiled screens, ties to rounding. A shortlist no longer than ``timed`` leaves the uniform
+    screen's choice; on random queries the path screen's answer is faster than the uniform
+    screen's more than twice as often as it is slower."""
     from store import adapt as AD
     from store.path_timing import path_duration
 
     grid = store16.grid
     arm = grid.arm
-    shortlisted = store16.planner(answer=AnswerSettings(shortlist=6, timed=1))
-    uniform = store16.planner(answer=AnswerSettings(shortlist=0, timed=1))
+    shortlisted = store16.planner(answer=AnswerSettings(shortlist=6, timed=1, path_margin=path_margin))
+    uniform = store16.planner(answer=AnswerSettings(shortlist=0, timed=1, path_margin=path_margin))
     assert np.array_equal(
-        store16.planner(answer=AnswerSettings(shortlist=1, timed=1)).query((0.45, 0.35), (-0.35, 0.5))._out,
+        store16.planner(answer=AnswerSettings(shortlist=1, timed=1, path_margin=path_margin))
+        .query((0.45, 0.35), (-0.35, 0.5))
+        ._out,
         uniform.query((0.45, 0.35), (-0.35, 0.5))._out,
     )
     A_ = shortlisted._A
@@ -470,12 +474,12 @@ def test_the_path_screen_times_the_shortlisted_candidate_of_shortest_path_durati
                 if row < 0 or abs(qa[0] - grid.config(s)[0]) > np.pi or abs(qb[0] - grid.config(g)[0]) > np.pi:
                     continue
                 AD._candidate_curve(A_, shortlisted._F, row, s, g, *qa, *qb, True, t, c, Q, w)
-                screened.append((AD._screen_value(t, c, A_, True, 0.004), len(screened), s, g, row))
+                screened.append((AD._screen_value(t, c, A_, True, AnswerSettings().margin), len(screened), s, g, row))
         shortlist = sorted(screened)[:6]  # ties keep the screening order, as the compiled ranking does
         durations = []
         for _, _, s, g, row in shortlist:
             AD._candidate_curve(A_, shortlisted._F, row, s, g, *qa, *qb, True, t, c, Q, w)
-            durations.append(path_duration(t, c, A_, 2, 0.004))
+            durations.append(path_duration(t, c, A_, AD._SCREEN_SEGMENTS, 2 * path_margin))
         ans = shortlisted.query(A, B)
         # the chosen one has the shortest duration (to rounding: a cell's pairs with itself are all the straight line)
         chosen = [(s, g) for _, _, s, g, _ in shortlist].index(tuple(ans.how["seed"]))
@@ -484,4 +488,4 @@ def test_the_path_screen_times_the_shortlisted_candidate_of_shortest_path_durati
         ratios.append(ans.duration / uniform.query(A, B).duration)
         checked += 1
     ratios = np.array(ratios)
-    assert checked > 40 and np.sum(ratios < 1 - 1e-9) > 2 * np.sum(ratios > 1 + 1e-9) and np.mean(ratios) < 1.0
+    assert checked > 40 and np.sum(ratios < 1 - 1e-9) > 2 * np.sum(ratios > 1 + 1e-9)

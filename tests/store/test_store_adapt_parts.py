@@ -29,7 +29,7 @@ def test_hermite_curve_is_scipys_pchip_inside_with_zero_end_slopes(seed):
     K = 9
     t = np.cumsum(np.r_[0.0, rng.uniform(0.05, 0.3, K - 1)])
     Q = np.cumsum(rng.normal(0.0, 0.6, (K, 2)), axis=0)
-    Q[rng.integers(1, K - 1)] = Q[rng.integers(1, K - 1)]  # a flat stretch somewhere
+    Q[3] = Q[2]  # a flat stretch: zero slopes at both its knots
     c = np.empty((4, K - 1, 2))
     AD._pchip_coefficients(t, Q, c)
     ours = PPoly(c, t)
@@ -126,14 +126,15 @@ def _screen_bound(t, c, margin):
     return float(np.min(up))
 
 
-@pytest.mark.parametrize("seed", range(5))
-def test_screens_are_the_uniform_timings_duration_and_an_estimate_of_its_dense_energy(seed):
+@pytest.mark.parametrize("seed, step", [(0, 0.25), (1, 0.25), (2, 0.25), (3, 0.25), (4, 0.25), (5, 3.0), (6, 3.0)])
+def test_screens_are_the_uniform_timings_duration_and_an_estimate_of_its_dense_energy(seed, step):
     """The minimum-time screen is T / √u, u the bound at the screen's instants (recomputed from r2opt's inverse
     dynamics); the minimum-energy screen's trapezoid E_a of the curve slowed by k = max(u^(−1/2), 1) is within
-    10 % of r2opt's dense E_a of that slowed motion (within 5 % on these curves)."""
+    10 % of r2opt's dense E_a of that slowed motion (within 5 % on these curves); a slow curve (u > 1) is not sped
+    up (k = 1)."""
     rng = np.random.default_rng(seed)
     K = 9
-    t = np.arange(K) * 0.25
+    t = np.arange(K) * step
     Q = np.cumsum(rng.normal(0.0, 0.3, (K, 2)), axis=0) + rng.uniform(-1, 1, 2)
     c = np.empty((4, K - 1, 2))
     clamped_coefficients(t, Q, c)
@@ -142,6 +143,7 @@ def test_screens_are_the_uniform_timings_duration_and_an_estimate_of_its_dense_e
     u = _screen_bound(t, c, margin)
     assert u > 0.0
     assert AD._screen_value(t, c, prm, True, margin) == pytest.approx(t[-1] / math.sqrt(u), rel=1e-9)
+    assert (u > 1.0) == (step > 1.0)  # the slow curves exercise the energy screen's k = 1
     k = max(1.0 / math.sqrt(u), 1.0)
     dense = r2opt.dense_figures(r2opt.Trajectory.from_ppoly(PPoly(c.copy(), t.copy())).time_scaled(k), ARM)
     assert AD._screen_value(t, c, prm, False, margin) == pytest.approx(dense.E_a, rel=0.10)
