@@ -13,6 +13,7 @@ import r2opt
 from r2opt.kernel_params import arm_params
 from r2opt.spline import clamped_coefficients
 from store import adapt as AD
+from store.path_timing import time_path
 
 ARM = r2opt.Arm()
 
@@ -110,11 +111,12 @@ def test_blend_is_the_docstrings_formula_and_ends_exactly_at_the_points(seed):
     np.testing.assert_allclose(Q0[1:-1], x[1:].reshape(-1, 2), atol=1e-15)  # no offsets: the stored knots
 
 
-def _screen_bound(t, c, margin):
-    """The largest u with |G + (τ − G) u| ≤ τ_max (1 − μ) at _SCREEN + 1 equally spaced instants of each piece,
-    from r2opt's inverse dynamics (G: the torque at rest)."""
+def _screen_bound(t, c, margin, s=None):
+    """The largest u with |G + (τ − G) u| ≤ τ_max (1 − μ) at the instants ``s`` (default: _SCREEN + 1 equally
+    spaced instants of each piece), from r2opt's inverse dynamics (G: the torque at rest)."""
     path = PPoly(c, t)
-    s = np.concatenate([np.linspace(t[j], t[j + 1], AD._SCREEN + 1) for j in range(len(t) - 1)])
+    if s is None:
+        s = np.concatenate([np.linspace(t[j], t[j + 1], AD._SCREEN + 1) for j in range(len(t) - 1)])
     inv = r2opt.InverseDynamics(ARM)
     q = path(s)
     tau = inv(q, path.derivative()(s), path.derivative(2)(s))
@@ -147,3 +149,32 @@ def test_screens_are_the_uniform_timings_duration_and_an_estimate_of_its_dense_e
     k = max(1.0 / math.sqrt(u), 1.0)
     dense = r2opt.dense_figures(r2opt.Trajectory.from_ppoly(PPoly(c.copy(), t.copy())).time_scaled(k), ARM)
     assert AD._screen_value(t, c, prm, False, margin) == pytest.approx(dense.E_a, rel=0.10)
+
+
+def test_the_certificates_first_pass_checks_the_instants_inside_each_piece():
+    """With ``ends`` False the sampled bound reads the instants r h_j / n_j, 0 < r < n_j (n_j from the 1 ms rule
+    and the path step), with True the pieces' ends too: both equal the bound recomputed by r2opt's inverse dynamics
+    at those instants of a timed motion's degree-6 pieces (whose ends, held at 2 μ_p by the timing, do not bind)."""
+    rng = np.random.default_rng(3)
+    K = 9
+    t = np.arange(K) * 0.3
+    Q = np.cumsum(rng.normal(0.0, 0.3, (K, 2)), axis=0)
+    c = np.empty((4, K - 1, 2))
+    clamped_coefficients(t, Q, c)
+    prm = _prm()
+    status, br, co = time_path(t, c, prm, 3, 0.004)
+    assert status == 0
+    motion = PPoly(co, br)
+    step = prm[AD._STEP]
+    inner, every = [], []
+    for j in range(len(br) - 1):
+        h = br[j + 1] - br[j]
+        chord = np.linalg.norm(motion(br[j + 1] - 1e-15 * h) - motion(br[j]))
+        nj = max(AD._CERT_POINTS, int(np.ceil(chord / step)), int(np.ceil(h / AD._CERT_DT)))
+        r = np.arange(nj + 1)
+        every.append(br[j] + h * r / nj)
+        inner.append(br[j] + h * r[1:-1] / nj)
+    every[-1][-1] = br[-1] - 1e-12  # the motion's end, evaluated on its last piece
+    for ends, s in ((False, np.concatenate(inner)), (True, np.concatenate(every))):
+        ours = AD._smallest_u(br, co, prm, AD._CERT_POINTS, 0.002, AD._CERT_DT, ends)
+        assert ours == pytest.approx(_screen_bound(br, co, 0.002, s), rel=1e-6)
