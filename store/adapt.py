@@ -591,14 +591,22 @@ def _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, 
     K = (L - 1) // 2 + 2
     out = np.zeros(_answer_size(K, segments))
     Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
-    o = _AH + row * L
-    ps1, ps2 = _cfg(F, s2)
-    pg1, pg2 = _cfg(F, g2)
-    _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, np.empty((K, 2)))
+    dt = _blend_pair(A, F, row, s2, g2, qa1, qa2, qb1, qb2, Q, np.empty((K, 2)))
     out[1] = s2
     out[2] = g2
     out[_CANDIDATES] = 1.0
-    return _finish(out, A, A[o], speed, points, margin, segments), out
+    return _finish(out, A, dt, speed, points, margin, segments), out
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _blend_pair(A, F, row, s2, g2, qa1, qa2, qb1, qb2, Q, w):
+    """Step 2's knots of the stored pair (s2, g2) at table row ``row`` into ``Q`` (``w`` scratch); returns its
+    stored Δt."""
+    o = _AH + row * int(A[ARM_PARAMS])
+    ps1, ps2 = _cfg(F, s2)
+    pg1, pg2 = _cfg(F, g2)
+    _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
+    return A[o]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -606,12 +614,7 @@ def _candidate_curve(A, F, row, s2, g2, qa1, qa2, qb1, qb2, speed, t, c, Q, w):
     """Step 2 of the stored pair (s2, g2) at table row ``row``: its knots into ``Q``, knot times into ``t`` and
     curve into ``c`` (``w`` scratch)."""
     K = t.shape[0]
-    L = int(A[ARM_PARAMS])
-    o = _AH + row * L
-    ps1, ps2 = _cfg(F, s2)
-    pg1, pg2 = _cfg(F, g2)
-    _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
-    dt = _knot_step(A, A[o], speed)
+    dt = _knot_step(A, _blend_pair(A, F, row, s2, g2, qa1, qa2, qb1, qb2, Q, w), speed)
     for j in range(K):
         t[j] = j * dt
     _curve(t, Q, c)
