@@ -55,9 +55,8 @@ it is C¹, so the timing also checks each piece's end (where q̈ jumps).
 Under minimum time the motion is then timed along its path (:mod:`store.path_timing`: the fastest
 time law s(t) whose torques meet the limits at ``segments`` grid points per knot interval, TOPP-RA's
 interpolation scheme, compiled; it aims twice the path margin μ_p inside the limits), and certified
-between the grid points by the same sampled bound at μ_p (at least one instant every millisecond inside each
-segment; the segments' ends hold the limits at 2 μ_p by the timing's construction), slowed down uniformly where
-that bound asks for it and then checked again at every instant, the segments' ends included. The
+between the grid points by the same sampled bound at μ_p (each segment's two ends and at least one
+instant every millisecond inside it), slowed down uniformly where that bound asks for it. The
 path is the one the uniform timing runs; only its time law changes, so the range certificate holds.
 The timed motion is piecewise polynomial of degree 6 (a cubic path of a quadratic time law).
 
@@ -290,17 +289,16 @@ def _pchip_coefficients(t, y, c):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _instants(x, c, prm, nj, N, r0=0):
-    """(V (6, N), τ (2, N), G (2, N)) at the instants r h_j / n_j, r = r0 … n_j − r0, of each piece j of (x, c):
-    with r0 = 0 both ends included (a piece's end is its left limit, where q̈ of the Hermite curve jumps), with
-    r0 = 1 the interior ones only; N = Σ (n_j + 1 − 2 r0). The states are evaluated first, then their torques in
-    one branch-free loop (:func:`r2opt.dense_fast.torques`)."""
+def _instants(x, c, prm, nj, N):
+    """(V (6, N), τ (2, N), G (2, N)) at n_j + 1 equally spaced instants of each piece j of (x, c), both ends
+    included (a piece's end is its left limit, where q̈ of the Hermite curve jumps); N = Σ (n_j + 1). The states
+    are evaluated first, then their torques in one branch-free loop (:func:`r2opt.dense_fast.torques`)."""
     V = np.empty((6, N))
     v = np.empty(6)
     i = 0
     for j in range(x.shape[0] - 1):
         h = x[j + 1] - x[j]
-        for r in range(r0, nj[j] + 1 - r0):
+        for r in range(nj[j] + 1):
             eval_piece(c, j, h * (r / nj[j]), v)
             for k in range(6):
                 V[k, i] = v[k]
@@ -310,14 +308,13 @@ def _instants(x, c, prm, nj, N, r0=0):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _piece_bounds(x, c, prm, points, margin, u, tstep, ends=True):
-    """Per piece j the largest u_j at n_j + 1 equally spaced instants of it, both ends included (``ends``
-    False: the interior ones only, ``points`` ≥ 2): n_j = max(points, ⌈chord_j / step⌉, ⌈h_j / tstep⌉),
-    chord_j the joint-space distance of the piece's knots, h_j its duration (``tstep`` 0: no time rule).
+def _piece_bounds(x, c, prm, points, margin, u, tstep):
+    """Per piece j the largest u_j at n_j + 1 equally spaced instants of it, both ends included:
+    n_j = max(points, ⌈chord_j / step⌉, ⌈h_j / tstep⌉), chord_j the joint-space distance of the piece's
+    knots, h_j its duration (``tstep`` 0: no time rule).
 
     The instants are :func:`_instants`'; more than :data:`_MAX_INSTANTS` of them with a time rule: all −1.
     """
-    r0 = 0 if ends else 1
     lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
     lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
     step = prm[_STEP]
@@ -334,16 +331,16 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep, ends=True):
             nj[j] = max(points, int(math.ceil(math.sqrt((v[0] - a1) ** 2 + (v[1] - a2) ** 2) / step)))
         if tstep > 0.0:
             nj[j] = max(nj[j], int(math.ceil(min((x[j + 1] - x[j]) / tstep, _MAX_INSTANTS))))
-        N += nj[j] + 1 - 2 * r0
+        N += nj[j] + 1
     if tstep > 0.0 and N > _MAX_INSTANTS:  # a motion too long to check at this spacing: not certified
         for j in range(n):
             u[j] = -1.0
         return
-    _, tau, G = _instants(x, c, prm, nj, N, r0)
+    _, tau, G = _instants(x, c, prm, nj, N)
     i = 0
     for j in range(n):
         uj = np.inf
-        for _ in range(nj[j] + 1 - 2 * r0):
+        for _ in range(nj[j] + 1):
             uj = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, uj)
             i += 1
         u[j] = uj
@@ -378,9 +375,9 @@ def _answer_size(K, segments):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _smallest_u(x, c, prm, points, margin, tstep, ends=True):
+def _smallest_u(x, c, prm, points, margin, tstep):
     u = np.empty(x.shape[0] - 1)
-    _piece_bounds(x, c, prm, points, margin, u, tstep, ends)
+    _piece_bounds(x, c, prm, points, margin, u, tstep)
     umin = np.inf
     for j in range(u.shape[0]):
         umin = min(umin, u[j])
@@ -464,10 +461,8 @@ def _finish(out, A, dt, speed, points, margin, segments):
         status, br, co = time_path(t, c, A, segments, 2.0 * pm)
         if status == 0 and br[br.shape[0] - 1] < t[K - 1] * k:
             # certify between the grid points: the sampled bound on the timed motion, slowed down where needed,
-            # as long as it stays faster than the uniform timing. The segments' ends hold τ_max (1 − 2 μ_p) by the
-            # timing's construction, so the first pass checks the instants inside the segments only; a slowed
-            # motion moves τ towards G at every instant and is checked again at all of them, ends included
-            u2 = _smallest_u(br, co, A, _CERT_POINTS, pm, _CERT_DT, False)
+            # as long as it stays faster than the uniform timing
+            u2 = _smallest_u(br, co, A, _CERT_POINTS, pm, _CERT_DT)
             for _ in range(_CERT_ROUNDS):  # the checked instants follow the timing: check the slowed motion again
                 if u2 <= 0.0 or u2 >= 1.0:
                     break

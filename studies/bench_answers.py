@@ -142,7 +142,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
     vec = vec["vectorised"] / len(ts) * 1e3
     l_rows = [{"n_cells": n, "criterion": criterion, "what": k, "median_us": float(np.median(v)),
                "p99_us": float(np.percentile(v, 99)), "calls": len(v)} for k, v in lat.items()]  # fmt: skip
-    l_rows.append({"n_cells": n, "criterion": criterion, "what": "sample 10,000 instants, per instant (ns)",
+    l_rows.append({"n_cells": n, "criterion": criterion, "what": "sample 10,000 instants, per instant",
                    "median_us": float(np.median(vec)) / 1e3, "p99_us": float(np.percentile(vec, 99)) / 1e3,
                    "calls": len(vec)})  # fmt: skip
     k = cfg["reference_pairs"].get(criterion, 0)

@@ -13,7 +13,6 @@ import r2opt
 from r2opt.kernel_params import arm_params
 from r2opt.spline import clamped_coefficients
 from store import adapt as AD
-from store.path_timing import time_path
 
 ARM = r2opt.Arm()
 
@@ -111,12 +110,11 @@ def test_blend_is_the_docstrings_formula_and_ends_exactly_at_the_points(seed):
     np.testing.assert_allclose(Q0[1:-1], x[1:].reshape(-1, 2), atol=1e-15)  # no offsets: the stored knots
 
 
-def _screen_bound(t, c, margin, s=None):
-    """The largest u with |G + (τ − G) u| ≤ τ_max (1 − μ) at the instants ``s`` (default: _SCREEN + 1 equally
-    spaced instants of each piece), from r2opt's inverse dynamics (G: the torque at rest)."""
+def _screen_bound(t, c, margin):
+    """The largest u with |G + (τ − G) u| ≤ τ_max (1 − μ) at _SCREEN + 1 equally spaced instants of each piece,
+    from r2opt's inverse dynamics (G: the torque at rest)."""
     path = PPoly(c, t)
-    if s is None:
-        s = np.concatenate([np.linspace(t[j], t[j + 1], AD._SCREEN + 1) for j in range(len(t) - 1)])
+    s = np.concatenate([np.linspace(t[j], t[j + 1], AD._SCREEN + 1) for j in range(len(t) - 1)])
     inv = r2opt.InverseDynamics(ARM)
     q = path(s)
     tau = inv(q, path.derivative()(s), path.derivative(2)(s))
@@ -151,30 +149,34 @@ def test_screens_are_the_uniform_timings_duration_and_an_estimate_of_its_dense_e
     assert AD._screen_value(t, c, prm, False, margin) == pytest.approx(dense.E_a, rel=0.10)
 
 
-def test_the_certificates_first_pass_checks_the_instants_inside_each_piece():
-    """With ``ends`` False the sampled bound reads the instants r h_j / n_j, 0 < r < n_j (n_j from the 1 ms rule
-    and the path step), with True the pieces' ends too: both equal the bound recomputed by r2opt's inverse dynamics
-    at those instants of a timed motion's degree-6 pieces (whose ends, held at 2 μ_p by the timing, do not bind)."""
-    rng = np.random.default_rng(3)
-    K = 9
-    t = np.arange(K) * 0.3
-    Q = np.cumsum(rng.normal(0.0, 0.3, (K, 2)), axis=0)
-    c = np.empty((4, K - 1, 2))
-    clamped_coefficients(t, Q, c)
-    prm = _prm()
-    status, br, co = time_path(t, c, prm, 3, 0.004)
-    assert status == 0
+def test_the_certificate_checks_the_segment_ends_the_timing_can_break():
+    """At an interior knot of a Hermite curve where both joints' slopes vanish the path's tangent is zero, a row of
+    the path timing's forward pass bounds ṡ² alone and, rounded, leaves no feasible s̈: the pass takes one that
+    breaks the segment's end. The certificate checks the segments' ends, so the answer still keeps every end,
+    both limits, inside τ_max (1 − μ_p) (by r2opt's inverse dynamics). A path found by a random search at 96
+    segments; with the ends left out of the certificate one end reached 0.99948 τ1,max."""
+    Q = np.array([
+        [-2.349202797852854, -2.1719763712125535], [-3.0743598573447595, -2.184959956447084],
+        [-3.068174993132368, -0.4736802762514847], [1.6329705172974087, -1.8900700734986022],
+        [-1.2653824783056424, 2.709119561035929], [1.9974429481414326, 3.020414279300941],
+        [-2.3196766232540513, 3.0484764540225275], [2.8496442170312397, -1.3169426990888264],
+        [3.1231080701462277, -1.7512030331304071], [2.9045849254881286, -1.585359364371374],
+    ])  # fmt: skip
+    K = len(Q)
+    A = AD.answer_table(arm_params(ARM), np.zeros((0, 2 * (K - 2) + 1)), 1.0, 0.05, 0.002)
+    x = np.r_[0.3500657028130682, Q[1:-1].ravel()]
+    status, out = AD.time_string(A, x, *Q[0], *Q[-1], True, 16, 0.004, 96)
+    assert status == 0 and out[AD.HEADER.index("curve")] == AD.CURVE_HERMITE
+    assert out[AD.HEADER.index("path_timed")] == 1.0
+    n, order = int(out[6]), int(out[7])
+    o = AD._OH + 3 * K
+    br = out[o : o + n + 1]
+    co = out[o + n + 1 : o + n + 1 + order * n * 2].reshape(order, n, 2)
     motion = PPoly(co, br)
-    step = prm[AD._STEP]
-    inner, every = [], []
-    for j in range(len(br) - 1):
-        h = br[j + 1] - br[j]
-        chord = np.linalg.norm(motion(br[j + 1] - 1e-15 * h) - motion(br[j]))
-        nj = max(AD._CERT_POINTS, int(np.ceil(chord / step)), int(np.ceil(h / AD._CERT_DT)))
-        r = np.arange(nj + 1)
-        every.append(br[j] + h * r / nj)
-        inner.append(br[j] + h * r[1:-1] / nj)
-    every[-1][-1] = br[-1] - 1e-12  # the motion's end, evaluated on its last piece
-    for ends, s in ((False, np.concatenate(inner)), (True, np.concatenate(every))):
-        ours = AD._smallest_u(br, co, prm, AD._CERT_POINTS, 0.002, AD._CERT_DT, ends)
-        assert ours == pytest.approx(_screen_bound(br, co, 0.002, s), rel=1e-6)
+    inv = r2opt.InverseDynamics(ARM)
+    worst = 0.0
+    for side in (-1e-12, 1e-12):  # the left and the right limit at every breakpoint
+        s = np.clip(br + side, 0.0, br[-1])
+        tau = inv(motion(s), motion.derivative()(s), motion.derivative(2)(s))
+        worst = max(worst, float(np.max(np.abs(tau) / np.asarray(ARM.tau_max))))
+    assert worst <= 1.0 - 0.002 + 1e-6
