@@ -41,6 +41,8 @@ __all__ = ["time_path", "path_duration", "DEGREE"]
 DEGREE = 6
 #: the first and last pieces of the path get this many times the segments of the others
 END_REFINE = 4
+#: a row that does not bound s̈ (a ≈ 0) counts as met within this fraction of its limit (rounding of the passes)
+_ROW_TOL = 1e-9
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
@@ -75,7 +77,12 @@ def _rows(A, B, Cc, AE, BE, CE, k, d, lim1, lim2, ra, rb, rc, rl):
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def _u_range(ra, rb, rc, rl, x):
-    """(lo, hi) of u at x = ṡ² from the rows (lo > hi: none)."""
+    """(lo, hi) of u at x = ṡ² from the rows (lo > hi: none).
+
+    A row with a ≈ 0 (the path's tangent vanishes there: a stationary knot of the Hermite curve) does not bound u;
+    its x alone meets it, to :data:`_ROW_TOL` of its limit (the backward pass put x on its bound, and rounding
+    may leave it a hair beyond), so it is skipped rather than taken for an empty range.
+    """
     lo = -np.inf
     hi = np.inf
     for i in range(ra.shape[0]):
@@ -88,7 +95,7 @@ def _u_range(ra, rb, rc, rl, x):
         elif a < -1e-12:
             lo = max(lo, r_hi / a)
             hi = min(hi, r_lo / a)
-        elif r_lo > 0.0 or r_hi < 0.0:
+        elif r_lo > _ROW_TOL * rl[i] or r_hi < -_ROW_TOL * rl[i]:
             return 1.0, -1.0
     return lo, hi
 

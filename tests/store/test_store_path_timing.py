@@ -106,3 +106,32 @@ def test_a_path_that_cannot_move_has_no_timing():
     prm = answer_table(arm_params(ARM), np.zeros((0, 15)), 1.0, 0.05, 0.002)
     status, _, _ = time_path(t, c, prm, 4, 0.9)  # a 90 % margin: the limits are a tenth of τ_max
     assert status == -1 and path_duration(t, c, prm, 4, 0.9) == np.inf
+
+
+def test_segment_ends_hold_the_limits_on_hermite_paths_with_stationary_knots():
+    """At an interior knot where both joints' slopes vanish (a Hermite curve through joint extrema) the path's
+    tangent is zero and a row of the forward pass bounds ṡ² alone; rounding must not make it an empty range (the
+    pass then took an arbitrary s̈ and broke the segment's end: 8,279 of 183,132 such random paths had an end above
+    τ_max (1 − 0.002)). Every segment's ends, both limits, hold τ_max (1 − μ/2) on random such paths."""
+    from store.adapt import _pchip_coefficients, _smallest_u
+
+    prm = answer_table(arm_params(ARM), np.zeros((0, 15)), 1.0, 1e9, 0.002)  # path step 1e9: the ends only
+    rng = np.random.default_rng(21)
+    timed = 0
+    for _ in range(600):
+        K = int(rng.integers(3, 11))
+        t = np.arange(K) * rng.uniform(0.05, 1.6)
+        Q = rng.uniform(-np.pi, np.pi, (K, 2))
+        for j in range(1, K - 1):  # about half the interior knots extrema of both joints
+            if rng.random() < 0.5:
+                for i in range(2):
+                    lo, hi = sorted((Q[j - 1, i], Q[j + 1, i]))
+                    Q[j, i] = rng.uniform(hi, np.pi) if rng.random() < 0.5 else rng.uniform(-np.pi, lo)
+        c = np.empty((4, K - 1, 2))
+        _pchip_coefficients(t, Q, c)
+        status, br, co = time_path(t, c, prm, int(rng.choice([24, 48, 96])), 0.004)
+        if status != 0:
+            continue
+        timed += 1
+        assert _smallest_u(br, co, prm, 1, 0.002, 0.0) >= 1.0  # each piece's two ends at μ = 0.002
+    assert timed > 300
