@@ -149,12 +149,12 @@ def test_screens_are_the_uniform_timings_duration_and_an_estimate_of_its_dense_e
     assert AD._screen_value(t, c, prm, False, margin) == pytest.approx(dense.E_a, rel=0.10)
 
 
-def test_the_certificate_checks_the_segment_ends_the_timing_can_break():
-    """At an interior knot of a Hermite curve where both joints' slopes vanish the path's tangent is zero, a row of
-    the path timing's forward pass bounds ṡ² alone and, rounded, leaves no feasible s̈: the pass takes one that
-    breaks the segment's end. The certificate checks the segments' ends, so the answer still keeps every end,
-    both limits, inside τ_max (1 − μ_p) (by r2opt's inverse dynamics). A path found by a random search at 96
-    segments; with the ends left out of the certificate one end reached 0.99948 τ1,max."""
+def test_a_timed_answer_keeps_its_segment_ends_at_a_stationary_hermite_knot():
+    """At an interior knot of a Hermite curve where both joints' slopes vanish the path's tangent is zero and a row
+    of the path timing's forward pass bounds ṡ² alone (:func:`store.path_timing._u_range` must not take its
+    rounding for an empty range of s̈). A path found by a random search at 96 segments, where one segment end reached
+    0.99948 τ1,max when the forward pass did and the certificate skipped the ends: the answer keeps every end, both
+    limits, inside τ_max (1 − μ_p) (by r2opt's inverse dynamics)."""
     Q = np.array([
         [-2.349202797852854, -2.1719763712125535], [-3.0743598573447595, -2.184959956447084],
         [-3.068174993132368, -0.4736802762514847], [1.6329705172974087, -1.8900700734986022],
