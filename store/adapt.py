@@ -119,6 +119,8 @@ NEIGHBOURS = 1
 _SCREEN = 2
 #: grid segments per knot interval of the path screen (:func:`store.path_timing.path_duration`)
 _SCREEN_SEGMENTS = 2
+#: the path screen's rank of a candidate without a coarse timing: after every timed one
+_UNTIMED = np.finfo(np.float64).max
 #: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
 ERR_GRAVITY = 7
 
@@ -675,32 +677,14 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
             top_s = np.full(timed, -1, dtype=np.int64)
             top_g = np.full(timed, -1, dtype=np.int64)
             top_r = np.full(timed, -1, dtype=np.int64)
-            untimed = 0  # shortlisted candidates without a coarse timing (their uniform timing still answers)
             for r in range(n):
                 if best_r[r] < 0 or best_v[r] == np.inf:
                     break
                 _candidate_curve(A, F, best_r[r], best_s[r], best_g[r], qa1, qa2, qb1, qb2, speed, t, c, Q, w)
-                v = path_duration(t, c, A, _SCREEN_SEGMENTS, 2.0 * pm)
-                if v == np.inf:
-                    untimed += 1
+                # a candidate without a coarse timing ranks after those with one, in the uniform screen's order (of
+                # equal values the first inserted stays ahead): its uniform timing still answers
+                v = min(path_duration(t, c, A, _SCREEN_SEGMENTS, 2.0 * pm), _UNTIMED)
                 _insert(v, best_s[r], best_g[r], best_r[r], top_v, top_s, top_g, top_r)
-            # slots the coarse timings leave empty are filled in the uniform screen's order
-            for r in range(n):
-                if untimed == 0 or best_r[r] < 0:
-                    break
-                if best_v[r] == np.inf:
-                    break
-                known = False
-                free = -1
-                for q in range(timed):
-                    if top_r[q] == best_r[r]:
-                        known = True
-                    if top_r[q] < 0 and free < 0:
-                        free = q
-                if free < 0:
-                    break
-                if not known:
-                    top_s[free], top_g[free], top_r[free] = best_s[r], best_g[r], best_r[r]
             if top_r[0] >= 0:
                 best_s, best_g, best_r = top_s, top_g, top_r
         best = np.zeros(0)

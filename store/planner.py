@@ -25,7 +25,6 @@ module does not import the store's: :mod:`store.store` imports this one (``Store
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import dataclass
 from typing import Protocol
@@ -501,7 +500,7 @@ class Planner:
             if status:
                 self._raise(status, row, points=(start, goal))
             if self._watch_goals:
-                self._check_goal(x1, y1)
+                self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
             return Answer("adapted", self, row, (start, goal), None, out)
         status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
@@ -521,11 +520,8 @@ class Planner:
         if status:
             self._raise(status, row, ends=(qa, qb))
         if self._watch_goals:
-            arm = self.store.grid.arm
-            self._check_goal(
-                arm.l1 * math.cos(qb[0]) + arm.l2 * math.cos(qb[0] + qb[1]),
-                arm.l1 * math.sin(qb[0]) + arm.l2 * math.sin(qb[0] + qb[1]),
-            )
+            x1, y1 = forward(self.store.grid.arm, np.asarray(qb))
+            self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
     def query_cells(self, c_start: int, c_goal: int, method: str = "smoothed") -> Answer:
@@ -543,7 +539,7 @@ class Planner:
             if status:
                 self._raise(status, row, cells=(s, g))
             if self._watch_goals:
-                self._check_goal(*grid.representative(g))
+                self._check_goal(g)
             return Answer("adapted", self, row, None, (s, g), out)
         status, row, out = W.query_cells(self._I, self._F, s, g, _method(method) == "smoothed")
         if status:
@@ -604,12 +600,11 @@ class Planner:
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
         return best
 
-    def _check_goal(self, x: float, y: float) -> None:
-        """Warn once when the cell of an adapted answer's goal (x, y) lacks stored candidates a full store holds."""
+    def _check_goal(self, g: int) -> None:
+        """Warn once when an adapted answer's goal cell ``g`` lacks stored candidates a full store holds."""
         if self._thin_goals is None:
             self._thin_goals = _thin_goals(self.store, self.answer.neighbours)
             self._watch_goals = bool(self._thin_goals)
-        g = int(W._cell_of(self._F, self.store.grid.side, x, y))
         if g in self._thin_goals:
             self._watch_goals = False
             logger.warning(

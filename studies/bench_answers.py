@@ -87,6 +87,12 @@ def _latencies(calls: dict, repeats: int = 3) -> dict[str, np.ndarray]:
     return {name: b / 1e3 for name, b in best.items()}
 
 
+def _objective(planner, a, b, criterion: str, arm: Arm) -> float:
+    """T or dense E_a of ``planner``'s adapted answer a → b, NaN where it is not dense-feasible."""
+    f = dense_figures_fast(planner.query(tuple(a), tuple(b)).trajectory, arm)
+    return (f.T if criterion == "time" else f.E_a) if f.feasible else float("nan")
+
+
 def _reference_job(job: tuple) -> dict:
     arm, criterion, a, b = job
     ref = reference(tuple(a), tuple(b), criterion, arm)
@@ -123,6 +129,9 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
     tuples = [(tuple(a), tuple(b)) for a, b in zip(starts.tolist(), goals.tolist())]
     arrays = [(np.array(a), np.array(b)) for a, b in tuples]
     ts = np.linspace(0.0, 1.0, 10_000)
+    # sampling as a control loop does: one answer at successive instants (20 of each of 50 answers); the vectorised
+    # call on 100 answers
+    instants = [(x, (k + 0.5) / 20 * x.duration) for x in answers[:50] for k in range(20)]
     lat = _latencies({
         "adapted (tuples)": (planner.query, tuples),
         "adapted (numpy points)": (planner.query, arrays),
@@ -130,16 +139,10 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         "adapted, own pair, uniform timing (tuples)": (uniform.query, tuples),
         "smoothed (tuples)": (lambda a, b: planner.query(a, b, "smoothed"), tuples),
         "paper (tuples)": (lambda a, b: planner.query(a, b, "paper"), tuples),
-    })  # fmt: skip
-    # sampling as a control loop does: one answer at successive instants (here 20 of each of 50 answers), then the
-    # vectorised call on 100 answers
-    instants = [(x, (k + 0.5) / 20 * x.duration) for x in answers[:50] for k in range(20)]
-    samp = _latencies({
         "sample one instant": (lambda ans, t: ans.sample(t), instants),
+        "vectorised": (lambda ans: ans.sample(ts * ans.duration), [(x,) for x in answers[:100]]),
     })  # fmt: skip
-    lat.update(samp)
-    vec = _latencies({"vectorised": (lambda ans: ans.sample(ts * ans.duration), [(x,) for x in answers[:100]])})
-    vec = vec["vectorised"] / len(ts) * 1e3
+    vec = lat.pop("vectorised") / len(ts) * 1e3
     l_rows = [{"n_cells": n, "criterion": criterion, "what": k, "median_us": float(np.median(v)),
                "p99_us": float(np.percentile(v, 99)), "calls": len(v)} for k, v in lat.items()]  # fmt: skip
     l_rows.append({"n_cells": n, "criterion": criterion, "what": "sample 10,000 instants, per instant",
@@ -163,10 +166,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             polish_s = time.perf_counter() - t0
         value = q_rows[i]["T"] if criterion == "time" else q_rows[i]["E_a_dense"]
         rf = dense_figures_fast(refined.trajectory, arm)
-        fo = dense_figures_fast(own.query(tuple(starts[i]), tuple(goals[i])).trajectory, arm)
-        own_value = (fo.T if criterion == "time" else fo.E_a) if fo.feasible else float("nan")
-        fu = dense_figures_fast(uniform.query(tuple(starts[i]), tuple(goals[i])).trajectory, arm)
-        uniform_value = (fu.T if criterion == "time" else fu.E_a) if fu.feasible else float("nan")
+        own_value, uniform_value = (_objective(p, starts[i], goals[i], criterion, arm) for p in (own, uniform))
         g_rows.append({
             "n_cells": n, "criterion": criterion, "query": i, **ref, "adapted": value,
             "refined": rf.T if criterion == "time" else rf.E_a, "refined_feasible": rf.feasible,
