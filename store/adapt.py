@@ -762,9 +762,9 @@ def substore_goals(grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NE
 
     The cells of the goal points and the (2r + 1) × (2r + 1) block of cells around each, r =
     ``neighbours`` (the planner's ``AnswerSettings.neighbours``: its candidates seed from the pairs
-    of those goal cells, :mod:`store.adapt`, step 1), and, for a cell whose points' q1 (elbow branch
-    q2 ≥ 0) lie more than π from its representative configuration's (a cell crossed by q1's ±π line,
-    tested on a lattice of its points), at least its 3 × 3 block: the seed may move to a neighbour there.
+    of those goal cells, :mod:`store.adapt`, step 1), and, for a cell some of whose points have q1 (on either
+    elbow branch) more than π from its representative configuration's (a cell crossed by q1's ±π line,
+    :func:`crosses_pi`), at least its 3 × 3 block: the seed may move to a neighbour there.
     A planner answers like the full store when its ``AnswerSettings.neighbours`` is the ``neighbours``
     given here; the tree methods read the goal cells themselves only.
     """
@@ -797,10 +797,14 @@ def neighbourhood(grid: Grid, c: int, r: int = 1) -> list[int]:
 
 
 def crosses_pi(grid: Grid, c: int) -> bool:
-    """Whether a reachable point of cell ``c`` has q1 more than π from the representative's, tested on a
-    :data:`_LATTICE` × :data:`_LATTICE` grid of the cell's points, edges included."""
+    """Whether a reachable point of cell ``c`` has q1, on either elbow branch, more than π from the representative
+    configuration's, tested on a :data:`_LATTICE` × :data:`_LATTICE` grid of the cell's points, edges included
+    (the seed rule moves such an end to a neighbouring cell, :mod:`store.adapt` step 1)."""
     x0, x1, y0, y1 = grid.bounds(c)
     u = np.linspace(0.0, 1.0, _LATTICE)
     p = np.stack(np.meshgrid(x0 + (x1 - x0) * u, y0 + (y1 - y0) * u), axis=-1).reshape(-1, 2)
     p = p[reachable(grid.arm, p)]
-    return bool(len(p)) and bool(np.any(np.abs(inverse(grid.arm, p)[:, 0] - grid.config(c)[0]) > np.pi))
+    if not len(p):
+        return False
+    q1 = grid.config(c)[0]
+    return any(bool(np.any(np.abs(inverse(grid.arm, p, b)[:, 0] - q1) > np.pi)) for b in (1, -1))

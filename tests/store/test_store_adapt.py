@@ -283,16 +283,52 @@ def test_sub_store_of_substore_goals_answers_like_the_full_store(store16, ga_set
     checked = 0
     for c in (crossing[0], plain):
         x0, x1, y0, y1 = grid.bounds(c)
-        for _ in range(30):
+        here = 0
+        for _ in range(300):
             A = rng.uniform(-1.3, 1.3, 2)
             G = np.array([rng.uniform(x0, x1), rng.uniform(y0, y1)])
             if not r2opt.reachable(grid.arm, G):
                 continue
             with caplog.at_level(logging.WARNING, logger="store.planner"):
                 assert np.array_equal(full_pl.query(A, G)._out, sub_pl.query(A, G)._out)
-            checked += 1
-    assert checked > 20
+            here += 1
+            if here == 12:
+                break
+        checked += here
+    assert checked == 24
     assert not [r for r in caplog.records if r.name == "store.planner"]
+
+
+def test_sub_store_answers_elbow_down_goals_like_the_full_store(store16, ga_settings):
+    """A goal cell whose points' q1 lies more than π from its representative's on the elbow-down branch only (the
+    seed rule moves such a goal to a neighbour): ``substore_goals`` holds that neighbour, and the own-pair planner
+    of the sub-store answers elbow-down goals in the cell bit for bit as the full store's."""
+    grid = store16.grid
+    arm = grid.arm
+    c, G = None, None
+    rng = np.random.default_rng(11)
+    for cell in grid.cells.tolist():
+        x0, x1, y0, y1 = grid.bounds(cell)
+        pts = np.column_stack([rng.uniform(x0, x1, 400), rng.uniform(y0, y1, 400)])
+        pts = pts[r2opt.reachable(arm, pts)]
+        pts = pts[[grid.cell_of(p) == cell for p in pts]]
+        up = np.abs(inverse(arm, pts)[:, 0] - grid.config(cell)[0]) > np.pi
+        down = np.abs(inverse(arm, pts, -1)[:, 0] - grid.config(cell)[0]) > np.pi
+        if not up.any() and down.sum() >= 3:
+            c, G = cell, pts[down][:3]
+            break
+    assert c is not None, "a 16-cell grid has a cell crossed by q1's ±π line on the elbow-down branch only"
+    assert crosses_pi(grid, c)
+    goals = substore_goals(grid, [grid.representative(c)], 0)
+    assert set(goals) == set(neighbourhood(grid, c))
+    sub = build_store(16, "time", ga_settings, seed=3, workers=0, goals=goals, settings=build_settings())
+    answer = AnswerSettings(neighbours=0)
+    full_pl, sub_pl = store16.planner(answer=answer), sub.planner(answer=answer)
+    A = (0.3, -1.1)
+    for g in G:
+        ans = full_pl.query(A, g, branch=(1, -1))
+        assert ans.how["seed"][1] != c
+        assert np.array_equal(ans._out, sub_pl.query(A, g, branch=(1, -1))._out)
 
 
 def test_a_sub_store_lacking_its_goals_neighbours_warns_once(ga_settings, caplog):

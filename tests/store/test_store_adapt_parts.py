@@ -180,3 +180,20 @@ def test_a_timed_answer_keeps_its_segment_ends_at_a_stationary_hermite_knot():
         tau = inv(motion(s), motion.derivative()(s), motion.derivative(2)(s))
         worst = max(worst, float(np.max(np.abs(tau) / np.asarray(ARM.tau_max))))
     assert worst <= 1.0 - 0.002 + 1e-6
+
+
+def test_ranked_insertion_keeps_the_best_in_order_and_equal_values_in_arrival_order():
+    """The candidates' ranking (``_insert``): the n smallest values, ascending, each with its cells and row; of equal
+    values (the path screen's rank of candidates without a coarse timing, ``_UNTIMED``) the first to arrive stays
+    ahead, after every finite value; a value no better than the n-th is dropped."""
+    rng = np.random.default_rng(4)
+    values = rng.permutation(np.concatenate([rng.uniform(1.0, 2.0, 9), np.full(5, AD._UNTIMED)]))
+    for n in (1, 3, 6, 14):
+        v = np.full(n, np.inf)
+        s, g, r = (np.full(n, -1, dtype=np.int64) for _ in range(3))
+        for i, x in enumerate(values):
+            AD._insert(x, 10 + i, 20 + i, i, v, s, g, r)
+        order = sorted(range(len(values)), key=lambda i: (values[i], i))[:n]  # stable: arrival order among equals
+        assert r.tolist() == order
+        assert np.array_equal(v, values[order])
+        assert s.tolist() == [10 + i for i in order] and g.tolist() == [20 + i for i in order]
