@@ -60,6 +60,17 @@ instant every millisecond inside it), slowed down uniformly where that bound ask
 path is the one the uniform timing runs; only its time law changes, so the range certificate holds.
 The timed motion is piecewise polynomial of degree 6 (a cubic path of a quadratic time law).
 
+**Elbow-down ends.** The store holds elbow-up motions (q2 ≥ 0). The mirror x → −x maps a configuration
+(q1, q2) to (π − q1, −q2) (mod 2π), elbow-up to elbow-down, and leaves the arm's dynamics as they are up to
+sign: M(q) depends on cos q2 only, the Coriolis terms are odd in sin q2 and even in q̇, and gravity acts along
+−y, so τ(π − q1, −q2, −q̇, −q̈) = −τ(q, q̇, q̈) exactly, and |τ_i| ≤ τ_i,max, T and E_a = ∫ Σ |τ_i q̇_i| dt
+carry over. A query between two elbow-down ends is therefore answered, where it can be, as the image of the
+elbow-up answer between the mirrored points (−x, y) (``mirror``, :class:`store.AnswerSettings`): where that
+answer's path keeps q1 on one side of 0 (its image keeps q1 inside ]−π, π]; checked exactly on the cubic path,
+as the range rule), q1 → π − q1 (− 2π for a path at q1 ≤ 0) and q2 → −q2 on its knots and coefficients, the
+ends set to the requested configurations. Where the mirrored ends' q1 lie on both sides of 0 (the image would
+cross ±π, which no elbow-up motion does), the elbow-up motions are adapted to the elbow-down ends directly.
+
 The answer is one flat array (:data:`HEADER`, then the K knot times, the K configurations, the
 motion's ``pieces`` + 1 breakpoints and its coefficient table (``order``, ``pieces``, 2) of
 :class:`scipy.interpolate.PPoly`), read by :class:`store.planner.Answer`.
@@ -107,7 +118,10 @@ _LATTICE = 17
 #: s̈ jumps) and inside it at least one instant every _CERT_DT seconds (the dense check's own spacing);
 #: the path margin covers what lies between them
 _CERT_DT = 0.001
-_CERT_POINTS = 2
+_CERT_POINTS = 4
+#: the certificate checks the vertex of the parabola through an instant and its neighbours where |τ_i| peaks above
+#: this fraction of its limit there (:func:`_piece_bounds`)
+_PEAK_NEAR = 0.9
 #: a sampled bound of more instants than this is not computed: the motion counts as not certified (a time law
 #: that crawls through one segment lasts for ever; the uniform timing is then the answer)
 _MAX_INSTANTS = 200_000
@@ -126,13 +140,18 @@ ERR_GRAVITY = 7
 
 #: fields at the head of an answer array: the time scale k (T over the seed string's duration at its stored Δt),
 #: the seed pair's start and goal cells, T, the nominal Δt, the curve, the motion's pieces and polynomial order,
-#: whether it is timed along its path, the candidates screened
-HEADER = ("k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", "order", "path_timed", "candidates")
+#: whether it is timed along its path, the candidates screened, whether it is the mirror image of the answer to the
+#: mirrored points (elbow-down ends, module docstring)
+HEADER = (
+    "k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", "order", "path_timed", "candidates",
+    "mirrored",
+)  # fmt: skip
 #: the curve through the knots: the clamped cubic spline, or the shape-preserving Hermite curve
 CURVE_SPLINE = 0
 CURVE_HERMITE = 1
 _OH = len(HEADER)
 _CANDIDATES = HEADER.index("candidates")
+_MIRRORED = HEADER.index("mirrored")
 _AH = ARM_PARAMS + 4  # answer table header: arm params, string length L, Δt of a trivial seed, path step, path margin
 _STEP = ARM_PARAMS + 2
 _PATH_MARGIN = ARM_PARAMS + 3
@@ -234,30 +253,46 @@ def _seed(I, F, s, g, qa1, qa2, qb1, qb2):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _range_ok(x, c):
-    """Every cubic piece of (x, c) inside [−π, π], its extrema included (roots of q')."""
+def _extent(x, c, i):
+    """(lo, hi) of joint i over the cubic pieces of (x, c): their ends and their extrema (roots of q')."""
+    lo = np.inf
+    hi = -np.inf
     for j in range(x.shape[0] - 1):
         h = x[j + 1] - x[j]
-        for i in range(2):
-            a = c[0, j, i]
-            b = c[1, j, i]
-            s = c[2, j, i]
-            y = c[3, j, i]
-            if abs(y) > np.pi or abs(((a * h + b) * h + s) * h + y) > np.pi:
-                return False
-            # q'(τ) = 3a τ² + 2b τ + s
-            A3 = 3.0 * a
-            if abs(A3) > 1e-300:
-                disc = b * b - A3 * s
-                if disc >= 0.0:
-                    r = math.sqrt(disc)
-                    for tau in ((-b - r) / A3, (-b + r) / A3):
-                        if 0.0 < tau < h and abs(((a * tau + b) * tau + s) * tau + y) > np.pi:
-                            return False
-            elif abs(b) > 1e-300:
-                tau = -s / (2.0 * b)
-                if 0.0 < tau < h and abs((b * tau + s) * tau + y) > np.pi:
-                    return False
+        a = c[0, j, i]
+        b = c[1, j, i]
+        s = c[2, j, i]
+        y = c[3, j, i]
+        e = ((a * h + b) * h + s) * h + y
+        lo = min(lo, y, e)
+        hi = max(hi, y, e)
+        # q'(τ) = 3a τ² + 2b τ + s
+        A3 = 3.0 * a
+        if abs(A3) > 1e-300:
+            disc = b * b - A3 * s
+            if disc >= 0.0:
+                r = math.sqrt(disc)
+                for tau in ((-b - r) / A3, (-b + r) / A3):
+                    if 0.0 < tau < h:
+                        v = ((a * tau + b) * tau + s) * tau + y
+                        lo = min(lo, v)
+                        hi = max(hi, v)
+        elif abs(b) > 1e-300:
+            tau = -s / (2.0 * b)
+            if 0.0 < tau < h:
+                v = (b * tau + s) * tau + y
+                lo = min(lo, v)
+                hi = max(hi, v)
+    return lo, hi
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _range_ok(x, c):
+    """Every cubic piece of (x, c) inside [−π, π], its extrema included (:func:`_extent`)."""
+    for i in range(2):
+        lo, hi = _extent(x, c, i)
+        if lo < -np.pi or hi > np.pi:
+            return False
     return True
 
 
@@ -340,11 +375,31 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
         return
     _, tau, G = _instants(x, c, prm, nj, N)
     i = 0
+    W = np.empty((6, 1))
     for j in range(n):
         uj = np.inf
         for _ in range(nj[j] + 1):
             uj = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, uj)
             i += 1
+        if tstep > 0.0:
+            # the certificate also checks the torque's peaks between its instants: at an interior instant where
+            # |τ_k| is a local maximum near its limit, the vertex of the parabola through it and its two neighbours
+            # (a peak narrower than the instants' spacing, where the time law runs fast along a curved path)
+            base = i - nj[j] - 1
+            hr = (x[j + 1] - x[j]) / nj[j]
+            for r in range(1, nj[j]):
+                for k in range(2):
+                    lim = lim1 if k == 0 else lim2
+                    a = abs(tau[k, base + r - 1])
+                    b = abs(tau[k, base + r])
+                    e = abs(tau[k, base + r + 1])
+                    den = a - 2.0 * b + e
+                    if b >= a and b >= e and b >= _PEAK_NEAR * lim and den < 0.0:
+                        eval_piece(c, j, hr * (r + 0.5 * (a - e) / den), v)
+                        for m in range(6):
+                            W[m, 0] = v[m]
+                        tw, gw = torques(prm, W, True)
+                        uj = torque_bound(gw[0, 0], gw[1, 0], tw[0, 0], tw[1, 0], lim1, lim2, uj)
         u[j] = uj
 
 
@@ -709,23 +764,92 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
     return OK, row, out
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _mirror(out, K, qa1, qa2, qb1, qb2):
+    """The answer ``out`` to the mirrored ends turned, in place, into the answer between (qa1, qa2) and (qb1, qb2):
+    q1 → π − q1 (− 2π where the path lies at q1 ≤ 0), q2 → −q2 (module docstring, elbow-down ends). False, ``out``
+    unchanged, where the path's q1 crosses 0 (its image would cross q1's ±π) or an end's image is not the requested
+    configuration to 1e-9 rad (an angle at ±π)."""
+    Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
+    lo = Q[0, 0]
+    hi = Q[0, 0]
+    if out[4] > 0.0:  # the path: the curve through the knots at the nominal knot step (its timing keeps the path)
+        tn = np.empty(K)
+        for j in range(K):
+            tn[j] = j * out[4]
+        c = np.empty((4, K - 1, 2))
+        _curve(tn, Q, c)
+        lo, hi = _extent(tn, c, 0)
+    if lo < 0.0 < hi:
+        return False
+    shift = np.pi if lo >= 0.0 else -np.pi
+    if (
+        abs(shift - Q[0, 0] - qa1) > 1e-9
+        or abs(Q[0, 1] + qa2) > 1e-9
+        or abs(shift - Q[K - 1, 0] - qb1) > 1e-9
+        or abs(Q[K - 1, 1] + qb2) > 1e-9
+    ):
+        return False
+    for j in range(K):
+        Q[j, 0] = shift - Q[j, 0]
+        Q[j, 1] = -Q[j, 1]
+    Q[0, 0], Q[0, 1] = qa1, qa2
+    Q[K - 1, 0], Q[K - 1, 1] = qb1, qb2
+    n = int(out[6])
+    order = int(out[7])
+    o = _OH + 3 * K + n + 1
+    for r in range(order):
+        for j in range(n):
+            for i in range(2):
+                out[o + (r * n + j) * 2 + i] = -out[o + (r * n + j) * 2 + i]
+    for j in range(n):  # the constant term of q1's pieces
+        out[o + ((order - 1) * n + j) * 2] += shift
+    out[_MIRRORED] = 1.0
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _adapt_mirrored(I, F, A, mx0, y0, mx1, y1, ma1, ma2, mb1, mb2, qa1, qa2, qb1, qb2, speed, points, margin, segments,
+                    reach, timed, shortlist):  # fmt: skip
+    """(status, row, out) of the elbow-down query (qa1, qa2) → (qb1, qb2) as the mirror image of the elbow-up answer
+    between their mirrored configurations (ma1, ma2) → (mb1, mb2), whose tips are (mx0, y0) → (mx1, y1) (module
+    docstring); ERR_PAIR where the mirror does not apply (the caller then answers directly)."""
+    if (ma1 < 0.0) != (mb1 < 0.0):  # the mirrored ends on both sides of q1 = 0: their image must cross ±π
+        return ERR_PAIR, -1, np.zeros(0)
+    side = I[9]
+    s = _cell_of(F, side, mx0, y0)
+    g = _cell_of(F, side, mx1, y1)
+    status, row, out = _adapt(I, F, A, s, g, ma1, ma2, mb1, mb2, speed, points, margin, segments, reach, timed,
+                              shortlist)  # fmt: skip
+    if status != OK or not _mirror(out, (int(A[ARM_PARAMS]) - 1) // 2 + 2, qa1, qa2, qb1, qb2):
+        return ERR_PAIR, row, np.zeros(0)
+    return OK, row, out
+
+
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
+def adapt_cells(
+    I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0, mirror=0
+):
     """(status, row or info, answer array) for configurations q_A → q_B whose tips lie in cells s → g.
 
     ``speed`` … ``segments`` as :class:`store.AnswerSettings` (``speed``: minimum time); ``reach`` r, ``timed``
     and ``shortlist`` its ``neighbours``, ``timed`` and ``shortlist`` (the defaults 0, 1, 0: the own pair's seed
-    rule).
+    rule); ``mirror`` its ``mirror`` (1: elbow-down ends answered as the mirror image of the elbow-up answer where
+    it applies, module docstring; unused here: the cells fix the points).
     """
     return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
+def adapt_points(
+    I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0, mirror=0
+):
     """(status, row or info, answer array) between points (x0, y0) → (x1, y1) on elbow branches b0, b1
     (the other arguments as :func:`adapt_cells`).
 
-    ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`).
+    ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`). With
+    ``mirror``, both ends elbow-down (b0 = b1 = −1) are answered as the mirror image of the elbow-up answer where it
+    applies (module docstring).
     """
     if not _point_ok(F, x0, y0):
         return ERR_START, -1, np.empty(0)
@@ -736,15 +860,25 @@ def adapt_points(I, F, A, x0, y0, x1, y1, b0, b1, speed, points, margin, segment
     l2 = A[PRM_L2]
     qa1, qa2 = _ik(l1, l2, x0, y0, b0)
     qb1, qb2 = _ik(l1, l2, x1, y1, b1)
+    if mirror and b0 < 0 and b1 < 0:
+        ma1, ma2 = _ik(l1, l2, -x0, y0, 1.0)
+        mb1, mb2 = _ik(l1, l2, -x1, y1, 1.0)
+        status, row, out = _adapt_mirrored(I, F, A, -x0, y0, -x1, y1, ma1, ma2, mb1, mb2, qa1, qa2, qb1, qb2, speed,
+                                           points, margin, segments, reach, timed, shortlist)  # fmt: skip
+        if status == OK:
+            return status, row, out
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
     return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
+def adapt_configurations(
+    I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0, mirror=0
+):
     """(status, row or info, answer array) between two configurations (checked by the caller: finite, in
-    ]−π, π]); their cells are those of their tips."""
+    ]−π, π]); their cells are those of their tips. With ``mirror``, two ends at q2 ≤ 0 (one below 0) are
+    answered as the mirror image of the elbow-up answer where it applies (module docstring)."""
     side = I[9]
     l1 = A[PRM_L1]
     l2 = A[PRM_L2]
@@ -752,12 +886,20 @@ def adapt_configurations(I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, seg
     y0 = l1 * math.sin(qa1) + l2 * math.sin(qa1 + qa2)
     x1 = l1 * math.cos(qb1) + l2 * math.cos(qb1 + qb2)
     y1 = l1 * math.sin(qb1) + l2 * math.sin(qb1 + qb2)
+    if mirror and qa2 <= 0.0 and qb2 <= 0.0 and (qa2 < 0.0 or qb2 < 0.0):
+        status, row, out = _adapt_mirrored(I, F, A, -x0, y0, -x1, y1, _wrap(np.pi - qa1), -qa2, _wrap(np.pi - qb1), -qb2,
+                                           qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed,
+                                           shortlist)  # fmt: skip
+        if status == OK:
+            return status, row, out
     s = _cell_of(F, side, x0, y0)
     g = _cell_of(F, side, x1, y1)
     return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 
 
-def substore_goals(grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NEIGHBOURS) -> list[int]:
+def substore_goals(
+    grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NEIGHBOURS, elbow_down: bool = False
+) -> list[int]:
     """The goal cells a sub-store needs so that its adapted answers to ``goals`` equal a full store's.
 
     The cells of the goal points and the (2r + 1) × (2r + 1) block of cells around each, r =
@@ -765,12 +907,18 @@ def substore_goals(grid: Grid, goals: Sequence[np.ndarray], neighbours: int = NE
     of those goal cells, :mod:`store.adapt`, step 1), and, for a cell some of whose points have q1 (on either
     elbow branch) more than π from its representative configuration's (a cell crossed by q1's ±π line,
     :func:`crosses_pi`), at least its 3 × 3 block: the seed may move to a neighbour there.
+    With ``elbow_down``, also those that elbow-down answers to ``goals`` read: the same for the mirrored goal
+    points (−x, y) (an elbow-down answer is the mirror image of the elbow-up answer to the mirrored points,
+    :attr:`store.AnswerSettings.mirror`).
     A planner answers like the full store when its ``AnswerSettings.neighbours`` is the ``neighbours``
     given here; the tree methods read the goal cells themselves only.
     """
     out = set()
     for b in goals:
+        b = np.asarray(b, dtype=float)
         out.update(candidate_goals(grid, int(grid.cell_of(b)), neighbours))
+        if elbow_down:
+            out.update(candidate_goals(grid, int(grid.cell_of(b * np.array([-1.0, 1.0]))), neighbours))
     return sorted(out)
 
 

@@ -92,6 +92,12 @@ class AnswerSettings:
         again by their timing along the path on a coarse grid (2 segments per knot interval), which ranks
         them closer to their full timing; the best ``timed`` of that ranking are timed in full. At most
         ``timed``: the uniform screen alone chooses.
+    mirror : bool
+        Elbow-down ends (both on the branch q2 ≤ 0) are answered as the mirror image (x → −x) of the elbow-up
+        answer between the mirrored points, where that image keeps q1 inside ]−π, π] (the mirrored ends' q1 on one
+        side of 0): the arm's dynamics are symmetric under the mirror, τ → −τ, so T, E_a and feasibility carry
+        over. Otherwise, and with ``mirror`` False, the elbow-up answers are adapted to the elbow-down ends
+        directly (the elbow flips on the way: slower).
     """
 
     points: int = 16
@@ -102,6 +108,7 @@ class AnswerSettings:
     neighbours: int = AD.NEIGHBOURS
     timed: int = 1
     shortlist: int = 16
+    mirror: bool = True
 
     def __post_init__(self) -> None:
         if isinstance(self.points, bool) or not (isinstance(self.points, int) and 1 <= self.points <= 10_000):
@@ -120,6 +127,8 @@ class AnswerSettings:
             raise ValueError(f"AnswerSettings.timed must be an integer in [1, 16], got {self.timed!r}")
         if isinstance(self.shortlist, bool) or not (isinstance(self.shortlist, int) and 0 <= self.shortlist <= 1000):
             raise ValueError(f"AnswerSettings.shortlist must be an integer in [0, 1000], got {self.shortlist!r}")
+        if not isinstance(self.mirror, bool):
+            raise ValueError(f"AnswerSettings.mirror must be True or False, got {self.mirror!r}")
 
 
 @dataclass(frozen=True)
@@ -263,7 +272,8 @@ class Answer:
         Adapted and refined answers: ``seed`` (the stored pair of cells adapted), ``adaptation``,
         ``curve`` ("spline" or "hermite", :mod:`store.adapt`), ``time_scale`` (T over the seed
         string's own duration at its stored Δt), ``timing``, ``candidates`` (the stored pairs screened,
-        :class:`AnswerSettings`; 1 for a refined answer) and, for a refined answer, its
+        :class:`AnswerSettings`; 1 for a refined answer), ``mirrored`` (the mirror image of the elbow-up answer
+        between the mirrored points, :attr:`AnswerSettings.mirror`) and, for a refined answer, its
         :class:`Refinement`. Tree answers: the pair walked and the reconstruction.
         """
         if self._out is None:
@@ -277,6 +287,7 @@ class Answer:
             "time_scale": float(h["k"]),
             "timing": "time-optimal along the path" if h["path_timed"] else "uniform",
             "candidates": int(h["candidates"]),
+            "mirrored": bool(h["mirrored"]),
         }
         if self._refinement is not None:
             out["refinement"] = self._refinement
@@ -472,11 +483,13 @@ class Planner:
             arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step), float(answer.path_margin)
         )
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
-        self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist)
+        self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist, int(answer.mirror))
         self._K = AD.knot_count(self._A)
         # a goal-restricted store is watched until it warns once of a goal cell whose candidates it lacks
         self._watch_goals = store.goals is not None
         self._thin_goals: frozenset[int] | None = None  # computed on the first adapted query
+        # and until it warns once of an elbow-down goal whose mirrored goal cell's candidates it lacks
+        self._watch_mirror = store.goals is not None and answer.mirror
 
     def __repr__(self) -> str:
         return f"Planner({self.store!r}, layout={self.layout!r})"
@@ -501,6 +514,8 @@ class Planner:
                 self._raise(status, row, points=(start, goal))
             if self._watch_goals:
                 self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
+            if self._watch_mirror and b0 < 0 and b1 < 0:
+                self._check_mirrored_goal(x1, y1)
             return Answer("adapted", self, row, (start, goal), None, out)
         status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
@@ -519,9 +534,12 @@ class Planner:
         status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args)
         if status:
             self._raise(status, row, ends=(qa, qb))
-        if self._watch_goals:
+        if self._watch_goals or self._watch_mirror:
             x1, y1 = forward(self.store.grid.arm, np.asarray(qb))
-            self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
+            if self._watch_goals:
+                self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
+            if self._watch_mirror and qa[1] <= 0.0 and qb[1] <= 0.0:
+                self._check_mirrored_goal(x1, y1)
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
     def query_cells(self, c_start: int, c_goal: int, method: str = "smoothed") -> Answer:
@@ -602,16 +620,35 @@ class Planner:
 
     def _check_goal(self, g: int) -> None:
         """Warn once when an adapted answer's goal cell ``g`` lacks stored candidates a full store holds."""
-        if self._thin_goals is None:
-            self._thin_goals = _thin_goals(self.store, self.answer.neighbours)
-            self._watch_goals = bool(self._thin_goals)
-        if g in self._thin_goals:
+        if g in self._thin():
             self._watch_goals = False
             logger.warning(
                 "goal cell %d: this store holds only some of the goal cells around it, so adapted answers to it "
                 "screen fewer candidates than a full store's and can differ from them; build the sub-store for "
                 "store.substore_goals(grid, goals, neighbours=%d)", g, self.answer.neighbours,
             )  # fmt: skip
+
+    def _thin(self) -> frozenset[int]:
+        """The goal cells of this goal-restricted store whose candidates it lacks (computed once; with none, the
+        goal cells of its adapted answers are no longer watched)."""
+        if self._thin_goals is None:
+            self._thin_goals = _thin_goals(self.store, self.answer.neighbours)
+            self._watch_goals = bool(self._thin_goals)
+        return self._thin_goals
+
+    def _check_mirrored_goal(self, x1: float, y1: float) -> None:
+        """Warn once when an elbow-down answer to the goal (x1, y1) may read a mirrored goal cell (that of (−x1, y1))
+        whose candidates this goal-restricted store lacks."""
+        gm = int(W._cell_of(self._F, self.store.grid.side, -x1, y1))
+        if gm in self.store.goals and gm not in self._thin():
+            return
+        self._watch_mirror = False
+        logger.warning(
+            "goal (%g, %g): an elbow-down answer is the mirror image of the answer to (%g, %g), whose goal cell %d "
+            "this store lacks or holds only some of the goal cells around; it can differ from a full store's "
+            "answer: build the sub-store for store.substore_goals(grid, goals, neighbours=%d, elbow_down=True)",
+            x1, y1, -x1, y1, gm, self.answer.neighbours,
+        )  # fmt: skip
 
     def _objective(self, traj: Trajectory, criterion: str) -> tuple[bool, float]:
         f = dense_figures_fast(traj, self.store.grid.arm)

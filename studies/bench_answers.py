@@ -18,7 +18,11 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
   stored GA string of the answer's seed pair (the cost the refinement is compared with; none where
   the seed is a cell's pair with itself, which holds no string); the gap of the
   adapted answer, of the own pair's adapted answers and of the refined answer to the reference (T,
-  or dense E_a), with bootstrap 95 % intervals of the medians in the summary.
+  or dense E_a), with bootstrap 95 % intervals of the medians in the summary;
+* every query again with both ends on the elbow-down branch (q2 ≤ 0), and with one end on each: dense
+  feasibility, exact ends, and whether the answer is the mirror image of an elbow-up one
+  (``AnswerSettings.mirror``); on the first ``elbow_down_pairs`` queries the gap of the elbow-down answer to
+  :func:`baselines.reference` between the same elbow-down configurations.
 
 Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` and
 ``answers_summary.csv``; :func:`run` returns the summary.
@@ -53,12 +57,14 @@ DEFAULT = {
     "criteria": ("time", "energy"),
     "queries": 1000,
     "reference_pairs": {"time": 30, "energy": 15},
+    "elbow_down_pairs": {"time": 10},
 }
 QUICK = {
     "cells": (16,),
     "criteria": ("time",),
     "queries": 40,
     "reference_pairs": {"time": 2, "energy": 0},
+    "elbow_down_pairs": {"time": 1},
     "generations": 20,
 }
 #: the store seed of the benchmark's stores
@@ -94,8 +100,8 @@ def _objective(planner, a, b, criterion: str, arm: Arm) -> float:
 
 
 def _reference_job(job: tuple) -> dict:
-    arm, criterion, a, b = job
-    ref = reference(tuple(a), tuple(b), criterion, arm)
+    arm, criterion, a, b, *branch = job
+    ref = reference(tuple(a), tuple(b), criterion, arm, branch=branch[0] if branch else 1)
     return {"ref_objective": ref.objective if ref.success else float("nan"), "ref_success": ref.success,
             "ref_time_s": ref.total_time}  # fmt: skip
 
@@ -126,6 +132,15 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "seed_is_own_pair": ans.how["seed"] == ans.pair, "candidates": ans.how["candidates"],
             "stored_T": ans.stored["T"],
         })  # fmt: skip
+        for name, branch in (("down", -1), ("mixed", (1, -1))):
+            other = planner.query(tuple(a), tuple(b), branch=branch)
+            fo = dense_figures_fast(other.trajectory, arm)
+            ea, eb = inverse(arm, a, branch if branch == -1 else 1), inverse(arm, b, -1)
+            q_rows[-1].update({
+                f"{name}_T": fo.T, f"{name}_E_a_dense": fo.E_a, f"{name}_feasible": fo.feasible,
+                f"{name}_mirrored": other.how["mirrored"],
+                f"{name}_end_error_rad": float(max(np.abs(other.q[0] - ea).max(), np.abs(other.q[-1] - eb).max())),
+            })  # fmt: skip
     tuples = [(tuple(a), tuple(b)) for a, b in zip(starts.tolist(), goals.tolist())]
     arrays = [(np.array(a), np.array(b)) for a, b in tuples]
     ts = np.linspace(0.0, 1.0, 10_000)
@@ -168,7 +183,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         rf = dense_figures_fast(refined.trajectory, arm)
         own_value, uniform_value = (_objective(p, starts[i], goals[i], criterion, arm) for p in (own, uniform))
         g_rows.append({
-            "n_cells": n, "criterion": criterion, "query": i, **ref, "adapted": value,
+            "n_cells": n, "criterion": criterion, "query": i, "branch": "up", **ref, "adapted": value,
             "refined": rf.T if criterion == "time" else rf.E_a, "refined_feasible": rf.feasible,
             "refine_status": r.status, "refine_improved": r.improved, "refine_time_s": r.time,
             "stored_polish_time_s": polish_s,
@@ -177,6 +192,14 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "gap_own_uniform": uniform_value / ref["ref_objective"] - 1.0,
             "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0,
         })  # fmt: skip
+    kd = cfg.get("elbow_down_pairs", {}).get(criterion, 0)
+    jobs = [(arm, criterion, starts[i], goals[i], -1) for i in range(min(kd, len(starts)))]
+    for i, ref in enumerate(map_jobs(_reference_job, jobs, workers)):
+        value = q_rows[i]["down_T" if criterion == "time" else "down_E_a_dense"]
+        value = value if q_rows[i]["down_feasible"] else float("nan")
+        g_rows.append({"n_cells": n, "criterion": criterion, "query": i, "branch": "down", **ref, "adapted": value,
+                       "mirrored": q_rows[i]["down_mirrored"],
+                       "gap_elbow_down": value / ref["ref_objective"] - 1.0})  # fmt: skip
     return q_rows, l_rows, g_rows
 
 
@@ -189,6 +212,15 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
         rows.append({**base, "figure": "max end error [rad]", "value": q["end_error_rad"].max(), "count": len(q)})
         rows.append({**base, "figure": "hermite curve share", "value": (q["curve"] == "hermite").mean(),
                      "count": len(q)})  # fmt: skip
+        for name, label in (("down", "both ends elbow-down"), ("mixed", "start elbow-up, goal elbow-down")):
+            if f"{name}_feasible" not in q:
+                continue
+            rows.append({**base, "figure": f"{label}: dense-feasible share", "value": q[f"{name}_feasible"].mean(),
+                         "count": len(q)})  # fmt: skip
+            rows.append({**base, "figure": f"{label}: max end error [rad]", "value": q[f"{name}_end_error_rad"].max(),
+                         "count": len(q)})  # fmt: skip
+            rows.append({**base, "figure": f"{label}: mirrored share", "value": q[f"{name}_mirrored"].mean(),
+                         "count": len(q)})  # fmt: skip
         lat = latency[(latency["n_cells"] == n) & (latency["criterion"] == crit)].set_index("what")
         ref_med = lat.loc["smoothed (tuples)", "median_us"]
         for what, r in lat.iterrows():
@@ -201,6 +233,16 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
             rows.append({**base, "figure": f"latency median ratio to smoothed: {what}",
                          "value": lat.loc[what, "median_us"] / ref_med, "count": lat.loc[what, "calls"]})  # fmt: skip
         g = gaps[(gaps["n_cells"] == n) & (gaps["criterion"] == crit)] if len(gaps) else gaps
+        if len(g):
+            down = g[(g["branch"] == "down") & g["ref_success"].astype(bool)]
+            g = g[g["branch"] == "up"]
+            for sel, label in ((np.ones(len(down), bool), "all"), (down["mirrored"].to_numpy(bool), "mirrored"),
+                               (~down["mirrored"].to_numpy(bool), "not mirrored")):  # fmt: skip
+                r = 1.0 + down["gap_elbow_down"].to_numpy()[sel]
+                r = r[np.isfinite(r)]
+                if len(r):
+                    rows.append({**base, "figure": f"elbow-down adapted / reference ({label}): median",
+                                 "value": float(np.median(r)), "count": len(r)})  # fmt: skip
         ok = g[g["ref_success"].astype(bool)] if len(g) else g
         for col, label in (
             ("gap_adapted", "adapted"),

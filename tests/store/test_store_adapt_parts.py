@@ -197,3 +197,45 @@ def test_ranked_insertion_keeps_the_best_in_order_and_equal_values_in_arrival_or
         assert r.tolist() == order
         assert np.array_equal(v, values[order])
         assert s.tolist() == [10 + i for i in order] and g.tolist() == [20 + i for i in order]
+
+
+@pytest.mark.parametrize(
+    "Q, dt",
+    [
+        (
+            [[-1.7089834332181677, -2.323715131058228], [-1.5499784708712192, -2.033069850444215],
+             [-1.0931651570346865, -1.5907950816669263], [-0.26327033854712123, -1.3378882973008697],
+             [0.7200109311751322, -1.3348271102648739], [1.2134938157011368, -1.3241992200710808],
+             [1.336846315593784, -1.3137953870854213], [1.344805345143089, -1.307121532639902],
+             [1.3780124636764952, -1.304621270593622]],
+            "0x1.0898a7c2855b4p-3",
+        ),
+        (
+            [[-1.6632236701181569, 1.0218853502117835], [-1.6597926010686033, 0.8724657133468156],
+             [-1.645626210004949, 0.7363074038881368], [-1.6121339751627939, 0.36110584574606613],
+             [-1.5660021636151114, -0.28848965940820803], [-1.517815494317165, -0.9073125619072708],
+             [-1.4757652023736665, -1.3650428680555655], [-1.445397733121768, -1.654790482606956],
+             [-1.4331542810223468, -1.7683164265077964]],
+            "0x1.3a84aefa86f8bp-4",
+        ),
+    ],
+)  # fmt: skip
+def test_the_certificate_catches_a_torque_peak_narrower_than_its_instants(Q, dt):
+    """Two adapted paths of the 256-cell default store (an elbow-down goal from elbow-up motions: the elbow flips on
+    the way) where the time law runs fast along a sharply curved stretch: inside a 1.5–2 ms segment |τ1| or |τ2|
+    peaked 2 % above τ_max between the certificate's instants (the 1 ms dense check found it). The certificate's
+    4 instants per segment and its checks at the parabola vertex of each peak keep the motion inside τ_max,
+    sampled every 10 µs (by r2opt's inverse dynamics)."""
+    Q = np.array(Q)
+    K = len(Q)
+    A = AD.answer_table(arm_params(ARM), np.zeros((0, 2 * (K - 2) + 1)), 1.0, 0.05, 0.002)
+    x = np.r_[float.fromhex(dt), Q[1:-1].ravel()]
+    status, out = AD.time_string(A, x, *Q[0], *Q[-1], True, 16, 0.004, 24)
+    assert status == 0 and out[AD.HEADER.index("path_timed")] == 1.0
+    n, order = int(out[6]), int(out[7])
+    o = AD._OH + 3 * K
+    br = out[o : o + n + 1]
+    motion = PPoly(out[o + n + 1 : o + n + 1 + order * n * 2].reshape(order, n, 2), br)
+    t = np.linspace(0.0, br[-1], int(br[-1] / 1e-5) + 2)
+    tau = r2opt.InverseDynamics(ARM)(motion(t), motion.derivative()(t), motion.derivative(2)(t))
+    assert np.max(np.abs(tau) / np.asarray(ARM.tau_max)) <= 1.0

@@ -38,7 +38,17 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
         "paper (tuples)",
     } <= set(lat.index)
     assert (lat["median_us"] > 0).all() and (lat["p99_us"] >= lat["median_us"]).all()
+    for label in ("both ends elbow-down", "start elbow-up, goal elbow-down"):
+        assert fig[f"{label}: dense-feasible share"] == 1.0 and fig[f"{label}: max end error [rad]"] <= 1e-9
+        assert 0.0 <= fig[f"{label}: mirrored share"] <= 1.0
+    assert fig["start elbow-up, goal elbow-down: mirrored share"] == 0.0  # only two elbow-down ends are mirrored
+    assert queries[["down_feasible", "mixed_feasible"]].all().all()
     gaps = pd.read_csv(tmp_path / "answers_gaps.csv")
+    down = gaps[gaps["branch"] == "down"]
+    assert len(down) == B.QUICK["elbow_down_pairs"]["time"]
+    assert (down[down["ref_success"]]["gap_elbow_down"] >= -1e-3).all()
+    assert "elbow-down adapted / reference (all): median" in set(summary["figure"]) or not down["ref_success"].any()
+    gaps = gaps[gaps["branch"] == "up"]
     assert len(gaps) == B.QUICK["reference_pairs"]["time"]
     ok = gaps[gaps["ref_success"]]
     # no answer beats the verified reference, and refining never loses
