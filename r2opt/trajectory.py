@@ -22,6 +22,9 @@ from .spline import clamped_spline
 
 __all__ = ["Trajectory", "Samples", "DEFAULT_DENSE_DT"]
 
+#: the most samples a uniform grid of one motion may take (:meth:`Trajectory.grid`, the answers' ``export``)
+MAX_SAMPLES = 10_000_000
+
 #: default resampling period for dense figures [s]
 DEFAULT_DENSE_DT = 1e-3
 
@@ -155,7 +158,13 @@ class Trajectory:
         """Uniform grid 0 … T with spacing at most ``dt`` (both ends included)."""
         if not (dt > 0 and np.isfinite(dt)):
             raise ValueError(f"dt must be positive and finite, got {dt!r}")
-        n = max(int(np.ceil(self.duration / dt - 1e-9)), 1)
+        n = self.duration / dt
+        if n > MAX_SAMPLES:
+            raise ValueError(
+                f"a {self.duration:.4g} s motion sampled every {dt:g} s would take {n:.3g} samples, more than "
+                f"{MAX_SAMPLES:,}: choose a longer dt"
+            )
+        n = max(int(np.ceil(n - 1e-9)), 1)
         return np.linspace(0.0, self.duration, n + 1)
 
     def sample(self, dt: float = DEFAULT_DENSE_DT, t: np.ndarray | None = None) -> Samples:

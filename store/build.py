@@ -243,6 +243,25 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.void, np.ndarray]]:
     return rows
 
 
+def _check_gravity(grid: Grid) -> None:
+    """Refuse an arm that cannot hold itself at rest at some cells' representative configurations: every motion of
+    those cells starts or ends at rest there, |τ| = |G(q̄)| beyond τ_max (1 − SCALE_MARGIN), and no time scaling
+    helps (``ValueError`` naming the cells, before any pair is solved)."""
+    from .reconstruct import SCALE_MARGIN
+
+    q = grid.configs[grid.cells, 0]
+    ratio = np.abs(gravity(grid.arm, q)) / (np.array(grid.arm.tau_max) * (1.0 - SCALE_MARGIN))
+    bad = np.flatnonzero(ratio.max(axis=1) > 1.0)
+    if len(bad):
+        worst = ratio.max(axis=0) * (1.0 - SCALE_MARGIN)
+        raise ValueError(
+            f"the arm cannot hold itself at rest at the representative configurations of {len(bad)} of the "
+            f"{len(grid.cells)} reachable cells (e.g. {grid.cells[bad[:5]].tolist()}): gravity alone reaches "
+            f"{worst[0]:.3g} x tau1_max and {worst[1]:.3g} x tau2_max there ({grid.arm!r}); raise the torque limits "
+            "or lighten the arm"
+        )
+
+
 def _trivial_row(grid: Grid, c: int, string_length: int, knots: int) -> tuple[np.void, np.ndarray]:
     """The pair of a cell with itself: held at the cell's configuration for zero time."""
     q = grid.configs[c, 0]
@@ -337,6 +356,7 @@ def build_store(
         bad = [g for g in goal_list if not (0 <= g < grid.n_cells and grid.is_reachable(g))]
         if bad or not goal_list:
             raise ValueError(f"goals must be reachable cells of the {grid.n_cells}-cell grid, got {bad or 'none'}")
+    _check_gravity(grid)
     solver = batch_solver(solver)
     string_length = solver.spec(criterion).string_length
     identity = build_identity(grid.n_cells, criterion, solver, seed, arm, settings)

@@ -25,6 +25,8 @@ module does not import the store's: :mod:`store.store` imports this one (``Store
 from __future__ import annotations
 
 import logging
+import math
+import numbers
 import time
 from dataclasses import dataclass
 from typing import Protocol
@@ -37,6 +39,7 @@ from ga.polish import get_polisher
 from r2opt import DEFAULT_DENSE_DT, Trajectory, as_pair, as_point, check_point, dense_figures_fast, forward
 from r2opt.kernel_params import arm_params
 from r2opt.sampling import SAMPLE_FIELDS, sample_into, sample_one
+from r2opt.trajectory import MAX_SAMPLES
 
 from . import adapt as AD
 from . import walk as W
@@ -192,9 +195,6 @@ class StepLimitError(WalkError):
 
 
 _OH = len(AD.HEADER)
-
-#: Δt of a cell's pair with itself under minimum energy (the GA's upper bound; :mod:`store.adapt`)
-_TRIVIAL_DT = 1.6
 
 
 class PairNotStoredError(ValueError):
@@ -353,11 +353,20 @@ class Answer:
         """
         x, c = self._poly()
         prm = self._planner._A
-        if isinstance(t, (float, int)) and not isinstance(t, bool):
-            return sample_one(x, c, prm, float(t))
+        if type(t) is float and math.isfinite(t):  # the control loop's call
+            return sample_one(x, c, prm, t)
+        if _real(t) or (isinstance(t, np.ndarray) and t.ndim == 0 and t.dtype.kind in "iuf"):
+            tf = float(t)
+            if not math.isfinite(tf):
+                raise ValueError(f"sample takes a finite instant [s], got {t!r}")
+            return sample_one(x, c, prm, tf)
+        if isinstance(t, (str, bytes)) or _boolean(t):
+            raise ValueError(f"sample takes an instant [s] or an array (N,) of them, got {t!r}")
         ts = np.ascontiguousarray(t, dtype=float)
         if ts.ndim != 1:
             raise ValueError(f"sample takes one instant or an array (N,) of them, got shape {ts.shape}")
+        if not np.isfinite(ts).all():
+            raise ValueError("sample takes finite instants [s]: the array holds NaN or inf")
         out = np.empty((ts.shape[0], len(SAMPLE_FIELDS)))
         sample_into(x, c, prm, ts, out)
         return out
@@ -365,9 +374,15 @@ class Answer:
     def export(self, period: float = DEFAULT_DENSE_DT) -> np.ndarray:
         """The motion sampled every ``period`` seconds from 0, the end T included: an array (N, 9) of
         :data:`r2opt.sampling.SAMPLE_FIELDS` (what a controller plays back)."""
-        if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0):
-            raise ValueError(f"the export period must be a positive number, got {period!r}")
+        if not (_real(period) and math.isfinite(period) and period > 0):
+            raise ValueError(f"the export period must be a positive number [s], got {period!r}")
+        period = float(period)
         T = self.duration
+        if T / period > MAX_SAMPLES:
+            raise ValueError(
+                f"a {T:.4g} s answer exported every {period:g} s would take {T / period:.3g} samples, more than "
+                f"{MAX_SAMPLES:,}: choose a longer period"
+            )
         n = int(np.floor(T / period + 1e-9))
         ts = np.arange(n + 1) * float(period)
         if ts[-1] < T:
@@ -428,14 +443,22 @@ def _method(method: str) -> str:
 
 
 def _branch_pair(branch) -> tuple[int, int]:
-    b = (branch, branch) if isinstance(branch, (int, np.integer)) and not isinstance(branch, bool) else branch
-    try:
-        b0, b1 = (int(v) for v in b)
-    except (TypeError, ValueError):
-        raise ValueError(f"branch must be +1, -1 or a pair of them, got {branch!r}") from None
-    if b0 not in (1, -1) or b1 not in (1, -1):
-        raise ValueError(f"branch must be +1 (q2 >= 0), -1 (q2 <= 0) or a pair of them, got {branch!r}")
-    return b0, b1
+    """(b0, b1) of ``branch``: +1 or −1 (an integer, numpy's included), or a pair of them; nothing else."""
+
+    def one(v) -> bool:
+        return isinstance(v, (int, np.integer)) and not _boolean(v) and v in (1, -1)
+
+    b = (branch, branch) if one(branch) else branch
+    if isinstance(b, (tuple, list, np.ndarray)) and len(b) == 2 and one(b[0]) and one(b[1]):
+        return int(b[0]), int(b[1])
+    raise ValueError(f"branch must be +1 (q2 >= 0), -1 (q2 <= 0) or a pair of them, got {branch!r}")
+
+
+def _cell_index(c, what: str) -> int:
+    """A cell index given as an integer (numpy's included)."""
+    if isinstance(c, (int, np.integer)) and not _boolean(c):
+        return int(c)
+    raise ValueError(f"{what} cell must be an integer index, got {c!r}")
 
 
 def _configuration(q, what: str) -> tuple[float, float]:
@@ -480,7 +503,12 @@ class Planner:
         strings[:, 0] *= store.table["answer_scale"]
         self._speed = store.criterion == "time"
         self._A = AD.answer_table(
-            arm_params(store.grid.arm), strings, _TRIVIAL_DT, float(answer.path_step), float(answer.path_margin)
+            # Δt of a cell's pair with itself under minimum energy: the GA's upper bound, the arm's dt_max
+            arm_params(store.grid.arm),
+            strings,
+            store.grid.arm.dt_max,
+            float(answer.path_step),
+            float(answer.path_margin),
         )
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
         self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist, int(answer.mirror))
@@ -517,6 +545,8 @@ class Planner:
             if self._watch_mirror and b0 < 0 and b1 < 0:
                 self._check_mirrored_goal(x1, y1)
             return Answer("adapted", self, row, (start, goal), None, out)
+        if not (type(branch) is int and branch == 1):
+            _branch_pair(branch)  # the tree methods answer on branch +1; a bad branch is still an error
         status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
             self._raise(status, row, points=(start, goal))
@@ -538,7 +568,7 @@ class Planner:
             x1, y1 = forward(self.store.grid.arm, np.asarray(qb))
             if self._watch_goals:
                 self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
-            if self._watch_mirror and qa[1] <= 0.0 and qb[1] <= 0.0:
+            if self._watch_mirror and qa[1] <= 0.0 and qb[1] <= 0.0 and min(qa[1], qb[1]) < 0.0:
                 self._check_mirrored_goal(x1, y1)
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
@@ -546,7 +576,7 @@ class Planner:
         """Answer a query between two cells (indices, i.e. codes read in binary) by a tree method
         ("smoothed" by default, or "paper"); "adapted" answers between the cells' representative
         configurations."""
-        s, g = int(c_start), int(c_goal)
+        s, g = _cell_index(c_start, "start"), _cell_index(c_goal, "goal")
         if method == "adapted":
             grid = self.store.grid
             for c, name in ((s, "start"), (g, "goal")):
@@ -582,8 +612,8 @@ class Planner:
 
         The adapted answer's knot configurations with its mean knot step form a GA string between its
         own end configurations; the compiled barrier polisher (``polisher``: a :class:`ga.polish.PolisherBase`,
-        by default :func:`ga.polish.get_polisher` for ``spec``, the store's own
-        ``GASettings.default().spec(criterion)`` unless given) polishes it, and the polished string
+        by default :func:`ga.polish.get_polisher` for ``spec``, unless given the default GA's fitness for the
+        store's criterion, ``GASettings.default().spec(criterion)``, on a plain store too) polishes it, and the polished string
         is timed like an adapted answer (:func:`store.adapt.time_string`). Both motions are checked
         densely (1 ms); the refined one is kept when it is feasible and better (shorter under minimum
         time, lower dense E_a under minimum energy), or feasible where the answer was not. Never
@@ -630,7 +660,7 @@ class Planner:
 
     def _thin(self) -> frozenset[int]:
         """The goal cells of this goal-restricted store whose candidates it lacks (computed once; with none, the
-        goal cells of its adapted answers are no longer watched)."""
+        goal cells of its adapted answers go unwatched)."""
         if self._thin_goals is None:
             self._thin_goals = _thin_goals(self.store, self.answer.neighbours)
             self._watch_goals = bool(self._thin_goals)
@@ -704,6 +734,15 @@ class Planner:
         if status == W.ERR_STEPS:
             raise StepLimitError(f"walk of {what}: more steps than the {grid.n_cells} cells")
         raise WalkError(f"walk of {what}: unknown status {status}")  # pragma: no cover
+
+
+def _real(v) -> bool:
+    """A real number (numpy's included), not a bool."""
+    return isinstance(v, numbers.Real) and not _boolean(v)
+
+
+def _boolean(v) -> bool:
+    return isinstance(v, (bool, np.bool_)) or (isinstance(v, np.ndarray) and v.dtype == bool)
 
 
 def _thin_goals(store: PlannerStore, r: int) -> frozenset[int]:

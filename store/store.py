@@ -294,6 +294,8 @@ class Store:
     def load(cls, path) -> Store:
         """Read a store file, refusing anything damaged, foreign or newer (``ValueError``)."""
         path = Path(path)
+        if path.is_dir():
+            raise ValueError(f"store file {path} is a directory")
         if not path.is_file():
             raise ValueError(f"store file {path} does not exist")
         return cls.from_bytes(path.read_bytes(), str(path))

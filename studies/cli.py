@@ -50,7 +50,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     try:
         return int(args.func(args) or 0)
-    except ValueError as exc:  # bad input: a clear message, no traceback
+    except (ValueError, OSError) as exc:  # bad input or a file that cannot be read or written: a message, no traceback
         print(f"r2opt: error: {exc}", file=sys.stderr)
         return 2
 

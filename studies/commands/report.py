@@ -37,8 +37,13 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from studies.report import report, write_readme_table
 
+    if args.summary.is_dir():
+        raise ValueError(f"{args.summary} is a directory: give the summary CSV (compare_summary.csv)")
     if not args.summary.is_file():
         raise ValueError(f"{args.summary} does not exist (run `r2opt study compare` to make one)")
+    for path, what in ((args.manifest, "--manifest"), (args.readme, "--readme")):
+        if path is not None and not path.is_file():
+            raise ValueError(f"{what} {path}: no such file")
     manifest = args.manifest or next(
         (
             m

@@ -8,6 +8,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 import r2opt
 from studies.commands.arm_info import parse_point
 from studies.scoring import samples_table, trajectory_row
@@ -106,6 +108,8 @@ def _solve_baseline(args: argparse.Namespace, qa, qb, arm: r2opt.Arm) -> tuple[r
 
 def run(args: argparse.Namespace) -> int:
     arm = r2opt.Arm()
+    if args.csv is not None and not (args.dt > 0 and np.isfinite(args.dt)):
+        raise ValueError(f"--dt must be a positive number of seconds, got {args.dt}")
     a, b = parse_point(args.start), parse_point(args.goal)
     qa = r2opt.inverse(arm, a, branch=args.branch)
     qb = r2opt.inverse(arm, b, branch=args.branch)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -53,6 +54,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     q.add_argument("--refine", action="store_true", help="polish the adapted answer for its end points (ms)")
     q.add_argument("--dt", type=float, default=0.01, help="sampling step of the printed samples [s]")
+    q.add_argument(
+        "--branch",
+        default="1",
+        help="elbow branch of the adapted answer's ends: 1 (q2 >= 0, default), -1, or START,GOAL (--branch=1,-1)",
+    )
     q.set_defaults(func=run_query)
 
     i = sub.add_parser("info", help="describe a store file")
@@ -71,10 +77,33 @@ def _ga_settings(args: argparse.Namespace):
     return GASettings.paper(**kw) if args.plain else GASettings.default(**kw)
 
 
+def _writable(path: str, what: str) -> None:
+    """A file the command will write: not a directory, in a directory that exists (checked before a build's work)."""
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{what} {path} is a directory: give a file name")
+    if not p.resolve().parent.is_dir():
+        raise ValueError(f"{what} {path}: directory {p.resolve().parent} does not exist")
+
+
+def _branch(text: str):
+    try:
+        b = tuple(int(v) for v in text.split(","))
+    except ValueError:
+        raise ValueError(f"--branch takes 1, -1 or START,GOAL (e.g. 1,-1), got {text!r}") from None
+    if len(b) not in (1, 2) or any(v not in (1, -1) for v in b):
+        raise ValueError(f"--branch takes 1, -1 or START,GOAL (e.g. 1,-1), got {text!r}")
+    return b[0] if len(b) == 1 else b
+
+
 def run_build(args: argparse.Namespace) -> int:
     from store import BuildSettings, build_store
 
     from ..progress import ProgressBar
+
+    _writable(args.out, "--out")
+    if not args.no_journal:
+        _writable(args.journal or f"{args.out}.journal.sqlite", "--journal")
 
     kw = {}
     if args.sample_period is not None:
@@ -116,8 +145,14 @@ def run_query(args: argparse.Namespace) -> int:
         raise ValueError(f"--dt must be positive, got {args.dt}")
     if args.refine and args.method != "adapted":
         raise ValueError("--refine polishes an adapted answer: it needs --method adapted")
+    branch = _branch(args.branch)
+    if branch != 1 and args.method != "adapted":
+        raise ValueError("--branch sets the adapted answer's ends: the tree methods run between elbow-up cell points")
     planner = st.planner()
-    ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method)
+    ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method, branch=branch)
+    if ans.duration / args.dt > 1_000_000:
+        raise ValueError(f"--dt {args.dt:g} s would print {ans.duration / args.dt:.3g} samples of a {ans.duration:.4g} s "
+                         "answer: choose a longer --dt")  # fmt: skip
     if args.refine:
         ans = planner.refine(ans)
     traj = ans.trajectory
@@ -131,7 +166,7 @@ def run_query(args: argparse.Namespace) -> int:
         "codes": [st.grid.code(ans.pair[0]), st.grid.code(ans.pair[1])],
         "method": ans.method,
         "how": {k: v for k, v in ans.how.items() if k != "refinement"},
-        "cells": ans.cells.tolist(),
+        "cells": ans.cells.tolist() if ans.method in ("smoothed", "paper") else None,
         "T": figs.T,
         "E_a": figs.E_a,
         "peak_ratio_1": figs.peak_ratio1,
@@ -145,12 +180,23 @@ def run_query(args: argparse.Namespace) -> int:
         print(json.dumps({"samples": samples.to_dict(orient="list"), "summary": summary}, indent=1))
         return 0
     samples.to_csv(sys.stdout, index=False, float_format="%.6g", lineterminator="\n")
-    print(
-        f"# cells {summary['start_cell']}->{summary['goal_cell']} via {len(summary['cells'])} cells, "
+    figures = (
         f"T={figs.T:.4g} s, E_a={figs.E_a:.4g} J, peak ratios {figs.peak_ratio1:.3f}/{figs.peak_ratio2:.3f}, "
-        f"feasible={figs.feasible}, scale={stored['scale']:.4g}, stored f={stored['f']:.6g}, "
-        f"offset {summary['offset'][0]:.3g}/{summary['offset'][1]:.3g} m"
+        f"feasible={figs.feasible}"
     )
+    if summary["cells"] is None:  # an adapted (or refined) answer: between the points themselves
+        how = ans.how
+        seed = "a polished string" if how["seed"] is None else f"stored pair {how['seed'][0]}->{how['seed'][1]}"
+        print(
+            f"# {ans.method} answer, cells {summary['start_cell']}->{summary['goal_cell']}, {figures}; from {seed}"
+            f"{' (mirrored)' if how['mirrored'] else ''}, {how['timing']} timing, {how['candidates']} candidates"
+        )
+    else:
+        print(
+            f"# {ans.method} tree answer, cells {summary['start_cell']}->{summary['goal_cell']} via "
+            f"{len(summary['cells'])} cells, {figures}, scale={stored['scale']:.4g}, stored f={stored['f']:.6g}, "
+            f"offset {summary['offset'][0]:.3g}/{summary['offset'][1]:.3g} m"
+        )
     return 0
 
 

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from store_helpers import build_settings
 
 import r2opt
+from ga import GASettings
 from r2opt import dense_figures_fast, inverse
 from r2opt.sampling import SAMPLE_FIELDS
 from store import AnswerSettings, Planner, build_store, crosses_pi, neighbourhood, substore_goals
@@ -174,10 +175,59 @@ def test_bad_methods_and_branches(planner16):
     for bad in (0, (1, 2), "x", True):
         with pytest.raises(ValueError, match="branch"):
             planner16.query((0.5, 0.5), (1.0, 1.0), branch=bad)
+    for bad in ((1.9, -1.2), (1.5, 1), "11", 1.0, (1, -1, 1), np.array([1.0, -1.0])):  # never truncated to ±1
+        with pytest.raises(ValueError, match="branch"):
+            planner16.query((0.5, 0.5), (1.0, 1.0), branch=bad)
+    for method in ("smoothed", "paper"):  # the tree methods run on branch +1, but a bad branch is still an error
+        with pytest.raises(ValueError, match="branch"):
+            planner16.query((0.5, 0.5), (1.0, 1.0), method, branch=5)
+    for ok in (np.int64(-1), (np.int8(1), -1), [1, -1]):
+        planner16.query((0.5, 0.5), (1.0, 1.0), branch=ok)
+    for bad in (1.7, "1", True):
+        with pytest.raises(ValueError, match="start cell must be an integer"):
+            planner16.query_cells(bad, 3)
+    assert planner16.query_cells(np.int64(1), 3).pair == (1, 3)
     with pytest.raises(ValueError, match="AnswerSettings.points"):
         AnswerSettings(points=0)
     with pytest.raises(ValueError, match="AnswerSettings.margin"):
         AnswerSettings(margin=-1.0)
+
+
+def test_sampling_and_export_take_real_instants_and_periods_only(planner16):
+    """``sample``: a number of any real type (numpy's and 0-d arrays included) gives one tuple; NaN, inf, a bool
+    or a string is a ValueError, and so is an array holding NaN. ``export``: any positive real period, none that
+    would make more than MAX_SAMPLES rows."""
+    from r2opt.trajectory import MAX_SAMPLES
+
+    ans = planner16.query((-1.0, -0.2), (1.4, 1.4))
+    one = ans.sample(0.3)
+    for t in (np.float32(0.3), np.float64(0.3), np.array(0.3), 0.3):
+        assert isinstance(ans.sample(t), tuple) and np.allclose(ans.sample(t), one, atol=1e-6)
+    assert ans.sample(np.int64(0)) == ans.sample(0.0) == ans.sample(0)
+    for bad in (float("nan"), float("inf"), np.float64("nan"), True, "0.3", np.array(np.nan)):
+        with pytest.raises(ValueError, match="sample takes"):
+            ans.sample(bad)
+    with pytest.raises(ValueError, match="NaN or inf"):
+        ans.sample(np.array([0.1, np.nan]))
+    assert np.array_equal(ans.export(np.float32(0.01)), ans.export(float(np.float32(0.01))))
+    assert len(ans.export(np.int64(1))) >= 2
+    for bad in (0, -1.0, float("nan"), True, "0.01"):
+        with pytest.raises(ValueError, match="export period"):
+            ans.export(bad)
+    with pytest.raises(ValueError, match="choose a longer period"):
+        ans.export(ans.duration / (2 * MAX_SAMPLES))
+    with pytest.raises(ValueError, match="choose a longer dt"):
+        ans.trajectory.sample(ans.duration / (2 * MAX_SAMPLES))
+
+
+def test_a_build_refuses_an_arm_that_cannot_hold_itself_before_solving(tmp_path):
+    """An arm whose gravity torque at some cells' representative configurations exceeds its limits: every motion
+    from or to them starts or ends beyond the limit at rest, so the build refuses it at once, naming the cells."""
+    arm = r2opt.Arm(l1=1.0, l2=0.5, tau1_max=9.0)
+    journal = tmp_path / "j.sqlite"
+    with pytest.raises(ValueError, match=r"cannot hold itself at rest .* 4 of the 16 reachable cells"):
+        build_store(16, "time", GASettings.default(generations=2), seed=0, workers=0, arm=arm, journal=journal)
+    assert not journal.exists()
 
 
 def test_adapted_answers_are_deterministic(store16, planner16):

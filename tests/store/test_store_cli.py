@@ -28,7 +28,7 @@ def test_query_csv(store_file, capsys):
     assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
     assert lines[0] == "t,q1,q2,x,y,tau1,tau2"
-    assert lines[-1].startswith("# cells ")
+    assert lines[-1].startswith("# adapted answer, cells ") and "from stored pair" in lines[-1]
     rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:-1]])
     assert rows[0, 0] == 0.0 and np.all(np.diff(rows[:, 0]) > 0)
     assert np.allclose(rows[0, 3:5], [-1.0, -0.2], atol=1e-9)  # the adapted answer starts at A itself
@@ -38,6 +38,7 @@ def test_query_csv(store_file, capsys):
 def test_query_smoothed_ends_at_the_representative_point(store_file, capsys):
     assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--method", "smoothed"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
+    assert lines[-1].startswith("# smoothed tree answer, cells ") and " via " in lines[-1]
     rows = np.array([[float(v) for v in ln.split(",")] for ln in lines[1:-1]])
     assert np.allclose(rows[-1, 3:5], [2**0.5, 2**0.5], atol=1e-5)  # B's cell's representative point
 
@@ -115,3 +116,44 @@ def test_build_verb(tmp_path, capsys):
     st = Store.load(out)
     assert st.n_pairs == 16 and st.criterion == "energy"
     assert st.meta["ga_settings"]["polish"] is False
+
+
+def test_query_branch(store_file, capsys):
+    """``--branch`` sets the adapted answer's elbow branches; the summary says whether it is a mirror image."""
+    from r2opt import Arm, inverse
+
+    arm = Arm()
+    for branch, ends in (("-1", (-1, -1)), ("1,-1", (1, -1))):
+        assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--format", "json",
+                    f"--branch={branch}"]) == 0  # fmt: skip
+        out = json.loads(capsys.readouterr().out)
+        q_end = np.array([out["samples"]["q1"][-1], out["samples"]["q2"][-1]])
+        q_start = np.array([out["samples"]["q1"][0], out["samples"]["q2"][0]])
+        assert np.allclose(q_start, inverse(arm, np.array([-1.0, -0.2]), ends[0]), atol=1e-9)
+        assert np.allclose(q_end, inverse(arm, np.array([1.4, 1.4]), ends[1]), atol=1e-9)
+        assert out["summary"]["feasible"] and "mirrored" in out["summary"]["how"]
+        assert out["summary"]["cells"] is None  # an adapted answer runs between the points, not through cells
+    for bad in ("2", "1,0", "a", "1,-1,1"):
+        with pytest.raises(ValueError, match="--branch"):
+            run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", f"--branch={bad}"])
+    with pytest.raises(ValueError, match="--branch"):
+        run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--branch=-1", "--method", "paper"])
+
+
+def test_query_refuses_a_sampling_step_that_would_print_millions_of_rows(store_file):
+    with pytest.raises(ValueError, match="--dt"):
+        run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--dt", "1e-9"])
+
+
+def test_build_checks_its_output_paths_before_building(tmp_path):
+    """A build writes its store (and journal) at the end: a path it cannot write is refused before any pair is
+    solved (nothing built, nothing left behind)."""
+    base = ["build", "--cells", "4", "--criterion", "time", "--workers", "0", "--quiet"]
+    with pytest.raises(ValueError, match="does not exist"):
+        run([*base, "--out", str(tmp_path / "missing" / "s.npz")])
+    (tmp_path / "adir.npz").mkdir()
+    with pytest.raises(ValueError, match="is a directory"):
+        run([*base, "--out", str(tmp_path / "adir.npz"), "--no-journal"])
+    with pytest.raises(ValueError, match="--journal"):
+        run([*base, "--out", str(tmp_path / "s.npz"), "--journal", str(tmp_path / "missing" / "j.sqlite")])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir.npz"]

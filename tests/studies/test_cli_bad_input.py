@@ -43,3 +43,23 @@ def test_argparse_errors_exit_2(argv, capsys):
     with pytest.raises(SystemExit) as e:
         main(argv)
     assert e.value.code == 2
+
+
+def test_files_that_cannot_be_read_or_written_exit_2_with_a_message(tmp_path, capsys):
+    """report: a missing --readme or --manifest, a directory for the summary; info: a directory; solve: a bad
+    --dt is refused before the solve."""
+    summary = "docs/results/compare_summary.csv"
+    cases = [
+        (["report", summary, "--readme", str(tmp_path / "none.md")], "--readme"),
+        (["report", summary, "--manifest", str(tmp_path / "none.json")], "--manifest"),
+        (["report", str(tmp_path)], "is a directory"),
+        (["info", str(tmp_path)], "is a directory"),
+        (["solve", "--from=-1,-0.2", "--to=1.4,1.4", "--method", "retime", "--csv", str(tmp_path / "x.csv"),
+          "--dt", "0"], "--dt"),
+    ]  # fmt: skip
+    for argv, match in cases:
+        assert main(argv) == 2
+        captured = capsys.readouterr()
+        assert captured.err.startswith("r2opt: error: ") and match in captured.err, captured.err
+        assert "Traceback" not in captured.err and captured.out == ""
+    assert not list(tmp_path.iterdir())
