@@ -48,8 +48,22 @@ def _piece(x, t):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def _row(x, c, prm, t, v, out, r):
-    j, tau = _piece(x, t)
+def _piece_after(x, t, j):
+    """:func:`_piece` of instant t, walking forward from piece ``j`` where t lies at or after its start (instants in
+    increasing order, as an export asks for them: O(1) a step instead of a bisection); bisection otherwise."""
+    n = x.shape[0] - 1
+    if j < 0 or t <= x[0] or t >= x[n] or t < x[j]:
+        return _piece(x, t)
+    while x[j + 1] <= t:
+        j += 1
+    return j, t - x[j]
+
+
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _row(x, c, prm, t, v, out, r, j0):
+    """Row ``r`` of ``out`` at instant t (its piece searched forward from piece ``j0``, by bisection where ``j0`` < 0);
+    returns the piece."""
+    j, tau = _piece_after(x, t, j0)
     eval_piece(c, j, tau, v)
     s1, c1 = sincos(v[0])
     s2, c2 = sincos(v[1])
@@ -62,6 +76,7 @@ def _row(x, c, prm, t, v, out, r):
         out[r, 1 + k] = v[k]
     out[r, 7] = t1
     out[r, 8] = t2
+    return j
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -72,8 +87,9 @@ def sample_into(x, c, prm, t, out):
     ``prm``: :func:`r2opt.kernel_params.arm_params` (or the whole kernel vector).
     """
     v = np.empty(6)
+    j = 0
     for r in range(t.shape[0]):
-        _row(x, c, prm, t[r], v, out, r)
+        j = _row(x, c, prm, t[r], v, out, r, j)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -81,5 +97,5 @@ def sample_one(x, c, prm, t):
     """The row of :data:`SAMPLE_FIELDS` at one instant t, as a tuple (t, q1, q2, q̇1, q̇2, q̈1, q̈2, τ1, τ2)."""
     v = np.empty(6)
     out = np.empty((1, 9))
-    _row(x, c, prm, t, v, out, 0)
+    _row(x, c, prm, t, v, out, 0, -1)
     return (out[0, 0], out[0, 1], out[0, 2], out[0, 3], out[0, 4], out[0, 5], out[0, 6], out[0, 7], out[0, 8])

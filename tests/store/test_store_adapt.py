@@ -269,6 +269,13 @@ def test_sample_is_the_motion_and_its_inverse_dynamics(planner16):
     assert np.allclose(rows[:, 7:9], tau, atol=1e-9)
     one = ans.sample(0.37)
     assert one == pytest.approx(tuple(ans.sample(np.array([0.37]))[0]), abs=0)
+    # a vectorised call walks its pieces forward over increasing instants and bisects otherwise: the same rows, bit
+    # for bit, as one instant at a time, in any order, at the breakpoints themselves and outside [0, T]
+    x = ans.trajectory.poly.x
+    rng = np.random.default_rng(3)
+    inst = np.concatenate([np.sort(rng.uniform(-0.1, ans.duration + 0.1, 300)), x, x[::-1], rng.permutation(x)])
+    rows = ans.sample(inst)
+    assert np.array_equal(rows, np.array([ans.sample(float(t)) for t in inst]))
     ex = ans.export(0.01)
     assert ex[0, 0] == 0.0 and ex[-1, 0] == pytest.approx(ans.duration, abs=0)
     assert np.allclose(np.diff(ex[:-1, 0]), 0.01)
