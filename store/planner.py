@@ -610,8 +610,9 @@ class Planner:
     def refine(self, answer: Answer, spec=None, polisher=None) -> Answer:
         """A refined answer: the adapted string polished for its exact end configurations, then timed.
 
-        The adapted answer's knot configurations with its mean knot step form a GA string between its
-        own end configurations; the compiled barrier polisher (``polisher``: a :class:`ga.polish.PolisherBase`,
+        The adapted answer's knot configurations with the knot step of their uniform timing (the fastest
+        uniform time scale that meets the limits; a start about half as many polish iterations from the
+        optimum as the timed answer's mean step) form a GA string between its own end configurations; the compiled barrier polisher (``polisher``: a :class:`ga.polish.PolisherBase`,
         by default :func:`ga.polish.get_polisher` for ``spec``, unless given the default GA's fitness for the
         store's criterion, ``GASettings.default().spec(criterion)``, on a plain store too) polishes it, and the polished string
         is timed like an adapted answer (:func:`store.adapt.time_string`). Both motions are checked
@@ -631,6 +632,13 @@ class Planner:
         qa, qb = answer.q[0].copy(), answer.q[-1].copy()
         lo, hi = polisher.box
         x0 = np.concatenate([[answer.duration / (K - 1)], answer.q[1:-1].reshape(-1)])
+        if answer.how["timing"] != "uniform" and answer.duration > 0.0:
+            # start the polish from the knots' uniform timing, which meets the limits (the timed answer's mean step
+            # does not): about half the iterations
+            status, uniform = AD.time_string(self._A, x0, *qa, *qb, self._speed, self.answer.points,
+                                             float(self.answer.margin), 0)  # fmt: skip
+            if status == W.OK and uniform[3] > 0.0:
+                x0[0] = uniform[3] / (K - 1)
         x0 = np.clip(x0, lo, hi)
         res = polisher.polish(x0, qa, qb)
         status, out = AD.time_string(self._A, np.ascontiguousarray(res.x), *qa, *qb, *self._timing)
