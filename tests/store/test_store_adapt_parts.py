@@ -63,6 +63,28 @@ def test_range_certificate_is_the_exact_extrema_of_each_cubic(seed):
     assert AD._range_ok(t, c) == (worst <= np.pi)
 
 
+@pytest.mark.parametrize("seed", range(20))
+def test_extent_is_each_joints_range_over_the_cubic_pieces(seed):
+    """_extent (q1's range for the mirror, and the range certificate) is the min and max over the pieces' ends and
+    the real roots of their derivatives in (0, h), from numpy's roots; a dense sampling never leaves it."""
+    rng = np.random.default_rng(100 + seed)
+    K = int(rng.integers(3, 10))
+    t = np.cumsum(np.r_[0.0, rng.uniform(0.05, 0.4, K - 1)])
+    Q = rng.uniform(-3.0, 3.0, (K, 2))
+    c = np.empty((4, K - 1, 2))
+    clamped_coefficients(t, Q, c)
+    for i in range(2):
+        cands = []
+        for j in range(K - 1):
+            h = t[j + 1] - t[j]
+            p = np.poly1d(c[:, j, i])
+            cands += [p(0.0), p(h)] + [p(r.real) for r in p.deriv().roots if abs(r.imag) < 1e-12 and 0.0 < r.real < h]
+        lo, hi = AD._extent(t, c, i)
+        assert lo == pytest.approx(min(cands), abs=1e-12) and hi == pytest.approx(max(cands), abs=1e-12)
+        dense = PPoly(c[:, :, i], t)(np.linspace(0.0, t[-1], 5001))
+        assert lo <= dense.min() + 1e-12 and dense.max() <= hi + 1e-12
+
+
 def test_slow_down_is_the_motion_run_k_times_slower():
     """_slow_down(x, c, k) in place gives q_k(t) = q(t / k), and its derivatives scale by 1/k and 1/k²."""
     rng = np.random.default_rng(1)
