@@ -167,7 +167,7 @@ def run_query(args: argparse.Namespace) -> int:
         "method": ans.method,
         "how": {k: v for k, v in ans.how.items() if k != "refinement"},
         "cells": ans.cells.tolist() if ans.method in ("smoothed", "paper") else None,
-        "T": figs.T,
+        "T": ans.duration,
         "E_a": figs.E_a,
         "peak_ratio_1": figs.peak_ratio1,
         "peak_ratio_2": figs.peak_ratio2,
@@ -181,7 +181,7 @@ def run_query(args: argparse.Namespace) -> int:
         return 0
     samples.to_csv(sys.stdout, index=False, float_format="%.6g", lineterminator="\n")
     figures = (
-        f"T={figs.T:.4g} s, E_a={figs.E_a:.4g} J, peak ratios {figs.peak_ratio1:.3f}/{figs.peak_ratio2:.3f}, "
+        f"T={ans.duration:.4g} s, E_a={figs.E_a:.4g} J, peak ratios {figs.peak_ratio1:.3f}/{figs.peak_ratio2:.3f}, "
         f"feasible={figs.feasible}"
     )
     if summary["cells"] is None:  # an adapted (or refined) answer: between the points themselves

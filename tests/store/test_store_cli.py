@@ -157,3 +157,10 @@ def test_build_checks_its_output_paths_before_building(tmp_path):
     with pytest.raises(ValueError, match="--journal"):
         run([*base, "--out", str(tmp_path / "s.npz"), "--journal", str(tmp_path / "missing" / "j.sqlite")])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["adir.npz"]
+
+
+def test_query_of_one_point_to_itself_is_the_arm_held_for_zero_time(store_file, capsys):
+    assert run(["query", store_file, "--from=1.2,0.4", "--to=1.2,0.4", "--format", "json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["summary"]["T"] == 0.0 and out["summary"]["feasible"]
+    assert len(set(out["samples"]["q1"])) == 1
