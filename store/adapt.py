@@ -55,8 +55,11 @@ it is C¹, so the timing also checks each piece's end (where q̈ jumps).
 Under minimum time the motion is then timed along its path (:mod:`store.path_timing`: the fastest
 time law s(t) whose torques meet the limits at ``segments`` grid points per knot interval, TOPP-RA's
 interpolation scheme, compiled; it aims twice the path margin μ_p inside the limits), and certified
-between the grid points by the same sampled bound at μ_p (each segment's two ends and at least one
-instant every millisecond inside it), slowed down uniformly where that bound asks for it. The
+between the grid points by the same sampled bound at μ_p (:data:`_CERT_POINTS` + 1 = 5 equally spaced instants
+of each segment, its two ends included, and at least one every millisecond; and, where |τ_i| has an interior local
+maximum above :data:`_PEAK_NEAR` of its limit, the vertex of the parabola through that instant and its two
+neighbours: a torque peak narrower than the instants' spacing, where the time law runs fast along a sharply curved
+stretch), slowed down uniformly where that bound asks for it. The
 path is the one the uniform timing runs; only its time law changes, so the range certificate holds.
 The timed motion is piecewise polynomial of degree 6 (a cubic path of a quadratic time law).
 
@@ -69,7 +72,8 @@ elbow-up answer between the mirrored points (−x, y) (``mirror``, :class:`store
 answer's path keeps q1 on one side of 0 (its image keeps q1 inside ]−π, π]; checked exactly on the cubic path,
 as the range rule), q1 → π − q1 (− 2π for a path at q1 ≤ 0) and q2 → −q2 on its knots and coefficients, the
 ends set to the requested configurations. Where the mirrored ends' q1 lie on both sides of 0 (the image would
-cross ±π, which no elbow-up motion does), the elbow-up motions are adapted to the elbow-down ends directly.
+cross ±π, which no elbow-up motion does) or the elbow-up answer's path crosses q1 = 0, the elbow-up motions are
+adapted to the elbow-down ends directly.
 
 The answer is one flat array (:data:`HEADER`, then the K knot times, the K configurations, the
 motion's ``pieces`` + 1 breakpoints and its coefficient table (``order``, ``pieces``, 2) of
@@ -114,9 +118,9 @@ __all__ = [
 
 #: points per side of the lattice on which :func:`crosses_pi` tests a cell
 _LATTICE = 17
-#: the timed motion's certificate checks each segment of the timing at both its ends (where the time law's
-#: s̈ jumps) and inside it at least one instant every _CERT_DT seconds (the dense check's own spacing);
-#: the path margin covers what lies between them
+#: the timed motion's certificate checks each segment of the timing at _CERT_POINTS + 1 equally spaced instants,
+#: both its ends included (where the time law's s̈ jumps), and at least one instant every _CERT_DT seconds (the
+#: dense check's own spacing), and the vertices of its torque peaks (_PEAK_NEAR); the path margin covers the rest
 _CERT_DT = 0.001
 _CERT_POINTS = 4
 #: the certificate checks the vertex of the parabola through an instant and its neighbours where |τ_i| peaks above
@@ -348,7 +352,9 @@ def _instants(x, c, prm, nj, N):
 def _piece_bounds(x, c, prm, points, margin, u, tstep):
     """Per piece j the largest u_j at n_j + 1 equally spaced instants of it, both ends included:
     n_j = max(points, ⌈chord_j / step⌉, ⌈h_j / tstep⌉), chord_j the joint-space distance of the piece's
-    knots, h_j its duration (``tstep`` 0: no time rule).
+    knots, h_j its duration (``tstep`` 0: no time rule). With a time rule (the certificate of a timed motion) also
+    the vertex of the parabola through each interior instant where |τ_i| is a local maximum above
+    :data:`_PEAK_NEAR` of its limit and its two neighbours.
 
     The instants are :func:`_instants`'; more than :data:`_MAX_INSTANTS` of them with a time rule: all −1.
     """

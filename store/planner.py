@@ -98,9 +98,9 @@ class AnswerSettings:
     mirror : bool
         Elbow-down ends (both on the branch q2 ≤ 0) are answered as the mirror image (x → −x) of the elbow-up
         answer between the mirrored points, where that image keeps q1 inside ]−π, π] (the mirrored ends' q1 on one
-        side of 0): the arm's dynamics are symmetric under the mirror, τ → −τ, so T, E_a and feasibility carry
-        over. Otherwise, and with ``mirror`` False, the elbow-up answers are adapted to the elbow-down ends
-        directly (the elbow flips on the way: slower).
+        side of 0 and that answer's path not crossing it): the arm's dynamics are symmetric under the mirror,
+        τ → −τ, so T, E_a and feasibility carry over. Otherwise, and with ``mirror`` False, the elbow-up answers
+        are adapted to the elbow-down ends directly (the elbow flips on the way: usually slower).
     """
 
     points: int = 16
@@ -443,10 +443,11 @@ def _method(method: str) -> str:
 
 
 def _branch_pair(branch) -> tuple[int, int]:
-    """(b0, b1) of ``branch``: +1 or −1 (an integer, numpy's included), or a pair of them; nothing else."""
+    """(b0, b1) of ``branch``: +1 or −1 (a number equal to one of them, numpy's included, not a bool), or a pair of
+    them; nothing else (1.9 is not rounded)."""
 
-    def one(v) -> bool:
-        return isinstance(v, (int, np.integer)) and not _boolean(v) and v in (1, -1)
+    def one(v) -> bool:  # an integer or a float equal to ±1 (np.sign of a q2, say), not a bool
+        return _real(v) and v in (1, -1)
 
     b = (branch, branch) if one(branch) else branch
     if isinstance(b, (tuple, list, np.ndarray)) and len(b) == 2 and one(b[0]) and one(b[1]):
@@ -455,8 +456,10 @@ def _branch_pair(branch) -> tuple[int, int]:
 
 
 def _cell_index(c, what: str) -> int:
-    """A cell index given as an integer (numpy's included)."""
-    if isinstance(c, (int, np.integer)) and not _boolean(c):
+    """A cell index given as an integer, or a number equal to one (numpy's and 0-d arrays included; 1.7 is not)."""
+    if isinstance(c, np.ndarray) and c.ndim == 0:
+        c = c.item()
+    if _real(c) and math.isfinite(c) and float(c).is_integer():
         return int(c)
     raise ValueError(f"{what} cell must be an integer index, got {c!r}")
 
@@ -613,8 +616,8 @@ class Planner:
         The adapted answer's knot configurations with the knot step of their uniform timing (the fastest
         uniform time scale that meets the limits; a start about half as many polish iterations from the
         optimum as the timed answer's mean step) form a GA string between its own end configurations; the compiled barrier polisher (``polisher``: a :class:`ga.polish.PolisherBase`,
-        by default :func:`ga.polish.get_polisher` for ``spec``, unless given the default GA's fitness for the
-        store's criterion, ``GASettings.default().spec(criterion)``, on a plain store too) polishes it, and the polished string
+        by default :func:`ga.polish.get_polisher` for ``spec``; ``spec`` by default the default GA's fitness for
+        the store's criterion, ``GASettings.default().spec(criterion)``, on a plain store too) polishes it, and the polished string
         is timed like an adapted answer (:func:`store.adapt.time_string`). Both motions are checked
         densely (1 ms); the refined one is kept when it is feasible and better (shorter under minimum
         time, lower dense E_a under minimum energy), or feasible where the answer was not. Never

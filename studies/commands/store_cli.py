@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -77,13 +78,20 @@ def _ga_settings(args: argparse.Namespace):
     return GASettings.paper(**kw) if args.plain else GASettings.default(**kw)
 
 
+#: the most sample rows ``r2opt query`` prints
+_MAX_ROWS = 1_000_000
+
+
 def _writable(path: str, what: str) -> None:
     """A file the command will write: not a directory, in a directory that exists (checked before a build's work)."""
     p = Path(path)
     if p.is_dir():
         raise ValueError(f"{what} {path} is a directory: give a file name")
-    if not p.resolve().parent.is_dir():
-        raise ValueError(f"{what} {path}: directory {p.resolve().parent} does not exist")
+    parent = p.resolve().parent
+    if not parent.is_dir():
+        raise ValueError(f"{what} {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ValueError(f"{what} {path}: not writable")
 
 
 def _branch(text: str):
@@ -93,7 +101,7 @@ def _branch(text: str):
         raise ValueError(f"--branch takes 1, -1 or START,GOAL (e.g. 1,-1), got {text!r}") from None
     if len(b) not in (1, 2) or any(v not in (1, -1) for v in b):
         raise ValueError(f"--branch takes 1, -1 or START,GOAL (e.g. 1,-1), got {text!r}")
-    return b[0] if len(b) == 1 else b
+    return b[0] if len(set(b)) == 1 else b
 
 
 def run_build(args: argparse.Namespace) -> int:
@@ -150,7 +158,7 @@ def run_query(args: argparse.Namespace) -> int:
         raise ValueError("--branch sets the adapted answer's ends: the tree methods run between elbow-up cell points")
     planner = st.planner()
     ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method, branch=branch)
-    if ans.duration / args.dt > 1_000_000:
+    if ans.duration / args.dt > _MAX_ROWS:
         raise ValueError(f"--dt {args.dt:g} s would print {ans.duration / args.dt:.3g} samples of a {ans.duration:.4g} s "
                          "answer: choose a longer --dt")  # fmt: skip
     if args.refine:

@@ -175,18 +175,21 @@ def test_bad_methods_and_branches(planner16):
     for bad in (0, (1, 2), "x", True):
         with pytest.raises(ValueError, match="branch"):
             planner16.query((0.5, 0.5), (1.0, 1.0), branch=bad)
-    for bad in ((1.9, -1.2), (1.5, 1), "11", 1.0, (1, -1, 1), np.array([1.0, -1.0])):  # never truncated to ±1
+    for bad in ((1.9, -1.2), (1.5, 1), "11", 0.5, (1, -1, 1), np.array([1.0, -0.9]), (True, 1)):  # never rounded
         with pytest.raises(ValueError, match="branch"):
             planner16.query((0.5, 0.5), (1.0, 1.0), branch=bad)
     for method in ("smoothed", "paper"):  # the tree methods run on branch +1, but a bad branch is still an error
         with pytest.raises(ValueError, match="branch"):
             planner16.query((0.5, 0.5), (1.0, 1.0), method, branch=5)
-    for ok in (np.int64(-1), (np.int8(1), -1), [1, -1]):
-        planner16.query((0.5, 0.5), (1.0, 1.0), branch=ok)
+    ref = planner16.query((0.5, 0.5), (1.0, 1.0), branch=(1, -1))._out
+    for ok in ((np.int8(1), -1), [1, -1], (1.0, -1.0), np.sign([0.3, -0.2])):  # numbers equal to ±1 are branches
+        assert np.array_equal(planner16.query((0.5, 0.5), (1.0, 1.0), branch=ok)._out, ref)
+    planner16.query((0.5, 0.5), (1.0, 1.0), branch=np.int64(-1))
     for bad in (1.7, "1", True):
         with pytest.raises(ValueError, match="start cell must be an integer"):
             planner16.query_cells(bad, 3)
-    assert planner16.query_cells(np.int64(1), 3).pair == (1, 3)
+    for ok in (np.int64(1), 1.0, np.array(1)):
+        assert planner16.query_cells(ok, 3).pair == (1, 3)
     with pytest.raises(ValueError, match="AnswerSettings.points"):
         AnswerSettings(points=0)
     with pytest.raises(ValueError, match="AnswerSettings.margin"):

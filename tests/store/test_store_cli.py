@@ -119,25 +119,34 @@ def test_build_verb(tmp_path, capsys):
 
 
 def test_query_branch(store_file, capsys):
-    """``--branch`` sets the adapted answer's elbow branches; the summary says whether it is a mirror image."""
+    """``--branch`` sets the adapted answer's elbow branches; the summary says whether it is a mirror image, as the
+    Python API's answer to the same query does (and one of these is mirrored)."""
     from r2opt import Arm, inverse
 
     arm = Arm()
-    for branch, ends in (("-1", (-1, -1)), ("1,-1", (1, -1))):
-        assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--format", "json",
+    planner = Store.load(store_file).planner()
+    mirrored = []
+    for A, branch, ends in (((-1.0, -0.2), "-1", (-1, -1)), ((-1.0, -0.2), "1,-1", (1, -1)),
+                            ((0.5, 1.2), "-1", (-1, -1))):  # fmt: skip
+        assert run(["query", store_file, f"--from={A[0]},{A[1]}", "--to", "1.4,1.4", "--format", "json",
                     f"--branch={branch}"]) == 0  # fmt: skip
         out = json.loads(capsys.readouterr().out)
         q_end = np.array([out["samples"]["q1"][-1], out["samples"]["q2"][-1]])
         q_start = np.array([out["samples"]["q1"][0], out["samples"]["q2"][0]])
-        assert np.allclose(q_start, inverse(arm, np.array([-1.0, -0.2]), ends[0]), atol=1e-9)
+        assert np.allclose(q_start, inverse(arm, np.array(A), ends[0]), atol=1e-9)
         assert np.allclose(q_end, inverse(arm, np.array([1.4, 1.4]), ends[1]), atol=1e-9)
-        assert out["summary"]["feasible"] and "mirrored" in out["summary"]["how"]
+        api = planner.query(A, (1.4, 1.4), branch=ends)
+        assert out["summary"]["feasible"] and out["summary"]["how"]["mirrored"] == api.how["mirrored"]
+        assert out["summary"]["T"] == api.duration
         assert out["summary"]["cells"] is None  # an adapted answer runs between the points, not through cells
+        mirrored.append(api.how["mirrored"])
+    assert any(mirrored) and not all(mirrored)
     for bad in ("2", "1,0", "a", "1,-1,1"):
         with pytest.raises(ValueError, match="--branch"):
             run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", f"--branch={bad}"])
     with pytest.raises(ValueError, match="--branch"):
         run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--branch=-1", "--method", "paper"])
+    assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--branch=1,1", "--method", "paper"]) == 0
 
 
 def test_query_refuses_a_sampling_step_that_would_print_millions_of_rows(store_file):

@@ -40,7 +40,7 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
     assert (lat["median_us"] > 0).all() and (lat["p99_us"] >= lat["median_us"]).all()
     for label in ("both ends elbow-down", "start elbow-up, goal elbow-down"):
         assert fig[f"{label}: dense-feasible share"] == 1.0 and fig[f"{label}: max end error [rad]"] <= 1e-9
-        assert 0.0 <= fig[f"{label}: mirrored share"] <= 1.0
+    assert 0.0 < fig["both ends elbow-down: mirrored share"] < 1.0  # mirrored where q1's range allows, not always
     assert fig["start elbow-up, goal elbow-down: mirrored share"] == 0.0  # only two elbow-down ends are mirrored
     assert queries[["down_feasible", "mixed_feasible"]].all().all()
     gaps = pd.read_csv(tmp_path / "answers_gaps.csv")
