@@ -621,12 +621,17 @@ class Planner:
         is timed like an adapted answer (:func:`store.adapt.time_string`). Both motions are checked
         densely (1 ms); the refined one is kept when it is feasible and better (shorter under minimum
         time, lower dense E_a under minimum energy), or feasible where the answer was not. Never
-        worse than ``answer``; the result's :attr:`Answer.refinement` holds the polisher's status.
+        worse than ``answer``; the result's :attr:`Answer.refinement` holds the polisher's status. A mirrored
+        answer (``how["mirrored"]``) is refined as the mirror image of its elbow-up twin refined.
         Milliseconds, not microseconds.
         """
         if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
             raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
         t0 = time.perf_counter()
+        if answer.how["mirrored"]:
+            mirrored = self._refine_mirrored(answer, spec, polisher, t0)
+            if mirrored is not None:
+                return mirrored
         arm = self.store.grid.arm
         crit = self.store.criterion
         if polisher is None:
@@ -657,6 +662,28 @@ class Planner:
             out[AD.HEADER.index("candidates")] = 1.0  # a refined answer is made from one string
             best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, answer._ends)
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
+        return best
+
+    def _refine_mirrored(self, answer: Answer, spec, polisher, t0: float) -> Answer | None:
+        """A mirrored answer refined as the mirror image of its elbow-up twin refined (the polisher's joint box is not
+        mirror-symmetric, the dynamics are), or None where the refined twin's path crosses q1 = 0."""
+        K = len(answer.t)
+        qa, qb = answer.q[0], answer.q[-1]
+        ma = (float(np.pi - qa[0] if qa[0] >= 0.0 else -np.pi - qa[0]), float(-qa[1]))
+        mb = (float(np.pi - qb[0] if qb[0] >= 0.0 else -np.pi - qb[0]), float(-qb[1]))
+        twin_out = answer._out.copy()
+        if not AD._mirror(twin_out, K, *ma, *mb):
+            return None
+        twin_out[AD.HEADER.index("mirrored")] = 0.0
+        twin = Answer(answer.method, self, answer._row, None, answer._cells, twin_out, ends=(ma, mb))
+        refined = self.refine(twin, spec, polisher)
+        out = refined._out.copy()
+        if not AD._mirror(out, K, *qa, *qb):
+            return None
+        best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, ends=answer._ends)
+        r = refined.refinement
+        best._refinement = Refinement(r.status, r.improved, r.objective_before, r.objective_after,
+                                      time.perf_counter() - t0)  # fmt: skip
         return best
 
     def _check_goal(self, g: int) -> None:

@@ -157,3 +157,30 @@ def test_elbow_down_sub_stores_need_the_mirrored_goal_cells(store16, ga_settings
             assert dense_figures_fast(ans.trajectory, arm).feasible
     warned = [r for r in caplog.records if r.name == "store.planner"]
     assert len(warned) == 1 and "elbow_down=True" in warned[0].getMessage()
+
+
+def test_a_mirrored_answer_refines_as_the_mirror_image_of_its_elbow_up_twin(store16):
+    """refine of a mirrored answer: the image of the refined elbow-up answer to the mirrored points (the polisher's
+    joint box is not mirror-symmetric, the dynamics are), never worse, feasible, at the elbow-down ends exactly."""
+    pl = store16.planner()
+    arm = store16.grid.arm
+    rng = np.random.default_rng(12)
+    checked = 0
+    for A, B in _random_points(arm, rng, 80).reshape(40, 2, 2):
+        ans = pl.query(A, B, branch=-1)
+        if not ans.how["mirrored"] or ans.duration == 0.0:
+            continue
+        ref = pl.refine(ans)
+        twin = pl.refine(pl.query(A * FLIP, B * FLIP))
+        assert ref.duration <= ans.duration
+        assert ref.duration == pytest.approx(twin.duration, rel=1e-6)
+        assert ref.refinement.status == twin.refinement.status
+        ts = np.linspace(0.0, ref.duration, 41)
+        assert np.allclose(ref.trajectory.q(ts), _mirror_q(twin.trajectory.q(ts)), atol=1e-6)
+        assert np.max(np.abs(ref.q[0] - inverse(arm, A, -1))) <= END_TOL
+        assert np.max(np.abs(ref.q[-1] - inverse(arm, B, -1))) <= END_TOL
+        assert dense_figures_fast(ref.trajectory, arm).feasible
+        checked += 1
+        if checked == 5:
+            break
+    assert checked == 5
