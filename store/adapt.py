@@ -833,15 +833,12 @@ def _adapt_mirrored(I, F, A, mx0, y0, mx1, y1, ma1, ma2, mb1, mb2, qa1, qa2, qb1
 
 
 @nb.njit(cache=True, nogil=True, error_model="numpy")
-def adapt_cells(
-    I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0, mirror=0
-):
+def adapt_cells(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0):
     """(status, row or info, answer array) for configurations q_A → q_B whose tips lie in cells s → g.
 
     ``speed`` … ``segments`` as :class:`store.AnswerSettings` (``speed``: minimum time); ``reach`` r, ``timed``
     and ``shortlist`` its ``neighbours``, ``timed`` and ``shortlist`` (the defaults 0, 1, 0: the own pair's seed
-    rule); ``mirror`` its ``mirror`` (1: elbow-down ends answered as the mirror image of the elbow-up answer where
-    it applies, module docstring; unused here: the cells fix the points).
+    rule).
     """
     return _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed, shortlist)
 
@@ -854,7 +851,7 @@ def adapt_points(
     (the other arguments as :func:`adapt_cells`).
 
     ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`). With
-    ``mirror``, both ends elbow-down (b0 = b1 = −1) are answered as the mirror image of the elbow-up answer where it
+    ``mirror`` (:attr:`store.AnswerSettings.mirror`), both ends elbow-down (b0 = b1 = −1) are answered as the mirror image of the elbow-up answer where it
     applies (module docstring).
     """
     if not _point_ok(F, x0, y0):

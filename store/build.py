@@ -47,7 +47,7 @@ from r2opt.dense_fast import dense_figures_fast
 from .grid import Grid
 from .journal import Journal
 from .paths import CellPath, cell_path
-from .reconstruct import retime_knots, scale_to_feasible
+from .reconstruct import SCALE_MARGIN, retime_knots, scale_to_feasible
 from .records import empty_records, record_dtype, record_layout, table_from_records
 from .solver import BatchSolver, batch_solver
 from .store import FORMAT_VERSION, Store
@@ -247,8 +247,6 @@ def _check_gravity(grid: Grid) -> None:
     """Refuse an arm that cannot hold itself at rest at some cells' representative configurations: every motion of
     those cells starts or ends at rest there, |τ| = |G(q̄)| beyond τ_max (1 − SCALE_MARGIN), and no time scaling
     helps (``ValueError`` naming the cells, before any pair is solved)."""
-    from .reconstruct import SCALE_MARGIN
-
     q = grid.configs[grid.cells, 0]
     ratio = np.abs(gravity(grid.arm, q)) / (np.array(grid.arm.tau_max) * (1.0 - SCALE_MARGIN))
     bad = np.flatnonzero(ratio.max(axis=1) > 1.0)

@@ -514,7 +514,7 @@ class Planner:
             float(answer.path_margin),
         )
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
-        self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist, int(answer.mirror))
+        self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist)
         self._K = AD.knot_count(self._A)
         # a goal-restricted store is watched until it warns once of a goal cell whose candidates it lacks
         self._watch_goals = store.goals is not None
@@ -540,7 +540,9 @@ class Planner:
         x1, y1 = as_point(goal, "goal point")
         if method == "adapted":
             b0, b1 = (1, 1) if type(branch) is int and branch == 1 else _branch_pair(branch)
-            status, row, out = AD.adapt_points(self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args)
+            status, row, out = AD.adapt_points(
+                self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args, self.answer.mirror
+            )
             if status:
                 self._raise(status, row, points=(start, goal))
             if self._watch_goals:
@@ -564,7 +566,7 @@ class Planner:
         if _method(method) != "adapted":
             arm = self.store.grid.arm
             return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method)
-        status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args)
+        status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args, self.answer.mirror)
         if status:
             self._raise(status, row, ends=(qa, qb))
         if self._watch_goals or self._watch_mirror:
@@ -615,10 +617,11 @@ class Planner:
 
         The adapted answer's knot configurations with the knot step of their uniform timing (the fastest
         uniform time scale that meets the limits; a start about half as many polish iterations from the
-        optimum as the timed answer's mean step) form a GA string between its own end configurations; the compiled barrier polisher (``polisher``: a :class:`ga.polish.PolisherBase`,
-        by default :func:`ga.polish.get_polisher` for ``spec``; ``spec`` by default the default GA's fitness for
-        the store's criterion, ``GASettings.default().spec(criterion)``, on a plain store too) polishes it, and the polished string
-        is timed like an adapted answer (:func:`store.adapt.time_string`). Both motions are checked
+        optimum as the timed answer's mean step) form a GA string between its own end configurations; the
+        compiled barrier polisher (``polisher``: a :class:`ga.polish.PolisherBase`, by default
+        :func:`ga.polish.get_polisher` for ``spec``; ``spec`` by default the default GA's fitness for the
+        store's criterion, ``GASettings.default().spec(criterion)``, on a plain store too) polishes it, and the
+        polished string is timed like an adapted answer (:func:`store.adapt.time_string`). Both motions are checked
         densely (1 ms); the refined one is kept when it is feasible and better (shorter under minimum
         time, lower dense E_a under minimum energy), or feasible where the answer was not. Never
         worse than ``answer``; the result's :attr:`Answer.refinement` holds the polisher's status. A mirrored
@@ -628,7 +631,7 @@ class Planner:
         if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
             raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
         t0 = time.perf_counter()
-        if answer.how["mirrored"]:
+        if answer._out[AD._MIRRORED]:
             mirrored = self._refine_mirrored(answer, spec, polisher, t0)
             if mirrored is not None:
                 return mirrored
@@ -640,11 +643,10 @@ class Planner:
         qa, qb = answer.q[0].copy(), answer.q[-1].copy()
         lo, hi = polisher.box
         x0 = np.concatenate([[answer.duration / (K - 1)], answer.q[1:-1].reshape(-1)])
-        if answer.how["timing"] != "uniform" and answer.duration > 0.0:
+        if answer._out[AD.HEADER.index("path_timed")] and answer.duration > 0.0:
             # start the polish from the knots' uniform timing, which meets the limits (the timed answer's mean step
             # does not): about half the iterations
-            status, uniform = AD.time_string(self._A, x0, *qa, *qb, self._speed, self.answer.points,
-                                             float(self.answer.margin), 0)  # fmt: skip
+            status, uniform = AD.time_string(self._A, x0, *qa, *qb, *self._timing[:3], 0)
             if status == W.OK and uniform[3] > 0.0:
                 x0[0] = uniform[3] / (K - 1)
         x0 = np.clip(x0, lo, hi)
@@ -669,12 +671,11 @@ class Planner:
         mirror-symmetric, the dynamics are), or None where the refined twin's path crosses q1 = 0."""
         K = len(answer.t)
         qa, qb = answer.q[0], answer.q[-1]
-        ma = (float(np.pi - qa[0] if qa[0] >= 0.0 else -np.pi - qa[0]), float(-qa[1]))
-        mb = (float(np.pi - qb[0] if qb[0] >= 0.0 else -np.pi - qb[0]), float(-qb[1]))
+        ma, mb = ((AD._wrap(np.pi - q[0]), -float(q[1])) for q in (qa, qb))
         twin_out = answer._out.copy()
         if not AD._mirror(twin_out, K, *ma, *mb):
             return None
-        twin_out[AD.HEADER.index("mirrored")] = 0.0
+        twin_out[AD._MIRRORED] = 0.0
         twin = Answer(answer.method, self, answer._row, None, answer._cells, twin_out, ends=(ma, mb))
         refined = self.refine(twin, spec, polisher)
         out = refined._out.copy()

@@ -100,8 +100,8 @@ def _objective(planner, a, b, criterion: str, arm: Arm) -> float:
 
 
 def _reference_job(job: tuple) -> dict:
-    arm, criterion, a, b, *branch = job
-    ref = reference(tuple(a), tuple(b), criterion, arm, branch=branch[0] if branch else 1)
+    arm, criterion, a, b, branch = job
+    ref = reference(tuple(a), tuple(b), criterion, arm, branch=branch)
     return {"ref_objective": ref.objective if ref.success else float("nan"), "ref_success": ref.success,
             "ref_time_s": ref.total_time}  # fmt: skip
 
@@ -132,10 +132,10 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "seed_is_own_pair": ans.how["seed"] == ans.pair, "candidates": ans.how["candidates"],
             "stored_T": ans.stored["T"],
         })  # fmt: skip
-        for name, branch in (("down", -1), ("mixed", (1, -1))):
-            other = planner.query(tuple(a), tuple(b), branch=branch)
+        for name, (b0, b1) in (("down", (-1, -1)), ("mixed", (1, -1))):
+            other = planner.query(tuple(a), tuple(b), branch=(b0, b1))
             fo = dense_figures_fast(other.trajectory, arm)
-            ea, eb = inverse(arm, a, branch if branch == -1 else 1), inverse(arm, b, -1)
+            ea, eb = inverse(arm, a, b0), inverse(arm, b, b1)
             q_rows[-1].update({
                 f"{name}_T": fo.T, f"{name}_E_a_dense": fo.E_a, f"{name}_feasible": fo.feasible,
                 f"{name}_mirrored": other.how["mirrored"],
@@ -164,7 +164,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
                    "median_us": float(np.median(vec)) / 1e3, "p99_us": float(np.percentile(vec, 99)) / 1e3,
                    "calls": len(vec)})  # fmt: skip
     k = cfg["reference_pairs"].get(criterion, 0)
-    jobs = [(arm, criterion, starts[i], goals[i]) for i in range(min(k, len(starts)))]
+    jobs = [(arm, criterion, starts[i], goals[i], 1) for i in range(min(k, len(starts)))]
     refs = map_jobs(_reference_job, jobs, workers)
     polisher = get_polisher(arm, gs.spec(criterion))
     g_rows = []

@@ -78,10 +78,6 @@ def _ga_settings(args: argparse.Namespace):
     return GASettings.paper(**kw) if args.plain else GASettings.default(**kw)
 
 
-#: the most sample rows ``r2opt query`` prints
-_MAX_ROWS = 1_000_000
-
-
 def _writable(path: str, what: str) -> None:
     """A file the command will write: not a directory, in a directory that exists (checked before a build's work)."""
     p = Path(path)
@@ -158,9 +154,6 @@ def run_query(args: argparse.Namespace) -> int:
         raise ValueError("--branch sets the adapted answer's ends: the tree methods run between elbow-up cell points")
     planner = st.planner()
     ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method, branch=branch)
-    if ans.duration / args.dt > _MAX_ROWS:
-        raise ValueError(f"--dt {args.dt:g} s would print {ans.duration / args.dt:.3g} samples of a {ans.duration:.4g} s "
-                         "answer: choose a longer --dt")  # fmt: skip
     if args.refine:
         ans = planner.refine(ans)
     traj = ans.trajectory

@@ -150,7 +150,7 @@ def test_query_branch(store_file, capsys):
 
 
 def test_query_refuses_a_sampling_step_that_would_print_millions_of_rows(store_file):
-    with pytest.raises(ValueError, match="--dt"):
+    with pytest.raises(ValueError, match="choose a longer dt"):  # the trajectory's cap, MAX_SAMPLES
         run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--dt", "1e-9"])
 
 
