@@ -73,7 +73,10 @@ answer's path keeps q1 on one side of 0 (its image keeps q1 inside ]−π, π]; 
 as the range rule), q1 → π − q1 (− 2π for a path at q1 ≤ 0) and q2 → −q2 on its knots and coefficients, the
 ends set to the requested configurations. Where the mirrored ends' q1 lie on both sides of 0 (the image would
 cross ±π, which no elbow-up motion does) or the elbow-up answer's path crosses q1 = 0, the elbow-up motions are
-adapted to the elbow-down ends directly.
+adapted to the elbow-down ends directly. An elbow-down store (``store.BuildSettings.branch`` = −1, whose pairs
+join the cells' elbow-down configurations) answers the same way with the branches exchanged: its own branch
+directly, two elbow-up ends by the mirror (:class:`store.Planner` hands a query with both ends elbow-down to its
+``elbow_down`` store).
 
 The answer is one flat array (:data:`HEADER`, then the K knot times, the K configurations, the
 motion's ``pieces`` + 1 breakpoints and its coefficient table (``order``, ``pieces``, 2) of
@@ -156,24 +159,33 @@ CURVE_HERMITE = 1
 _OH = len(HEADER)
 _CANDIDATES = HEADER.index("candidates")
 _MIRRORED = HEADER.index("mirrored")
-_AH = ARM_PARAMS + 4  # answer table header: arm params, string length L, Δt of a trivial seed, path step, path margin
+_AH = ARM_PARAMS + 5  # answer table header: arm params, L, Δt of a trivial seed, path step, path margin, branch
 _STEP = ARM_PARAMS + 2
 _PATH_MARGIN = ARM_PARAMS + 3
+_BRANCH = ARM_PARAMS + 4
 _TWO_PI = 2.0 * np.pi
 
 
 def answer_table(
-    prm_arm: np.ndarray, strings: np.ndarray, trivial_dt: float, path_step: float, path_margin: float = 0.0
+    prm_arm: np.ndarray,
+    strings: np.ndarray,
+    trivial_dt: float,
+    path_step: float,
+    path_margin: float = 0.0,
+    branch: int = 1,
 ) -> np.ndarray:
-    """The flat answer table: [arm params (7), L, trivial Δt, path step, path margin, strings (P × L)] (module
-    docstring).
+    """The flat answer table: [arm params (7), L, trivial Δt, path step, path margin, branch, strings (P × L)]
+    (module docstring).
 
     ``strings`` (P, L) are the stored answers in table order (Δt already scaled by ``answer_scale``);
-    ``path_margin`` is the μ of the timing along the path (0: the uniform timing's ``margin``).
+    ``path_margin`` is the μ of the timing along the path (0: the uniform timing's ``margin``); ``branch`` the
+    elbow branch (±1) of the cells' representative configurations the strings join (the store's).
     """
+    if branch not in (1, -1):
+        raise ValueError(f"branch must be 1 or -1, got {branch!r}")
     strings = np.ascontiguousarray(strings, dtype=float)
     head = np.concatenate(
-        [np.asarray(prm_arm, dtype=float)[:ARM_PARAMS], [strings.shape[1], trivial_dt, path_step, path_margin]]
+        [np.asarray(prm_arm, dtype=float)[:ARM_PARAMS], [strings.shape[1], trivial_dt, path_step, path_margin, branch]]
     )
     return np.concatenate([head, strings.reshape(-1)])
 
@@ -209,8 +221,9 @@ def _row_of(I, s, g):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def _cfg(F, cell):
-    o = int(F[6]) + 4 * cell
+def _cfg(F, A, cell):
+    """The representative configuration of ``cell`` on the store's branch (``A``'s)."""
+    o = int(F[6]) + 4 * cell + (2 if A[_BRANCH] < 0.0 else 0)
     return F[o], F[o + 1]
 
 
@@ -225,7 +238,7 @@ def _cell_at(cell, side, dx, dy):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _nearest(I, F, cell, q1, q2, other, start_side):
+def _nearest(I, F, A, cell, q1, q2, other, start_side):
     """The cell of the 3 × 3 block around ``cell`` whose configuration lies nearest to (q1, q2), q1 within π
     first, among those whose pair with ``other`` is stored (``cell`` itself when none is)."""
     side = I[9]
@@ -235,7 +248,7 @@ def _nearest(I, F, cell, q1, q2, other, start_side):
         c = _cell_at(cell, side, n // 3 - 1, n % 3 - 1)
         if c < 0 or (_row_of(I, c, other) if start_side else _row_of(I, other, c)) < 0:
             continue
-        e1, e2 = _cfg(F, c)
+        e1, e2 = _cfg(F, A, c)
         cost = (q1 - e1) ** 2 + (q2 - e2) ** 2 + (100.0 if abs(q1 - e1) > np.pi else 0.0)
         if cost < best:
             best = cost
@@ -244,15 +257,15 @@ def _nearest(I, F, cell, q1, q2, other, start_side):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _seed(I, F, s, g, qa1, qa2, qb1, qb2):
+def _seed(I, F, A, s, g, qa1, qa2, qb1, qb2):
     """The seed pair (s', g') and its row: each end keeps its own cell unless its q1 lies more than π from the
     cell's, then takes the nearest neighbour (:func:`_nearest`); the start is chosen first."""
     if _row_of(I, s, g) < 0:
         return s, g, -1
-    if abs(qa1 - _cfg(F, s)[0]) > np.pi:
-        s = _nearest(I, F, s, qa1, qa2, g, True)
-    if abs(qb1 - _cfg(F, g)[0]) > np.pi:
-        g = _nearest(I, F, g, qb1, qb2, s, False)
+    if abs(qa1 - _cfg(F, A, s)[0]) > np.pi:
+        s = _nearest(I, F, A, s, qa1, qa2, g, True)
+    if abs(qb1 - _cfg(F, A, g)[0]) > np.pi:
+        g = _nearest(I, F, A, g, qb1, qb2, s, False)
     return s, g, _row_of(I, s, g)
 
 
@@ -661,8 +674,8 @@ def _blend_pair(A, F, row, s2, g2, qa1, qa2, qb1, qb2, Q, w):
     """Step 2's knots of the stored pair (s2, g2) at table row ``row`` into ``Q`` (``w`` scratch); returns its
     stored Δt."""
     o = _AH + row * int(A[ARM_PARAMS])
-    ps1, ps2 = _cfg(F, s2)
-    pg1, pg2 = _cfg(F, g2)
+    ps1, ps2 = _cfg(F, A, s2)
+    pg1, pg2 = _cfg(F, A, g2)
     _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
     return A[o]
 
@@ -720,13 +733,13 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
         for dxs in range(-reach, reach + 1):
             for dys in range(-reach, reach + 1):
                 s2 = _cell_at(s, side, dxs, dys)
-                if s2 < 0 or abs(qa1 - _cfg(F, s2)[0]) > np.pi:  # the stored motion starts across q1's ±π line
+                if s2 < 0 or abs(qa1 - _cfg(F, A, s2)[0]) > np.pi:  # the stored motion starts across q1's ±π line
                     continue
                 for dxg in range(-reach, reach + 1):
                     for dyg in range(-reach, reach + 1):
                         g2 = _cell_at(g, side, dxg, dyg)
                         row = _row_of(I, s2, g2)
-                        if row < 0 or abs(qb1 - _cfg(F, g2)[0]) > np.pi:
+                        if row < 0 or abs(qb1 - _cfg(F, A, g2)[0]) > np.pi:
                             continue
                         _candidate_curve(A, F, row, s2, g2, qa1, qa2, qb1, qb2, speed, t, c, Q, w)
                         count += 1
@@ -762,7 +775,7 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
             best[_CANDIDATES] = count
             return OK, brow, best
     # r = 0, the arm held, or none of the timed candidates could be timed: the own pair's seed rule
-    s2, g2, row = _seed(I, F, s, g, qa1, qa2, qb1, qb2)
+    s2, g2, row = _seed(I, F, A, s, g, qa1, qa2, qb1, qb2)
     status, out = _adapt_one(I, F, A, s2, g2, row, qa1, qa2, qb1, qb2, speed, points, margin, segments)
     if status != OK:
         return status, row, out[:0]
@@ -851,7 +864,8 @@ def adapt_points(
     (the other arguments as :func:`adapt_cells`).
 
     ERR_START / ERR_GOAL for a point that is not finite or out of reach (as :func:`store.walk.query_points`). With
-    ``mirror`` (:attr:`store.AnswerSettings.mirror`), both ends elbow-down (b0 = b1 = −1) are answered as the mirror image of the elbow-up answer where it
+    ``mirror`` (:attr:`store.AnswerSettings.mirror`), both ends on the other branch than the store's (b0 = b1 = −1
+    for an elbow-up store) are answered as the mirror image of the answer between the mirrored points where it
     applies (module docstring).
     """
     if not _point_ok(F, x0, y0):
@@ -863,9 +877,10 @@ def adapt_points(
     l2 = A[PRM_L2]
     qa1, qa2 = _ik(l1, l2, x0, y0, b0)
     qb1, qb2 = _ik(l1, l2, x1, y1, b1)
-    if mirror and b0 < 0 and b1 < 0:
-        ma1, ma2 = _ik(l1, l2, -x0, y0, 1.0)
-        mb1, mb2 = _ik(l1, l2, -x1, y1, 1.0)
+    sb = A[_BRANCH]
+    if mirror and b0 == -sb and b1 == -sb:  # both ends on the other branch than the store's
+        ma1, ma2 = _ik(l1, l2, -x0, y0, sb)
+        mb1, mb2 = _ik(l1, l2, -x1, y1, sb)
         status, row, out = _adapt_mirrored(I, F, A, -x0, y0, -x1, y1, ma1, ma2, mb1, mb2, qa1, qa2, qb1, qb2, speed,
                                            points, margin, segments, reach, timed, shortlist)  # fmt: skip
         if status == OK:
@@ -880,8 +895,9 @@ def adapt_configurations(
     I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0, mirror=0
 ):
     """(status, row or info, answer array) between two configurations (checked by the caller: finite, in
-    ]−π, π]); their cells are those of their tips. With ``mirror``, two ends at q2 ≤ 0 (one below 0) are
-    answered as the mirror image of the elbow-up answer where it applies (module docstring)."""
+    ]−π, π]); their cells are those of their tips. With ``mirror``, two ends on the other branch than the store's
+    (for an elbow-up store q2 ≤ 0, one below 0) are answered as the mirror image of the answer between the mirrored
+    configurations where it applies (module docstring)."""
     side = I[9]
     l1 = A[PRM_L1]
     l2 = A[PRM_L2]
@@ -889,7 +905,9 @@ def adapt_configurations(
     y0 = l1 * math.sin(qa1) + l2 * math.sin(qa1 + qa2)
     x1 = l1 * math.cos(qb1) + l2 * math.cos(qb1 + qb2)
     y1 = l1 * math.sin(qb1) + l2 * math.sin(qb1 + qb2)
-    if mirror and qa2 <= 0.0 and qb2 <= 0.0 and (qa2 < 0.0 or qb2 < 0.0):
+    ua = A[_BRANCH] * qa2  # ≤ 0: on the other branch than the store's (or straight)
+    ub = A[_BRANCH] * qb2
+    if mirror and ua <= 0.0 and ub <= 0.0 and (ua < 0.0 or ub < 0.0):
         status, row, out = _adapt_mirrored(I, F, A, -x0, y0, -x1, y1, _wrap(np.pi - qa1), -qa2, _wrap(np.pi - qb1), -qb2,
                                            qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed,
                                            shortlist)  # fmt: skip

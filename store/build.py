@@ -104,6 +104,11 @@ class BuildSettings:
         (:func:`store.reconstruct.scale_to_feasible`). Minimum-time stores only: it shortens the
         motion, which under the energy criterion costs energy (``r2opt study compare``: the tree
         answers' energy gap +65 % with it, +33 % without), so energy stores keep the uniform factor. The uniform factor is stored either way (``scale``).
+    branch : int
+        The elbow branch of the cells' representative configurations that the pairs' motions join: +1
+        (q2 ≥ 0, elbow up: the paper's store) or −1 (q2 ≤ 0, an elbow-down store, which answers queries
+        between elbow-down configurations without flipping the elbow: :class:`store.Planner`'s
+        ``elbow_down``). It enters the store's identity only when −1, so elbow-up stores keep theirs.
     """
 
     sample_period: float = 0.02
@@ -113,8 +118,11 @@ class BuildSettings:
     knots: int = 9
     scale_answers: bool = True
     retime_iterations: int = 12
+    branch: int = 1
 
     def __post_init__(self) -> None:
+        if type(self.branch) is not int or self.branch not in (1, -1):
+            raise ValueError(f"BuildSettings.branch must be the integer 1 or -1, got {self.branch!r}")
         if isinstance(self.retime_iterations, bool) or not (
             isinstance(self.retime_iterations, int) and self.retime_iterations >= 0
         ):
@@ -150,6 +158,8 @@ class BuildSettings:
             "knots": int(self.knots),
             "scale_answers": bool(self.scale_answers),
             "retime_iterations": int(self.retime_iterations),
+            # left out for elbow-up stores: their identity does not depend on it
+            **({"branch": -1} if self.branch == -1 else {}),
         }
 
 
@@ -169,6 +179,7 @@ class BatchTask:
     knots: int = 9
     scale_answers: bool = False
     retime_iterations: int = 0
+    branch: int = 1
 
 
 def build_identity(
@@ -201,8 +212,9 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.void, np.ndarray]]:
     s = int(task.start)
     goals = np.asarray(task.goals, dtype=np.int64)
     P = len(goals)
-    qs = np.repeat(grid.configs[s, 0][None, :], P, axis=0)
-    qg = grid.configs[goals, 0].copy()
+    bi = 0 if task.branch == 1 else 1  # the representative configurations' branch index
+    qs = np.repeat(grid.configs[s, bi][None, :], P, axis=0)
+    qg = grid.configs[goals, bi].copy()
     seeds = [np.random.SeedSequence(task.seed, spawn_key=(s, int(g))) for g in goals]
     X, f = task.solver(qs, qg, task.criterion, seeds, arm)
     X = np.asarray(X, dtype=float)
@@ -243,11 +255,11 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.void, np.ndarray]]:
     return rows
 
 
-def _check_gravity(grid: Grid) -> None:
+def _check_gravity(grid: Grid, branch: int = 1) -> None:
     """Refuse an arm that cannot hold itself at rest at some cells' representative configurations: every motion of
     those cells starts or ends at rest there, |τ| = |G(q̄)| beyond τ_max (1 − SCALE_MARGIN), and no time scaling
     helps (``ValueError`` naming the cells, before any pair is solved)."""
-    q = grid.configs[grid.cells, 0]
+    q = grid.configs[grid.cells, 0 if branch == 1 else 1]
     ratio = np.abs(gravity(grid.arm, q)) / (np.array(grid.arm.tau_max) * (1.0 - SCALE_MARGIN))
     bad = np.flatnonzero(ratio.max(axis=1) > 1.0)
     if len(bad):
@@ -260,9 +272,9 @@ def _check_gravity(grid: Grid) -> None:
         )
 
 
-def _trivial_row(grid: Grid, c: int, string_length: int, knots: int) -> tuple[np.void, np.ndarray]:
-    """The pair of a cell with itself: held at the cell's configuration for zero time."""
-    q = grid.configs[c, 0]
+def _trivial_row(grid: Grid, c: int, string_length: int, knots: int, branch: int = 1) -> tuple[np.void, np.ndarray]:
+    """The pair of a cell with itself: held at the cell's configuration (on elbow branch ``branch``) for zero time."""
+    q = grid.configs[c, 0 if branch == 1 else 1]
     m = (string_length - 1) // 2
     ratio = np.abs(gravity(grid.arm, q)) / np.array(grid.arm.tau_max)
     r = empty_records(1, string_length, knots)[0]
@@ -270,7 +282,7 @@ def _trivial_row(grid: Grid, c: int, string_length: int, knots: int) -> tuple[np
     r["f"], r["T"], r["E_a"] = 0.0, 0.0, 0.0
     r["peak_ratio_1"], r["peak_ratio_2"], r["feasible"] = ratio[0], ratio[1], np.all(ratio <= 1.0)
     r["scale"], r["smooth_feasible"], r["answer_scale"], r["knot_scale"] = 1.0, True, 1.0, np.ones(knots - 1)
-    return r, np.array([[c], [1], [1], [0]], dtype=np.int64)
+    return r, np.array([[c], [1], [branch], [0]], dtype=np.int64)
 
 
 def pair_batches(
@@ -354,7 +366,7 @@ def build_store(
         bad = [g for g in goal_list if not (0 <= g < grid.n_cells and grid.is_reachable(g))]
         if bad or not goal_list:
             raise ValueError(f"goals must be reachable cells of the {grid.n_cells}-cell grid, got {bad or 'none'}")
-    _check_gravity(grid)
+    _check_gravity(grid, settings.branch)
     solver = batch_solver(solver)
     string_length = solver.spec(criterion).string_length
     identity = build_identity(grid.n_cells, criterion, solver, seed, arm, settings)
@@ -374,7 +386,8 @@ def build_store(
         )
         tasks = [
             BatchTask(grid.n_cells, arm, criterion, solver, seed, s, gs, settings.sample_period,
-                      settings.dense_dt, settings.knots, settings.scale_answers, settings.retime_iterations)
+                      settings.dense_dt, settings.knots, settings.scale_answers, settings.retime_iterations,
+                      settings.branch)
             for s, gs in batches
         ]  # fmt: skip
         t0 = time.perf_counter()
@@ -416,7 +429,7 @@ def build_store(
             jr.close()
     for c in grid.cells.tolist():
         if goal_list is None or c in goal_set:
-            results[(c, c)] = _trivial_row(grid, c, string_length, settings.knots)
+            results[(c, c)] = _trivial_row(grid, c, string_length, settings.knots, settings.branch)
     return assemble_store(grid, results, criterion, solver, seed, settings, goal_list)
 
 

@@ -100,7 +100,8 @@ class AnswerSettings:
         answer between the mirrored points, where that image keeps q1 inside ]−π, π] (the mirrored ends' q1 on one
         side of 0 and that answer's path not crossing it): the arm's dynamics are symmetric under the mirror,
         τ → −τ, so T, E_a and feasibility carry over. Otherwise, and with ``mirror`` False, the elbow-up answers
-        are adapted to the elbow-down ends directly (the elbow flips on the way: usually slower).
+        are adapted to the elbow-down ends directly (the elbow flips on the way: usually slower; a planner's
+        ``elbow_down`` store answers such queries instead). On an elbow-down store the branches are exchanged.
     """
 
     points: int = 16
@@ -167,6 +168,11 @@ class PlannerStore(Protocol):
     @property
     def goals(self) -> frozenset | None:
         """The goal cells of a sub-store, None for all."""
+        ...
+
+    @property
+    def branch(self) -> int:
+        """The elbow branch (±1) of the cells' representative configurations that its pairs join."""
         ...
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
@@ -272,12 +278,14 @@ class Answer:
         Adapted and refined answers: ``seed`` (the stored pair of cells adapted), ``adaptation``,
         ``curve`` ("spline" or "hermite", :mod:`store.adapt`), ``time_scale`` (T over the seed
         string's own duration at its stored Δt), ``timing``, ``candidates`` (the stored pairs screened,
-        :class:`AnswerSettings`; 1 for a refined answer), ``mirrored`` (the mirror image of the elbow-up answer
-        between the mirrored points, :attr:`AnswerSettings.mirror`) and, for a refined answer, its
-        :class:`Refinement`. Tree answers: the pair walked and the reconstruction.
+        :class:`AnswerSettings`; 1 for a refined answer), ``mirrored`` (the mirror image of the answer
+        between the mirrored points, :attr:`AnswerSettings.mirror`), ``store_branch`` (the elbow branch of the
+        store whose motions made it: −1 for a planner's ``elbow_down`` store) and, for a refined answer, its
+        :class:`Refinement`. Tree answers: the pair walked, the reconstruction and ``store_branch``.
         """
+        branch = self._planner.store.branch
         if self._out is None:
-            return {"method": self.method, "seed": self.pair, "reconstruction": self.method}
+            return {"method": self.method, "seed": self.pair, "reconstruction": self.method, "store_branch": branch}
         h = dict(zip(AD.HEADER, self._out[: len(AD.HEADER)].tolist()))
         out = {
             "method": self.method,
@@ -288,6 +296,7 @@ class Answer:
             "timing": "time-optimal along the path" if h["path_timed"] else "uniform",
             "candidates": int(h["candidates"]),
             "mirrored": bool(h["mirrored"]),
+            "store_branch": branch,
         }
         if self._refinement is not None:
             out["refinement"] = self._refinement
@@ -488,14 +497,30 @@ class Planner:
         contiguous run of memory. Both give identical answers (tested).
     answer : AnswerSettings
         How adapted answers are seeded and timed.
+    elbow_down : Store or None
+        An elbow-down store (``BuildSettings.branch`` = −1) of the same grid, arm and criterion beside the
+        elbow-up ``store``: queries with both ends elbow-down go to it (a planner over it, with the same layout
+        and settings), the others to ``store``. Without it such queries are answered from ``store`` (by the
+        mirror where it applies, :attr:`AnswerSettings.mirror`). A planner over an elbow-down store alone
+        answers on its branch by default.
     """
 
-    def __init__(self, store: PlannerStore, layout: str = "flat", answer: AnswerSettings = AnswerSettings()) -> None:
+    def __init__(
+        self,
+        store: PlannerStore,
+        layout: str = "flat",
+        answer: AnswerSettings = AnswerSettings(),
+        elbow_down: PlannerStore | None = None,
+    ) -> None:
         if layout not in ("flat", "trie"):
             raise ValueError(f"layout must be 'flat' or 'trie', got {layout!r}")
         if not isinstance(answer, AnswerSettings):
             raise ValueError(f"answer must be a store.AnswerSettings, got {type(answer).__name__}")
+        self._down = None if elbow_down is None else Planner(elbow_down, layout, answer)
+        if elbow_down is not None:
+            _check_pair_of_stores(store, elbow_down)
         self.store = store
+        self._branch = store.branch
         self.layout = layout
         self.answer = answer
         I, self._F = store.packed()
@@ -512,6 +537,7 @@ class Planner:
             store.grid.arm.dt_max,
             float(answer.path_step),
             float(answer.path_margin),
+            store.branch,
         )
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
         self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist)
@@ -526,20 +552,28 @@ class Planner:
         return f"Planner({self.store!r}, layout={self.layout!r})"
 
     # ------------------------------------------------------------------ queries
-    def query(self, start, goal, method: str = "adapted", branch=1) -> Answer:
+    def query(self, start, goal, method: str = "adapted", branch=None) -> Answer:
         """Answer a query between two points (x, y) [m].
 
         ``method`` (:data:`METHODS`): "adapted" (default) runs between the points themselves, at rest
-        at both, on elbow branch ``branch`` (+1: q2 ≥ 0, −1, or a pair for start and goal);
-        "smoothed" and "paper" are the tree reconstructions between the points' cells'
-        representative points (branch +1). A point that is NaN, inf or out of reach is a
-        ``ValueError``; a pair the store does not hold is a :class:`PairNotStoredError`; broken
-        trees raise a :class:`WalkError`.
+        at both, on elbow branch ``branch`` (+1: q2 ≥ 0, −1, or a pair for start and goal; None: the
+        store's, +1 for an elbow-up store); "smoothed" and "paper" are the tree reconstructions between the
+        points' cells' representative points, on the store's branch (−1 also where the planner has an
+        ``elbow_down`` store). A point that is NaN, inf or out of reach is a ``ValueError``; a pair the
+        store does not hold is a :class:`PairNotStoredError`; broken trees raise a :class:`WalkError`.
         """
         x0, y0 = as_point(start, "start point")
         x1, y1 = as_point(goal, "goal point")
+        sb = self._branch
+        if branch is None:
+            b0 = b1 = sb
+        elif type(branch) is int and (branch == 1 or branch == -1):
+            b0 = b1 = branch
+        else:
+            b0, b1 = _branch_pair(branch)
+        if self._down is not None and b0 == -1 and b1 == -1:
+            return self._down.query(start, goal, method, branch)
         if method == "adapted":
-            b0, b1 = (1, 1) if type(branch) is int and branch == 1 else _branch_pair(branch)
             status, row, out = AD.adapt_points(
                 self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args, self.answer.mirror
             )
@@ -547,11 +581,15 @@ class Planner:
                 self._raise(status, row, points=(start, goal))
             if self._watch_goals:
                 self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
-            if self._watch_mirror and b0 < 0 and b1 < 0:
+            if self._watch_mirror and b0 == -sb and b1 == -sb:
                 self._check_mirrored_goal(x1, y1)
             return Answer("adapted", self, row, (start, goal), None, out)
-        if not (type(branch) is int and branch == 1):
-            _branch_pair(branch)  # the tree methods answer on branch +1; a bad branch is still an error
+        _method(method)
+        if b0 != sb or b1 != sb:
+            raise ValueError(
+                f"the tree methods answer on the store's elbow branch {sb:+d}, not {branch!r}"
+                + ("" if sb < 0 else "; give the planner an elbow_down store for branch -1")
+            )
         status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
             self._raise(status, row, points=(start, goal))
@@ -563,6 +601,8 @@ class Planner:
         of their tips; the tree methods answer between those cells' representative points."""
         qa = _configuration(q_start, "start configuration")
         qb = _configuration(q_goal, "goal configuration")
+        if self._down is not None and _elbow_down(qa[1], qb[1]):
+            return self._down.query_configurations(q_start, q_goal, method)
         if _method(method) != "adapted":
             arm = self.store.grid.arm
             return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method)
@@ -573,7 +613,8 @@ class Planner:
             x1, y1 = forward(self.store.grid.arm, np.asarray(qb))
             if self._watch_goals:
                 self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
-            if self._watch_mirror and qa[1] <= 0.0 and qb[1] <= 0.0 and min(qa[1], qb[1]) < 0.0:
+            sb = self._branch
+            if self._watch_mirror and _elbow_down(sb * qa[1], sb * qb[1]):
                 self._check_mirrored_goal(x1, y1)
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
@@ -587,7 +628,7 @@ class Planner:
             for c, name in ((s, "start"), (g, "goal")):
                 if not (0 <= c < grid.n_cells and grid.is_reachable(c)):
                     raise PairNotStoredError(f"{name} cell {c} is not a reachable cell of the {grid.n_cells}-cell grid")
-            qa, qb = grid.config(s), grid.config(g)
+            qa, qb = grid.config(s, self._branch), grid.config(g, self._branch)
             status, row, out = AD.adapt_cells(self._I, self._F, self._A, s, g, *qa, *qb, *self._args)
             if status:
                 self._raise(status, row, cells=(s, g))
@@ -599,7 +640,7 @@ class Planner:
             self._raise(status, row, cells=(s, g))
         return Answer(method, self, row, None, (s, g), out)
 
-    def query_many(self, starts, goals, method: str = "adapted", branch=1) -> list[Answer]:
+    def query_many(self, starts, goals, method: str = "adapted", branch=None) -> list[Answer]:
         """Answer K queries between points, ``starts`` and ``goals`` of shape (K, 2)."""
         starts = np.asarray(starts, dtype=float)
         goals = np.asarray(goals, dtype=float)
@@ -628,6 +669,8 @@ class Planner:
         answer (``how["mirrored"]``) is refined as the mirror image of its elbow-up twin refined.
         Milliseconds, not microseconds.
         """
+        if self._down is not None and isinstance(answer, Answer) and answer._planner is self._down:
+            return self._down.refine(answer, spec, polisher)
         if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
             raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
         t0 = time.perf_counter()
@@ -782,6 +825,28 @@ def _real(v) -> bool:
 
 def _boolean(v) -> bool:
     return isinstance(v, (bool, np.bool_)) or (isinstance(v, np.ndarray) and v.dtype == bool)
+
+
+def _elbow_down(q2a: float, q2b: float) -> bool:
+    """Both ends elbow-down: q2 ≤ 0 at both, below 0 at one at least (two straight ends are elbow-up)."""
+    return q2a <= 0.0 and q2b <= 0.0 and (q2a < 0.0 or q2b < 0.0)
+
+
+def _check_pair_of_stores(up: PlannerStore, down: PlannerStore) -> None:
+    """An elbow-up store and an elbow-down one of the same grid, arm and criterion (``ValueError`` otherwise)."""
+    if up.branch != 1 or down.branch != -1:
+        raise ValueError(
+            f"elbow_down needs an elbow-up store and an elbow-down one (BuildSettings.branch = -1), got branches "
+            f"{up.branch:+d} and {down.branch:+d}"
+        )
+    if up.grid.n_cells != down.grid.n_cells or up.grid.arm != down.grid.arm:
+        raise ValueError(
+            f"the elbow-down store's grid or arm differ from the store's ({down.grid.n_cells} against "
+            f"{up.grid.n_cells} cells; {down.grid.arm!r} against {up.grid.arm!r})"
+        )
+    crit = (getattr(up, "criterion", None), getattr(down, "criterion", None))
+    if crit[0] != crit[1]:
+        raise ValueError(f"the elbow-down store's criterion {crit[1]!r} differs from the store's {crit[0]!r}")
 
 
 def _thin_goals(store: PlannerStore, r: int) -> frozenset[int]:

@@ -123,6 +123,11 @@ class Store:
         return float(self.meta["build"]["sample_period"])
 
     @property
+    def branch(self) -> int:
+        """The elbow branch (±1) of the representative configurations its pairs join (``BuildSettings.branch``)."""
+        return int(self.meta["build"].get("branch", 1))
+
+    @property
     def knots(self) -> int:
         """K, the knots of the smoothed reconstruction."""
         return int(self.meta["build"]["knots"])
@@ -183,10 +188,13 @@ class Store:
             )  # fmt: skip
         return self._cache["packed"]
 
-    def planner(self, layout: str = "flat", answer: AnswerSettings | None = None) -> Planner:
+    def planner(
+        self, layout: str = "flat", answer: AnswerSettings | None = None, elbow_down: Store | None = None
+    ) -> Planner:
         """A :class:`store.Planner` over this store (``layout``: "flat" or "trie"; ``answer``: how adapted
-        answers are seeded and timed, :class:`store.AnswerSettings`; see there)."""
-        return Planner(self, layout, AnswerSettings() if answer is None else answer)
+        answers are seeded and timed, :class:`store.AnswerSettings`; ``elbow_down``: an elbow-down store beside
+        this elbow-up one; see there)."""
+        return Planner(self, layout, AnswerSettings() if answer is None else answer, elbow_down)
 
     def paths(self) -> list[CellPath]:
         """Every stored pair's cell path, in table order, read back from the tries."""
@@ -221,6 +229,7 @@ class Store:
             "reachable_cells": int(len(self.grid.cells)),
             "arm": self.grid.arm.to_dict(),
             "criterion": self.criterion,
+            "branch": self.branch,
             "seed": self.meta.get("seed"),
             "ga_settings": self.meta.get("ga_settings"),
             "build": self.meta.get("build"),

@@ -31,6 +31,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="the paper's plain method: its GA (paper torque term, no polish), answers stored with the GA's own timing, one uniform time-scaling factor per tree answer",
     )
+    p.add_argument(
+        "--elbow-down",
+        action="store_true",
+        help="an elbow-down store: its pairs join the cells' elbow-down configurations (q2 <= 0); "
+        "r2opt query --elbow-down reads it beside an elbow-up store",
+    )
     p.add_argument("--generations", type=int, default=None, help="override the GA's generation count")
     p.add_argument("--population", type=int, default=None, help="override the GA's population")
     p.add_argument("--goals", default=None, help="comma-separated goal cells: build only the pairs to them")
@@ -57,8 +63,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--dt", type=float, default=0.01, help="sampling step of the printed samples [s]")
     q.add_argument(
         "--branch",
-        default="1",
-        help="elbow branch of the adapted answer's ends: 1 (q2 >= 0, default), -1, or START,GOAL (--branch=1,-1)",
+        default=None,
+        help="elbow branch of the ends: 1 (q2 >= 0), -1, or START,GOAL (--branch=1,-1) for the adapted answer; "
+        "default: the store's (1 for an elbow-up store)",
+    )
+    q.add_argument(
+        "--elbow-down",
+        dest="down",
+        default=None,
+        metavar="FILE",
+        help="an elbow-down store (r2opt build --elbow-down) beside the elbow-up FILE: it answers the queries "
+        "with both ends elbow-down",
     )
     q.set_defaults(func=run_query)
 
@@ -114,6 +129,8 @@ def run_build(args: argparse.Namespace) -> int:
         kw["sample_period"] = args.sample_period
     if args.batch_size is not None:
         kw["batch_size"] = args.batch_size
+    if args.elbow_down:
+        kw["branch"] = -1
     settings = BuildSettings.plain(**kw) if args.plain else BuildSettings(**kw)  # --plain: the paper's method
     goals = None
     if args.goals:
@@ -130,7 +147,7 @@ def run_build(args: argparse.Namespace) -> int:
     path = st.save(args.out)
     info = st.info()
     print(
-        f"wrote {path}: {info['pairs']} pairs, {info['nodes']['nodes']} nodes "
+        f"wrote {path}: {'an elbow-down store, ' if st.branch < 0 else ''}{info['pairs']} pairs, {info['nodes']['nodes']} nodes "
         f"({info['node_reduction']:.2f}x fewer than unpruned), GA feasible {info['ga_feasible_rate']:.1%}, "
         f"smoothed feasible {info['smooth_feasible_rate']:.1%}"
     )
@@ -149,10 +166,15 @@ def run_query(args: argparse.Namespace) -> int:
         raise ValueError(f"--dt must be positive, got {args.dt}")
     if args.refine and args.method != "adapted":
         raise ValueError("--refine polishes an adapted answer: it needs --method adapted")
-    branch = _branch(args.branch)
-    if branch != 1 and args.method != "adapted":
-        raise ValueError("--branch sets the adapted answer's ends: the tree methods run between elbow-up cell points")
-    planner = st.planner()
+    branch = None if args.branch is None else _branch(args.branch)
+    if args.method != "adapted" and branch is not None:
+        allowed = {st.branch} | ({-1} if args.down is not None else set())
+        if not (isinstance(branch, int) and branch in allowed):
+            raise ValueError(
+                f"--branch {args.branch}: the tree methods run between the cells' representative points on the "
+                f"store's elbow branch ({st.branch}; -1 also with --elbow-down FILE)"
+            )
+    planner = st.planner(elbow_down=None if args.down is None else _load(args.down))
     ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method, branch=branch)
     if args.refine:
         ans = planner.refine(ans)
@@ -190,7 +212,8 @@ def run_query(args: argparse.Namespace) -> int:
         seed = "a polished string" if how["seed"] is None else f"stored pair {how['seed'][0]}->{how['seed'][1]}"
         print(
             f"# {ans.method} answer, cells {summary['start_cell']}->{summary['goal_cell']}, {figures}; from {seed}"
-            f"{' (mirrored)' if how['mirrored'] else ''}, {how['timing']} timing, {how['candidates']} candidates"
+            f"{' of the elbow-down store' if how['store_branch'] < 0 else ''}{' (mirrored)' if how['mirrored'] else ''}"
+            f", {how['timing']} timing, {how['candidates']} candidates"
         )
     else:
         print(

@@ -27,3 +27,11 @@ def store16(ga_settings):
 @pytest.fixture(scope="session")
 def planner16(store16):
     return store16.planner()
+
+
+@pytest.fixture(scope="session")
+def store16_down(ga_settings):
+    """The elbow-down twin of ``store16``: the same build with ``BuildSettings.branch`` = −1."""
+    from store import build_store
+
+    return build_store(16, "time", ga_settings, seed=3, workers=0, settings=build_settings(branch=-1))

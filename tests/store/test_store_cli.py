@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from store import Store
+from store import Planner, Store
 from studies.commands import store_cli
 
 
@@ -147,6 +147,40 @@ def test_query_branch(store_file, capsys):
     with pytest.raises(ValueError, match="--branch"):
         run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--branch=-1", "--method", "paper"])
     assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--branch=1,1", "--method", "paper"]) == 0
+
+
+def test_build_and_query_an_elbow_down_store(store_file, store16_down, tmp_path, capsys):
+    """``r2opt build --elbow-down`` writes an elbow-down store; ``r2opt query --elbow-down FILE`` answers elbow-down
+    ends from it (as the Python API's planner with both stores does) and the tree methods on its branch."""
+    from r2opt import Arm, inverse
+
+    out = str(tmp_path / "down4.npz")
+    assert run(["build", "--cells", "4", "--criterion", "time", "--out", out, "--workers", "0", "--quiet",
+                "--generations", "5", "--population", "12", "--elbow-down"]) == 0  # fmt: skip
+    assert "an elbow-down store" in capsys.readouterr().out
+    down = Store.load(out)
+    assert down.branch == -1 and down.grid.n_cells == 4
+    assert run(["info", out]) == 0 and json.loads(capsys.readouterr().out)["branch"] == -1
+    # an elbow-up store is refused as --elbow-down; a 16-cell elbow-down store beside the 16-cell elbow-up one
+    with pytest.raises(ValueError, match="elbow-down one"):
+        run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", f"--elbow-down={store_file}"])
+    d16 = store16_down
+    down16 = str(d16.save(tmp_path / "down16.npz"))
+    A, B = (-1.0, -0.2), (1.4, 1.4)
+    assert run(["query", store_file, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--format", "json",
+                "--branch=-1", f"--elbow-down={down16}"]) == 0  # fmt: skip
+    s = json.loads(capsys.readouterr().out)
+    api = Planner(Store.load(store_file), elbow_down=d16).query(A, B, branch=-1)
+    assert s["summary"]["T"] == api.duration and s["summary"]["how"]["store_branch"] == -1
+    q_end = np.array([s["samples"]["q1"][-1], s["samples"]["q2"][-1]])
+    assert np.allclose(q_end, inverse(Arm(), np.array(B), -1), atol=1e-9)
+    assert run(["query", store_file, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--branch=-1",
+                f"--elbow-down={down16}"]) == 0  # fmt: skip
+    assert "of the elbow-down store" in capsys.readouterr().out.strip().splitlines()[-1]
+    assert run(["query", store_file, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--branch=-1", "--method",
+                "smoothed", f"--elbow-down={down16}"]) == 0  # fmt: skip
+    assert "tree answer" in capsys.readouterr().out.strip().splitlines()[-1]
+    assert run(["query", down16, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--method", "paper"]) == 0
 
 
 def test_query_refuses_a_sampling_step_that_would_print_millions_of_rows(store_file):
