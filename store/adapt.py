@@ -117,6 +117,7 @@ __all__ = [
     "candidate_goals",
     "neighbourhood",
     "crosses_pi",
+    "reverse",
 ]
 
 #: points per side of the lattice on which :func:`crosses_pi` tests a cell
@@ -148,10 +149,11 @@ ERR_GRAVITY = 7
 #: fields at the head of an answer array: the time scale k (T over the seed string's duration at its stored Δt),
 #: the seed pair's start and goal cells, T, the nominal Δt, the curve, the motion's pieces and polynomial order,
 #: whether it is timed along its path, the candidates screened, whether it is the mirror image of the answer to the
-#: mirrored points (elbow-down ends, module docstring)
+#: mirrored points (elbow-down ends, module docstring), whether it is the answer from the goal to the start run
+#: backwards in time (:func:`reverse`)
 HEADER = (
     "k", "seed_start", "seed_goal", "T", "nominal_dt", "curve", "pieces", "order", "path_timed", "candidates",
-    "mirrored",
+    "mirrored", "reversed",
 )  # fmt: skip
 #: the curve through the knots: the clamped cubic spline, or the shape-preserving Hermite curve
 CURVE_SPLINE = 0
@@ -159,10 +161,13 @@ CURVE_HERMITE = 1
 _OH = len(HEADER)
 _CANDIDATES = HEADER.index("candidates")
 _MIRRORED = HEADER.index("mirrored")
-_AH = ARM_PARAMS + 5  # answer table header: arm params, L, Δt of a trivial seed, path step, path margin, branch
+_REVERSED = HEADER.index("reversed")
+# answer table header: arm params, L, Δt of a trivial seed, path step, path margin, the start's and the goal's branch
+_AH = ARM_PARAMS + 6
 _STEP = ARM_PARAMS + 2
 _PATH_MARGIN = ARM_PARAMS + 3
-_BRANCH = ARM_PARAMS + 4
+_BRANCH_S = ARM_PARAMS + 4
+_BRANCH_G = ARM_PARAMS + 5
 _TWO_PI = 2.0 * np.pi
 
 
@@ -172,21 +177,23 @@ def answer_table(
     trivial_dt: float,
     path_step: float,
     path_margin: float = 0.0,
-    branch: int = 1,
+    branches: tuple[int, int] = (1, 1),
 ) -> np.ndarray:
-    """The flat answer table: [arm params (7), L, trivial Δt, path step, path margin, branch, strings (P × L)]
-    (module docstring).
+    """The flat answer table: [arm params (7), L, trivial Δt, path step, path margin, the start's and the goal's
+    branch, strings (P × L)] (module docstring).
 
     ``strings`` (P, L) are the stored answers in table order (Δt already scaled by ``answer_scale``);
-    ``path_margin`` is the μ of the timing along the path (0: the uniform timing's ``margin``); ``branch`` the
-    elbow branch (±1) of the cells' representative configurations the strings join (the store's).
+    ``path_margin`` is the μ of the timing along the path (0: the uniform timing's ``margin``); ``branches`` the
+    elbow branches (±1) of the start cells' and the goal cells' representative configurations the strings join
+    (the store's :attr:`store.Store.branches`).
     """
-    if branch not in (1, -1):
-        raise ValueError(f"branch must be 1 or -1, got {branch!r}")
+    if len(branches) != 2 or any(b not in (1, -1) for b in branches):
+        raise ValueError(f"branches must be a pair of 1 or -1, got {branches!r}")
     strings = np.ascontiguousarray(strings, dtype=float)
     head = np.concatenate(
-        [np.asarray(prm_arm, dtype=float)[:ARM_PARAMS], [strings.shape[1], trivial_dt, path_step, path_margin, branch]]
-    )
+        [np.asarray(prm_arm, dtype=float)[:ARM_PARAMS],
+         [strings.shape[1], trivial_dt, path_step, path_margin, branches[0], branches[1]]]
+    )  # fmt: skip
     return np.concatenate([head, strings.reshape(-1)])
 
 
@@ -221,9 +228,10 @@ def _row_of(I, s, g):
 
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
-def _cfg(F, A, cell):
-    """The representative configuration of ``cell`` on the store's branch (``A``'s)."""
-    o = int(F[6]) + 4 * cell + (2 if A[_BRANCH] < 0.0 else 0)
+def _cfg(F, A, cell, end):
+    """The representative configuration of ``cell`` on the store's branch (``A``'s) of the start (``end`` 0) or the
+    goal (1)."""
+    o = int(F[6]) + 4 * cell + (2 if A[_BRANCH_S + end] < 0.0 else 0)
     return F[o], F[o + 1]
 
 
@@ -248,7 +256,7 @@ def _nearest(I, F, A, cell, q1, q2, other, start_side):
         c = _cell_at(cell, side, n // 3 - 1, n % 3 - 1)
         if c < 0 or (_row_of(I, c, other) if start_side else _row_of(I, other, c)) < 0:
             continue
-        e1, e2 = _cfg(F, A, c)
+        e1, e2 = _cfg(F, A, c, 0 if start_side else 1)
         cost = (q1 - e1) ** 2 + (q2 - e2) ** 2 + (100.0 if abs(q1 - e1) > np.pi else 0.0)
         if cost < best:
             best = cost
@@ -262,9 +270,9 @@ def _seed(I, F, A, s, g, qa1, qa2, qb1, qb2):
     cell's, then takes the nearest neighbour (:func:`_nearest`); the start is chosen first."""
     if _row_of(I, s, g) < 0:
         return s, g, -1
-    if abs(qa1 - _cfg(F, A, s)[0]) > np.pi:
+    if abs(qa1 - _cfg(F, A, s, 0)[0]) > np.pi:
         s = _nearest(I, F, A, s, qa1, qa2, g, True)
-    if abs(qb1 - _cfg(F, A, g)[0]) > np.pi:
+    if abs(qb1 - _cfg(F, A, g, 1)[0]) > np.pi:
         g = _nearest(I, F, A, g, qb1, qb2, s, False)
     return s, g, _row_of(I, s, g)
 
@@ -674,8 +682,8 @@ def _blend_pair(A, F, row, s2, g2, qa1, qa2, qb1, qb2, Q, w):
     """Step 2's knots of the stored pair (s2, g2) at table row ``row`` into ``Q`` (``w`` scratch); returns its
     stored Δt."""
     o = _AH + row * int(A[ARM_PARAMS])
-    ps1, ps2 = _cfg(F, A, s2)
-    pg1, pg2 = _cfg(F, A, g2)
+    ps1, ps2 = _cfg(F, A, s2, 0)
+    pg1, pg2 = _cfg(F, A, g2, 1)
     _blend(A, o, ps1, ps2, pg1, pg2, qa1, qa2, qb1, qb2, Q, w)
     return A[o]
 
@@ -733,13 +741,13 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
         for dxs in range(-reach, reach + 1):
             for dys in range(-reach, reach + 1):
                 s2 = _cell_at(s, side, dxs, dys)
-                if s2 < 0 or abs(qa1 - _cfg(F, A, s2)[0]) > np.pi:  # the stored motion starts across q1's ±π line
+                if s2 < 0 or abs(qa1 - _cfg(F, A, s2, 0)[0]) > np.pi:  # the stored motion starts across q1's ±π line
                     continue
                 for dxg in range(-reach, reach + 1):
                     for dyg in range(-reach, reach + 1):
                         g2 = _cell_at(g, side, dxg, dyg)
                         row = _row_of(I, s2, g2)
-                        if row < 0 or abs(qb1 - _cfg(F, A, g2)[0]) > np.pi:
+                        if row < 0 or abs(qb1 - _cfg(F, A, g2, 1)[0]) > np.pi:
                             continue
                         _candidate_curve(A, F, row, s2, g2, qa1, qa2, qb1, qb2, speed, t, c, Q, w)
                         count += 1
@@ -828,6 +836,54 @@ def _mirror(out, K, qa1, qa2, qb1, qb2):
 
 
 @nb.njit(cache=True, error_model="numpy")
+def reverse(out, K):
+    r"""The answer ``out`` (K knots) run backwards in time, a new array: q_r(t) = q(T − t).
+
+    The inverse dynamics are even in q̇ (the Coriolis terms are quadratic in it, with no friction), so τ_r(t) =
+    τ(T − t): the reversed motion meets the same limits, with the same T and E_a = ∫ Σ |τ_i q̇_i| dt, from the goal
+    to the start at rest. Piece j of duration h becomes piece n − 1 − j with coefficients of p(h − σ):
+    b_m = (−1)^m Σ_{k ≥ m} C(k, m) h^(k − m) a_k, a_k the coefficient of τ^k."""
+    r = out.copy()
+    T = out[3]
+    t = out[_OH : _OH + K]
+    Q = out[_OH + K : _OH + 3 * K].reshape((K, 2))
+    rt = r[_OH : _OH + K]
+    rQ = r[_OH + K : _OH + 3 * K].reshape((K, 2))
+    for j in range(K):
+        rt[j] = T - t[K - 1 - j]
+        rQ[j, 0] = Q[K - 1 - j, 0]
+        rQ[j, 1] = Q[K - 1 - j, 1]
+    rt[0] = 0.0
+    rt[K - 1] = T
+    n = int(out[6])
+    order = int(out[7])
+    ob = _OH + 3 * K
+    oc = ob + n + 1
+    for j in range(n + 1):
+        r[ob + j] = T - out[ob + n - j]
+    r[ob] = 0.0
+    r[ob + n] = T
+    a = np.empty(order)
+    for j in range(n):
+        h = out[ob + j + 1] - out[ob + j]
+        jr = n - 1 - j
+        for i in range(2):
+            for k in range(order):  # a_k: the coefficient of τ^k (the table holds the highest power first)
+                a[k] = out[oc + ((order - 1 - k) * n + j) * 2 + i]
+            for m in range(order):
+                b = 0.0
+                binom = 1.0  # C(k, m), k = m, m + 1, …
+                hp = 1.0
+                for k in range(m, order):
+                    b += binom * hp * a[k]
+                    binom = binom * (k + 1) / (k + 1 - m)
+                    hp *= h
+                r[oc + ((order - 1 - m) * n + jr) * 2 + i] = -b if m % 2 else b
+    r[_REVERSED] = 1.0 - out[_REVERSED]
+    return r
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _adapt_mirrored(I, F, A, mx0, y0, mx1, y1, ma1, ma2, mb1, mb2, qa1, qa2, qb1, qb2, speed, points, margin, segments,
                     reach, timed, shortlist):  # fmt: skip
     """(status, row, out) of the elbow-down query (qa1, qa2) → (qb1, qb2) as the mirror image of the elbow-up answer
@@ -877,10 +933,9 @@ def adapt_points(
     l2 = A[PRM_L2]
     qa1, qa2 = _ik(l1, l2, x0, y0, b0)
     qb1, qb2 = _ik(l1, l2, x1, y1, b1)
-    sb = A[_BRANCH]
-    if mirror and b0 == -sb and b1 == -sb:  # both ends on the other branch than the store's
-        ma1, ma2 = _ik(l1, l2, -x0, y0, sb)
-        mb1, mb2 = _ik(l1, l2, -x1, y1, sb)
+    if mirror and b0 == -A[_BRANCH_S] and b1 == -A[_BRANCH_G]:  # both ends on the other branch than the store's
+        ma1, ma2 = _ik(l1, l2, -x0, y0, A[_BRANCH_S])
+        mb1, mb2 = _ik(l1, l2, -x1, y1, A[_BRANCH_G])
         status, row, out = _adapt_mirrored(I, F, A, -x0, y0, -x1, y1, ma1, ma2, mb1, mb2, qa1, qa2, qb1, qb2, speed,
                                            points, margin, segments, reach, timed, shortlist)  # fmt: skip
         if status == OK:
@@ -905,8 +960,8 @@ def adapt_configurations(
     y0 = l1 * math.sin(qa1) + l2 * math.sin(qa1 + qa2)
     x1 = l1 * math.cos(qb1) + l2 * math.cos(qb1 + qb2)
     y1 = l1 * math.sin(qb1) + l2 * math.sin(qb1 + qb2)
-    ua = A[_BRANCH] * qa2  # ≤ 0: on the other branch than the store's (or straight)
-    ub = A[_BRANCH] * qb2
+    ua = A[_BRANCH_S] * qa2  # ≤ 0: on the other branch than the store's (or straight)
+    ub = A[_BRANCH_G] * qb2
     if mirror and ua <= 0.0 and ub <= 0.0 and (ua < 0.0 or ub < 0.0):
         status, row, out = _adapt_mirrored(I, F, A, -x0, y0, -x1, y1, _wrap(np.pi - qa1), -qa2, _wrap(np.pi - qb1), -qb2,
                                            qa1, qa2, qb1, qb2, speed, points, margin, segments, reach, timed,

@@ -104,11 +104,14 @@ class BuildSettings:
         (:func:`store.reconstruct.scale_to_feasible`). Minimum-time stores only: it shortens the
         motion, which under the energy criterion costs energy (``r2opt study compare``: the tree
         answers' energy gap +65 % with it, +33 % without), so energy stores keep the uniform factor. The uniform factor is stored either way (``scale``).
-    branch : int
+    branch : int or (int, int)
         The elbow branch of the cells' representative configurations that the pairs' motions join: +1
-        (q2 ≥ 0, elbow up: the paper's store) or −1 (q2 ≤ 0, an elbow-down store, which answers queries
+        (q2 ≥ 0, elbow up: the paper's store), −1 (q2 ≤ 0, an elbow-down store, which answers queries
         between elbow-down configurations without flipping the elbow: :class:`store.Planner`'s
-        ``elbow_down``). It enters the store's identity only when −1, so elbow-up stores keep theirs.
+        ``elbow_down``) or (1, −1) (a mixed store: from the start cell's elbow-up configuration to the goal
+        cell's elbow-down one, the pair of a cell with itself included; the planner's ``mixed``, which also
+        answers (−1, 1) queries by time reversal). It enters the store's identity only when it is not +1, so
+        elbow-up stores keep theirs.
     """
 
     sample_period: float = 0.02
@@ -118,11 +121,23 @@ class BuildSettings:
     knots: int = 9
     scale_answers: bool = True
     retime_iterations: int = 12
-    branch: int = 1
+    branch: int | tuple[int, int] = 1
 
     def __post_init__(self) -> None:
-        if type(self.branch) is not int or self.branch not in (1, -1):
-            raise ValueError(f"BuildSettings.branch must be the integer 1 or -1, got {self.branch!r}")
+        b = self.branch
+        if isinstance(b, (tuple, list)):
+            if not (len(b) == 2 and all(type(v) is int for v in b)):
+                raise ValueError(f"BuildSettings.branch must be 1, -1 or (1, -1), got {self.branch!r}")
+            b = tuple(b)
+            if b == (-1, 1):
+                raise ValueError(
+                    "BuildSettings.branch (-1, 1) is not built: build (1, -1), whose motions reversed in time answer "
+                    "(-1, 1) queries (the planner's mixed store)"
+                )
+            b = b[0] if b[0] == b[1] else b
+            object.__setattr__(self, "branch", b)
+        if not (b in (1, -1) and type(b) is int or b == (1, -1)):
+            raise ValueError(f"BuildSettings.branch must be 1, -1 or (1, -1), got {self.branch!r}")
         if isinstance(self.retime_iterations, bool) or not (
             isinstance(self.retime_iterations, int) and self.retime_iterations >= 0
         ):
@@ -149,6 +164,11 @@ class BuildSettings:
         kw.setdefault("retime_iterations", 0)
         return cls(**kw)
 
+    @property
+    def branches(self) -> tuple[int, int]:
+        """The branches (start, goal) of the pairs' ends: ``branch`` as a pair."""
+        return self.branch if isinstance(self.branch, tuple) else (self.branch, self.branch)
+
     def to_dict(self) -> dict:
         """What the store file records (batch size is left out: it does not change the store)."""
         return {
@@ -159,7 +179,7 @@ class BuildSettings:
             "scale_answers": bool(self.scale_answers),
             "retime_iterations": int(self.retime_iterations),
             # left out for elbow-up stores: their identity does not depend on it
-            **({"branch": -1} if self.branch == -1 else {}),
+            **({} if self.branch == 1 else {"branch": self.branch if self.branch == -1 else list(self.branch)}),
         }
 
 
@@ -179,7 +199,7 @@ class BatchTask:
     knots: int = 9
     scale_answers: bool = False
     retime_iterations: int = 0
-    branch: int = 1
+    branches: tuple[int, int] = (1, 1)
 
 
 def build_identity(
@@ -212,9 +232,9 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.void, np.ndarray]]:
     s = int(task.start)
     goals = np.asarray(task.goals, dtype=np.int64)
     P = len(goals)
-    bi = 0 if task.branch == 1 else 1  # the representative configurations' branch index
-    qs = np.repeat(grid.configs[s, bi][None, :], P, axis=0)
-    qg = grid.configs[goals, bi].copy()
+    bs, bg = (0 if b == 1 else 1 for b in task.branches)  # the representative configurations' branch indices
+    qs = np.repeat(grid.configs[s, bs][None, :], P, axis=0)
+    qg = grid.configs[goals, bg].copy()
     seeds = [np.random.SeedSequence(task.seed, spawn_key=(s, int(g))) for g in goals]
     X, f = task.solver(qs, qg, task.criterion, seeds, arm)
     X = np.asarray(X, dtype=float)
@@ -255,11 +275,11 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.void, np.ndarray]]:
     return rows
 
 
-def _check_gravity(grid: Grid, branch: int = 1) -> None:
+def _check_gravity(grid: Grid, branches: tuple[int, int] = (1, 1)) -> None:
     """Refuse an arm that cannot hold itself at rest at some cells' representative configurations: every motion of
     those cells starts or ends at rest there, |τ| = |G(q̄)| beyond τ_max (1 − SCALE_MARGIN), and no time scaling
     helps (``ValueError`` naming the cells, before any pair is solved)."""
-    q = grid.configs[grid.cells, 0 if branch == 1 else 1]
+    q = np.concatenate([grid.configs[grid.cells, 0 if b == 1 else 1] for b in sorted(set(branches))])
     ratio = np.abs(gravity(grid.arm, q)) / (np.array(grid.arm.tau_max) * (1.0 - SCALE_MARGIN))
     bad = np.flatnonzero(ratio.max(axis=1) > 1.0)
     if len(bad):
@@ -286,13 +306,17 @@ def _trivial_row(grid: Grid, c: int, string_length: int, knots: int, branch: int
 
 
 def pair_batches(
-    grid: Grid, goals: Iterable[int] | None, batch_size: int, done: set[tuple[int, int]] = frozenset()
+    grid: Grid,
+    goals: Iterable[int] | None,
+    batch_size: int,
+    done: set[tuple[int, int]] = frozenset(),
+    with_self: bool = False,
 ) -> list[tuple[int, tuple[int, ...]]]:
-    """The batches (start, goals) still to solve, in a fixed order."""
+    """The batches (start, goals) still to solve, in a fixed order (``with_self``: a cell's pair with itself too)."""
     goal_cells = grid.cells.tolist() if goals is None else sorted(goals)
     out = []
     for s in grid.cells.tolist():
-        todo = [g for g in goal_cells if g != s and (s, g) not in done]
+        todo = [g for g in goal_cells if (g != s or with_self) and (s, g) not in done]
         for i in range(0, len(todo), batch_size):
             out.append((s, tuple(todo[i : i + batch_size])))
     return out
@@ -366,12 +390,13 @@ def build_store(
         bad = [g for g in goal_list if not (0 <= g < grid.n_cells and grid.is_reachable(g))]
         if bad or not goal_list:
             raise ValueError(f"goals must be reachable cells of the {grid.n_cells}-cell grid, got {bad or 'none'}")
-    _check_gravity(grid, settings.branch)
+    _check_gravity(grid, settings.branches)
     solver = batch_solver(solver)
     string_length = solver.spec(criterion).string_length
     identity = build_identity(grid.n_cells, criterion, solver, seed, arm, settings)
     goal_set = set(grid.cells.tolist()) if goal_list is None else set(goal_list)
-    wanted = {(s, g) for s in grid.cells.tolist() for g in goal_set if s != g}
+    mixed = settings.branches[0] != settings.branches[1]  # a cell's pair with itself is a motion: the solver's
+    wanted = {(s, g) for s in grid.cells.tolist() for g in goal_set if s != g or mixed}
     results: dict[tuple[int, int], tuple[np.void, np.ndarray]] = {}
     jr = Journal(journal, identity, record_dtype(string_length, settings.knots)) if journal is not None else None
     try:
@@ -380,14 +405,14 @@ def build_store(
         n_done = len(done)
         if progress is not None:
             progress(n_done, total)
-        batches = pair_batches(grid, goal_list, settings.batch_size, done)
+        batches = pair_batches(grid, goal_list, settings.batch_size, done, with_self=mixed)
         log.info(
             "build %d cells, %s: %d pairs, %d done, %d batches", grid.n_cells, criterion, total, n_done, len(batches)
         )
         tasks = [
             BatchTask(grid.n_cells, arm, criterion, solver, seed, s, gs, settings.sample_period,
                       settings.dense_dt, settings.knots, settings.scale_answers, settings.retime_iterations,
-                      settings.branch)
+                      settings.branches)
             for s, gs in batches
         ]  # fmt: skip
         t0 = time.perf_counter()
@@ -428,7 +453,7 @@ def build_store(
         if jr is not None:
             jr.close()
     for c in grid.cells.tolist():
-        if goal_list is None or c in goal_set:
+        if not mixed and (goal_list is None or c in goal_set):
             results[(c, c)] = _trivial_row(grid, c, string_length, settings.knots, settings.branch)
     return assemble_store(grid, results, criterion, solver, seed, settings, goal_list)
 

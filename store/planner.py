@@ -171,8 +171,8 @@ class PlannerStore(Protocol):
         ...
 
     @property
-    def branch(self) -> int:
-        """The elbow branch (±1) of the cells' representative configurations that its pairs join."""
+    def branches(self) -> tuple[int, int]:
+        """The elbow branches (±1) of the start's and the goal's representative configurations its pairs join."""
         ...
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
@@ -279,13 +279,15 @@ class Answer:
         ``curve`` ("spline" or "hermite", :mod:`store.adapt`), ``time_scale`` (T over the seed
         string's own duration at its stored Δt), ``timing``, ``candidates`` (the stored pairs screened,
         :class:`AnswerSettings`; 1 for a refined answer), ``mirrored`` (the mirror image of the answer
-        between the mirrored points, :attr:`AnswerSettings.mirror`), ``store_branch`` (the elbow branch of the
-        store whose motions made it: −1 for a planner's ``elbow_down`` store) and, for a refined answer, its
-        :class:`Refinement`. Tree answers: the pair walked, the reconstruction and ``store_branch``.
+        between the mirrored points, :attr:`AnswerSettings.mirror`), ``reversed`` (a mixed store's answer from the
+        goal to the start run backwards), ``store_branches`` (:attr:`store.Store.branches` of the store whose
+        motions made it: (−1, −1) for a planner's ``elbow_down`` store, (1, −1) for its ``mixed`` one) and, for a
+        refined answer, its :class:`Refinement`. Tree answers: the pair walked, the reconstruction and
+        ``store_branches``.
         """
-        branch = self._planner.store.branch
+        branches = self._planner.store.branches
         if self._out is None:
-            return {"method": self.method, "seed": self.pair, "reconstruction": self.method, "store_branch": branch}
+            return {"method": self.method, "seed": self.pair, "reconstruction": self.method, "store_branches": branches}
         h = dict(zip(AD.HEADER, self._out[: len(AD.HEADER)].tolist()))
         out = {
             "method": self.method,
@@ -296,7 +298,8 @@ class Answer:
             "timing": "time-optimal along the path" if h["path_timed"] else "uniform",
             "candidates": int(h["candidates"]),
             "mirrored": bool(h["mirrored"]),
-            "store_branch": branch,
+            "reversed": bool(h["reversed"]),
+            "store_branches": branches,
         }
         if self._refinement is not None:
             out["refinement"] = self._refinement
@@ -500,9 +503,16 @@ class Planner:
     elbow_down : Store or None
         An elbow-down store (``BuildSettings.branch`` = −1) of the same grid, arm and criterion beside the
         elbow-up ``store``: queries with both ends elbow-down go to it (a planner over it, with the same layout
-        and settings), the others to ``store``. Without it such queries are answered from ``store`` (by the
-        mirror where it applies, :attr:`AnswerSettings.mirror`). A planner over an elbow-down store alone
-        answers on its branch by default.
+        and settings). Without it such queries are answered from ``store`` (by the mirror where it applies,
+        :attr:`AnswerSettings.mirror`; otherwise the elbow flips on the way).
+    mixed : Store or None
+        A mixed store (``BuildSettings.branch`` = (1, −1)) likewise: it answers the queries from an elbow-up start
+        to an elbow-down goal, and those from an elbow-down start to an elbow-up goal as its answer from the goal
+        to the start run backwards in time (:func:`store.adapt.reverse`; ``how["reversed"]``). Without it they
+        are answered from ``store``.
+
+    A planner over an elbow-down or a mixed store alone answers on that store's branches by default (the
+    mixed one's (−1, 1) queries reversed as above).
     """
 
     def __init__(
@@ -511,16 +521,19 @@ class Planner:
         layout: str = "flat",
         answer: AnswerSettings = AnswerSettings(),
         elbow_down: PlannerStore | None = None,
+        mixed: PlannerStore | None = None,
     ) -> None:
         if layout not in ("flat", "trie"):
             raise ValueError(f"layout must be 'flat' or 'trie', got {layout!r}")
         if not isinstance(answer, AnswerSettings):
             raise ValueError(f"answer must be a store.AnswerSettings, got {type(answer).__name__}")
+        for other, want, name in ((elbow_down, (-1, -1), "elbow_down"), (mixed, (1, -1), "mixed")):
+            if other is not None:
+                _check_pair_of_stores(store, other, want, name)
         self._down = None if elbow_down is None else Planner(elbow_down, layout, answer)
-        if elbow_down is not None:
-            _check_pair_of_stores(store, elbow_down)
+        self._mixed = None if mixed is None else Planner(mixed, layout, answer)
         self.store = store
-        self._branch = store.branch
+        self._branches = store.branches
         self.layout = layout
         self.answer = answer
         I, self._F = store.packed()
@@ -537,7 +550,7 @@ class Planner:
             store.grid.arm.dt_max,
             float(answer.path_step),
             float(answer.path_margin),
-            store.branch,
+            self._branches,
         )
         self._timing = (self._speed, answer.points, float(answer.margin), answer.segments)
         self._args = (*self._timing, answer.neighbours, answer.timed, answer.shortlist)
@@ -564,16 +577,19 @@ class Planner:
         """
         x0, y0 = as_point(start, "start point")
         x1, y1 = as_point(goal, "goal point")
-        sb = self._branch
         if branch is None:
-            b0 = b1 = sb
+            b0, b1 = self._branches
         elif type(branch) is int and (branch == 1 or branch == -1):
             b0 = b1 = branch
         else:
             b0, b1 = _branch_pair(branch)
-        if self._down is not None and b0 == -1 and b1 == -1:
-            return self._down.query(start, goal, method, branch)
+        other = self._other(b0, b1)
+        if other is not None:
+            return other.query(start, goal, method, (b0, b1))
         if method == "adapted":
+            if b0 == -1 and b1 == 1 and self._branches == (1, -1):  # the mixed store's answer from the goal, reversed
+                back = self.query(goal, start, method, (1, -1))
+                return Answer("adapted", self, back._row, (start, goal), None, AD.reverse(back._out, self._K))
             status, row, out = AD.adapt_points(
                 self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args, self.answer.mirror
             )
@@ -581,14 +597,18 @@ class Planner:
                 self._raise(status, row, points=(start, goal))
             if self._watch_goals:
                 self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
-            if self._watch_mirror and b0 == -sb and b1 == -sb:
+            if self._watch_mirror and (-b0, -b1) == self._branches:
                 self._check_mirrored_goal(x1, y1)
             return Answer("adapted", self, row, (start, goal), None, out)
         _method(method)
-        if b0 != sb or b1 != sb:
+        if (b0, b1) != self._branches:
             raise ValueError(
-                f"the tree methods answer on the store's elbow branch {sb:+d}, not {branch!r}"
-                + ("" if sb < 0 else "; give the planner an elbow_down store for branch -1")
+                f"the tree methods answer on the store's elbow branches {self._branches}, not {(b0, b1)}"
+                + (
+                    "; give the planner an elbow_down or a mixed store for the others"
+                    if self._branches == (1, 1)
+                    else ""
+                )
             )
         status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
         if status:
@@ -601,8 +621,12 @@ class Planner:
         of their tips; the tree methods answer between those cells' representative points."""
         qa = _configuration(q_start, "start configuration")
         qb = _configuration(q_goal, "goal configuration")
-        if self._down is not None and _elbow_down(qa[1], qb[1]):
-            return self._down.query_configurations(q_start, q_goal, method)
+        other = self._other(*_branches_of(qa[1], qb[1], self._branches))
+        if other is not None:
+            return other.query_configurations(q_start, q_goal, method)
+        if _method(method) == "adapted" and self._branches == (1, -1) and qa[1] < 0.0 < qb[1]:  # reversed
+            back = self.query_configurations(qb, qa)
+            return Answer("adapted", self, back._row, None, None, AD.reverse(back._out, self._K), ends=(qa, qb))
         if _method(method) != "adapted":
             arm = self.store.grid.arm
             return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method)
@@ -613,8 +637,8 @@ class Planner:
             x1, y1 = forward(self.store.grid.arm, np.asarray(qb))
             if self._watch_goals:
                 self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
-            sb = self._branch
-            if self._watch_mirror and _elbow_down(sb * qa[1], sb * qb[1]):
+            sa, sg = self._branches
+            if self._watch_mirror and _elbow_down(sa * qa[1], sg * qb[1]):
                 self._check_mirrored_goal(x1, y1)
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
@@ -628,7 +652,7 @@ class Planner:
             for c, name in ((s, "start"), (g, "goal")):
                 if not (0 <= c < grid.n_cells and grid.is_reachable(c)):
                     raise PairNotStoredError(f"{name} cell {c} is not a reachable cell of the {grid.n_cells}-cell grid")
-            qa, qb = grid.config(s, self._branch), grid.config(g, self._branch)
+            qa, qb = grid.config(s, self._branches[0]), grid.config(g, self._branches[1])
             status, row, out = AD.adapt_cells(self._I, self._F, self._A, s, g, *qa, *qb, *self._args)
             if status:
                 self._raise(status, row, cells=(s, g))
@@ -669,8 +693,9 @@ class Planner:
         answer (``how["mirrored"]``) is refined as the mirror image of its elbow-up twin refined.
         Milliseconds, not microseconds.
         """
-        if self._down is not None and isinstance(answer, Answer) and answer._planner is self._down:
-            return self._down.refine(answer, spec, polisher)
+        for other in (self._down, self._mixed):
+            if other is not None and isinstance(answer, Answer) and answer._planner is other:
+                return other.refine(answer, spec, polisher)
         if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
             raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
         t0 = time.perf_counter()
@@ -708,6 +733,12 @@ class Planner:
             best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, answer._ends)
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
         return best
+
+    def _other(self, b0: int, b1: int) -> Planner | None:
+        """The planner of the elbow-down or the mixed store that answers branches (b0, b1), if this one holds it."""
+        if b0 == b1:
+            return self._down if b0 == -1 else None
+        return self._mixed
 
     def _refine_mirrored(self, answer: Answer, spec, polisher, t0: float) -> Answer | None:
         """A mirrored answer refined as the mirror image of its elbow-up twin refined (the polisher's joint box is not
@@ -832,21 +863,30 @@ def _elbow_down(q2a: float, q2b: float) -> bool:
     return q2a <= 0.0 and q2b <= 0.0 and (q2a < 0.0 or q2b < 0.0)
 
 
-def _check_pair_of_stores(up: PlannerStore, down: PlannerStore) -> None:
-    """An elbow-up store and an elbow-down one of the same grid, arm and criterion (``ValueError`` otherwise)."""
-    if up.branch != 1 or down.branch != -1:
+def _branches_of(q2a: float, q2b: float, default: tuple[int, int]) -> tuple[int, int]:
+    """The branches (±1) of two configurations' q2: q2 > 0 is +1, q2 < 0 is −1; a straight end (q2 = 0) is on both
+    and takes the other end's branch where that one is bent, ``default`` where both are straight."""
+    a = 1 if q2a > 0.0 else (-1 if q2a < 0.0 else 0)
+    b = 1 if q2b > 0.0 else (-1 if q2b < 0.0 else 0)
+    if a == 0 and b == 0:
+        return default
+    return (a or b), (b or a)
+
+
+def _check_pair_of_stores(up: PlannerStore, other: PlannerStore, want: tuple[int, int], name: str) -> None:
+    """An elbow-up store and an elbow-down (``want`` (−1, −1)) or mixed ((1, −1)) one of the same grid, arm and
+    criterion (``ValueError`` otherwise)."""
+    kind = "an elbow-down one (BuildSettings.branch = -1)" if want == (-1, -1) else "a mixed one (branch = (1, -1))"
+    if up.branches != (1, 1) or other.branches != want:
+        raise ValueError(f"{name} needs an elbow-up store and {kind}, got branches {up.branches} and {other.branches}")
+    if up.grid.n_cells != other.grid.n_cells or up.grid.arm != other.grid.arm:
         raise ValueError(
-            f"elbow_down needs an elbow-up store and an elbow-down one (BuildSettings.branch = -1), got branches "
-            f"{up.branch:+d} and {down.branch:+d}"
+            f"the {name} store's grid or arm differ from the store's ({other.grid.n_cells} against "
+            f"{up.grid.n_cells} cells; {other.grid.arm!r} against {up.grid.arm!r})"
         )
-    if up.grid.n_cells != down.grid.n_cells or up.grid.arm != down.grid.arm:
-        raise ValueError(
-            f"the elbow-down store's grid or arm differ from the store's ({down.grid.n_cells} against "
-            f"{up.grid.n_cells} cells; {down.grid.arm!r} against {up.grid.arm!r})"
-        )
-    crit = (getattr(up, "criterion", None), getattr(down, "criterion", None))
+    crit = (getattr(up, "criterion", None), getattr(other, "criterion", None))
     if crit[0] != crit[1]:
-        raise ValueError(f"the elbow-down store's criterion {crit[1]!r} differs from the store's {crit[0]!r}")
+        raise ValueError(f"the {name} store's criterion {crit[1]!r} differs from the store's {crit[0]!r}")
 
 
 def _thin_goals(store: PlannerStore, r: int) -> frozenset[int]:

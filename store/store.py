@@ -123,9 +123,11 @@ class Store:
         return float(self.meta["build"]["sample_period"])
 
     @property
-    def branch(self) -> int:
-        """The elbow branch (±1) of the representative configurations its pairs join (``BuildSettings.branch``)."""
-        return int(self.meta["build"].get("branch", 1))
+    def branches(self) -> tuple[int, int]:
+        """The elbow branches (±1) of the start's and the goal's representative configurations its pairs join:
+        (1, 1) elbow-up, (−1, −1) elbow-down, (1, −1) mixed (``BuildSettings.branch``)."""
+        b = self.meta["build"].get("branch", 1)
+        return (int(b[0]), int(b[1])) if isinstance(b, (list, tuple)) else (int(b), int(b))
 
     @property
     def knots(self) -> int:
@@ -189,12 +191,16 @@ class Store:
         return self._cache["packed"]
 
     def planner(
-        self, layout: str = "flat", answer: AnswerSettings | None = None, elbow_down: Store | None = None
+        self,
+        layout: str = "flat",
+        answer: AnswerSettings | None = None,
+        elbow_down: Store | None = None,
+        mixed: Store | None = None,
     ) -> Planner:
         """A :class:`store.Planner` over this store (``layout``: "flat" or "trie"; ``answer``: how adapted
-        answers are seeded and timed, :class:`store.AnswerSettings`; ``elbow_down``: an elbow-down store beside
-        this elbow-up one; see there)."""
-        return Planner(self, layout, AnswerSettings() if answer is None else answer, elbow_down)
+        answers are seeded and timed, :class:`store.AnswerSettings`; ``elbow_down``, ``mixed``: an elbow-down and a
+        mixed store beside this elbow-up one; see there)."""
+        return Planner(self, layout, AnswerSettings() if answer is None else answer, elbow_down, mixed)
 
     def paths(self) -> list[CellPath]:
         """Every stored pair's cell path, in table order, read back from the tries."""
@@ -229,7 +235,7 @@ class Store:
             "reachable_cells": int(len(self.grid.cells)),
             "arm": self.grid.arm.to_dict(),
             "criterion": self.criterion,
-            "branch": self.branch,
+            "branch": self.meta["build"].get("branch", 1),
             "seed": self.meta.get("seed"),
             "ga_settings": self.meta.get("ga_settings"),
             "build": self.meta.get("build"),

@@ -22,7 +22,11 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
 * every query again with both ends on the elbow-down branch (q2 ≤ 0), and with one end on each: dense
   feasibility, exact ends, and whether the answer is the mirror image of an elbow-up one
   (``AnswerSettings.mirror``); on the first ``elbow_down_pairs`` queries the gap of the elbow-down answer to
-  :func:`baselines.reference` between the same elbow-down configurations.
+  :func:`baselines.reference` between the same elbow-down configurations, split by whether the elbow-up
+  store's answer is a mirror image;
+* for the criteria of ``elbow_down_store``, the same elbow-down queries answered by a planner with an elbow-down
+  store beside the elbow-up one (``Planner(store, elbow_down=...)``, the store built with
+  ``BuildSettings(branch=-1)``): dense feasibility, exact ends, latency and the gap to the same references.
 
 Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` and
 ``answers_summary.csv``; :func:`run` returns the summary.
@@ -30,6 +34,7 @@ Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` an
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import pathlib
 import time
@@ -57,7 +62,8 @@ DEFAULT = {
     "criteria": ("time", "energy"),
     "queries": 1000,
     "reference_pairs": {"time": 30, "energy": 15},
-    "elbow_down_pairs": {"time": 10},
+    "elbow_down_pairs": {"time": 30},
+    "elbow_down_store": ("time",),
 }
 QUICK = {
     "cells": (16,),
@@ -65,6 +71,7 @@ QUICK = {
     "queries": 40,
     "reference_pairs": {"time": 2, "energy": 0},
     "elbow_down_pairs": {"time": 1},
+    "elbow_down_store": ("time",),
     "generations": 20,
 }
 #: the store seed of the benchmark's stores
@@ -113,6 +120,12 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
     st = cached_store(n, criterion, gs, STORE_SEED, arm=arm, workers=workers, settings=build_settings_for("default"),
                       directory=cache)  # fmt: skip
     planner = st.planner()
+    both = None  # the planner with an elbow-down store beside the elbow-up one
+    if criterion in cfg.get("elbow_down_store", ()):
+        down = cached_store(n, criterion, gs, STORE_SEED, arm=arm, workers=workers,
+                            settings=dataclasses.replace(build_settings_for("default"), branch=-1),
+                            directory=cache)  # fmt: skip
+        both = st.planner(elbow_down=down)
     own = st.planner(answer=AnswerSettings(neighbours=0))
     uniform = st.planner(answer=AnswerSettings(neighbours=0, segments=0))
     pts = random_points(arm, 2 * cfg["queries"], seed + n + (0 if criterion == "time" else 1))
@@ -132,8 +145,11 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "seed_is_own_pair": ans.how["seed"] == ans.pair, "candidates": ans.how["candidates"],
             "stored_T": ans.stored["T"],
         })  # fmt: skip
-        for name, (b0, b1) in (("down", (-1, -1)), ("mixed", (1, -1))):
-            other = planner.query(tuple(a), tuple(b), branch=(b0, b1))
+        variants = [("down", planner, (-1, -1)), ("mixed", planner, (1, -1))]
+        if both is not None:
+            variants.append(("down_store", both, (-1, -1)))
+        for name, pl, (b0, b1) in variants:
+            other = pl.query(tuple(a), tuple(b), branch=(b0, b1))
             fo = dense_figures_fast(other.trajectory, arm)
             ea, eb = inverse(arm, a, b0), inverse(arm, b, b1)
             q_rows[-1].update({
@@ -152,6 +168,9 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         "adapted (numpy points)": (planner.query, arrays),
         "adapted, own pair only (tuples)": (own.query, tuples),
         "adapted, own pair, uniform timing (tuples)": (uniform.query, tuples),
+        **({} if both is None else {
+            "adapted, both ends elbow-down, elbow-down store (tuples)": (lambda a, b: both.query(a, b, branch=-1),
+                                                                         tuples)}),
         "smoothed (tuples)": (lambda a, b: planner.query(a, b, "smoothed"), tuples),
         "paper (tuples)": (lambda a, b: planner.query(a, b, "paper"), tuples),
         "sample one instant": (lambda ans, t: ans.sample(t), instants),
@@ -195,11 +214,15 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
     kd = cfg.get("elbow_down_pairs", {}).get(criterion, 0)
     jobs = [(arm, criterion, starts[i], goals[i], -1) for i in range(min(kd, len(starts)))]
     for i, ref in enumerate(map_jobs(_reference_job, jobs, workers)):
-        value = q_rows[i]["down_T" if criterion == "time" else "down_E_a_dense"]
-        value = value if q_rows[i]["down_feasible"] else float("nan")
-        g_rows.append({"n_cells": n, "criterion": criterion, "query": i, "branch": "down", **ref, "adapted": value,
-                       "mirrored": q_rows[i]["down_mirrored"],
-                       "gap_elbow_down": value / ref["ref_objective"] - 1.0})  # fmt: skip
+        row = {"n_cells": n, "criterion": criterion, "query": i, "branch": "down", **ref,
+               "mirrored": q_rows[i]["down_mirrored"]}  # fmt: skip
+        for name, col in (("down", "adapted"), ("down_store", "adapted_elbow_down_store")):
+            if f"{name}_feasible" not in q_rows[i]:
+                continue
+            value = q_rows[i][f"{name}_T" if criterion == "time" else f"{name}_E_a_dense"]
+            row[col] = value if q_rows[i][f"{name}_feasible"] else float("nan")
+            row[f"gap_{'elbow_down' if name == 'down' else 'elbow_down_store'}"] = row[col] / ref["ref_objective"] - 1.0
+        g_rows.append(row)
     return q_rows, l_rows, g_rows
 
 
@@ -212,15 +235,17 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
         rows.append({**base, "figure": "max end error [rad]", "value": q["end_error_rad"].max(), "count": len(q)})
         rows.append({**base, "figure": "hermite curve share", "value": (q["curve"] == "hermite").mean(),
                      "count": len(q)})  # fmt: skip
-        for name, label in (("down", "both ends elbow-down"), ("mixed", "start elbow-up, goal elbow-down")):
-            if f"{name}_feasible" not in q:
+        for name, label in (("down", "both ends elbow-down"), ("mixed", "start elbow-up, goal elbow-down"),
+                            ("down_store", "both ends elbow-down, elbow-down store")):  # fmt: skip
+            if f"{name}_feasible" not in q or q[f"{name}_feasible"].isna().all():
                 continue
             rows.append({**base, "figure": f"{label}: dense-feasible share", "value": q[f"{name}_feasible"].mean(),
                          "count": len(q)})  # fmt: skip
             rows.append({**base, "figure": f"{label}: max end error [rad]", "value": q[f"{name}_end_error_rad"].max(),
                          "count": len(q)})  # fmt: skip
-            rows.append({**base, "figure": f"{label}: mirrored share", "value": q[f"{name}_mirrored"].mean(),
-                         "count": len(q)})  # fmt: skip
+            if name != "down_store":
+                rows.append({**base, "figure": f"{label}: mirrored share", "value": q[f"{name}_mirrored"].mean(),
+                             "count": len(q)})  # fmt: skip
         lat = latency[(latency["n_cells"] == n) & (latency["criterion"] == crit)].set_index("what")
         ref_med = lat.loc["smoothed (tuples)", "median_us"]
         for what, r in lat.iterrows():
@@ -229,20 +254,27 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
             )
             rows.append({**base, "figure": f"latency p99 [µs]: {what}", "value": r["p99_us"], "count": r["calls"]})
         for what in ("adapted (tuples)", "adapted (numpy points)", "adapted, own pair only (tuples)",
-                     "adapted, own pair, uniform timing (tuples)"):  # fmt: skip
+                     "adapted, own pair, uniform timing (tuples)",
+                     "adapted, both ends elbow-down, elbow-down store (tuples)"):  # fmt: skip
+            if what not in lat.index:
+                continue
             rows.append({**base, "figure": f"latency median ratio to smoothed: {what}",
                          "value": lat.loc[what, "median_us"] / ref_med, "count": lat.loc[what, "calls"]})  # fmt: skip
         g = gaps[(gaps["n_cells"] == n) & (gaps["criterion"] == crit)] if len(gaps) else gaps
         if len(g):
             down = g[(g["branch"] == "down") & g["ref_success"].astype(bool)]
             g = g[g["branch"] == "up"]
-            for sel, label in ((np.ones(len(down), bool), "all"), (down["mirrored"].to_numpy(bool), "mirrored"),
-                               (~down["mirrored"].to_numpy(bool), "not mirrored")):  # fmt: skip
-                r = 1.0 + down["gap_elbow_down"].to_numpy()[sel]
-                r = r[np.isfinite(r)]
-                if len(r):
-                    rows.append({**base, "figure": f"elbow-down adapted / reference ({label}): median",
-                                 "value": float(np.median(r)), "count": len(r)})  # fmt: skip
+            for col, what in (("gap_elbow_down", "elbow-down adapted"),
+                              ("gap_elbow_down_store", "elbow-down adapted, elbow-down store")):  # fmt: skip
+                if col not in down or down[col].isna().all():
+                    continue
+                for sel, label in ((np.ones(len(down), bool), "all"), (down["mirrored"].to_numpy(bool), "mirrored"),
+                                   (~down["mirrored"].to_numpy(bool), "not mirrored")):  # fmt: skip
+                    r = 1.0 + down[col].to_numpy()[sel]
+                    r = r[np.isfinite(r)]
+                    if len(r):
+                        rows.append({**base, "figure": f"{what} / reference ({label}): median",
+                                     "value": float(np.median(r)), "count": len(r)})  # fmt: skip
         ok = g[g["ref_success"].astype(bool)] if len(g) else g
         for col, label in (
             ("gap_adapted", "adapted"),

@@ -32,10 +32,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="the paper's plain method: its GA (paper torque term, no polish), answers stored with the GA's own timing, one uniform time-scaling factor per tree answer",
     )
     p.add_argument(
-        "--elbow-down",
-        action="store_true",
-        help="an elbow-down store: its pairs join the cells' elbow-down configurations (q2 <= 0); "
-        "r2opt query --elbow-down reads it beside an elbow-up store",
+        "--branch",
+        default="1",
+        help="the elbow branches of the pairs' ends: 1 (q2 >= 0, default), -1 (an elbow-down store) or 1,-1 (a mixed "
+        "store: elbow-up start, elbow-down goal); r2opt query --elbow-down / --mixed reads them beside an elbow-up one",
     )
     p.add_argument("--generations", type=int, default=None, help="override the GA's generation count")
     p.add_argument("--population", type=int, default=None, help="override the GA's population")
@@ -72,8 +72,15 @@ def register(sub: argparse._SubParsersAction) -> None:
         dest="down",
         default=None,
         metavar="FILE",
-        help="an elbow-down store (r2opt build --elbow-down) beside the elbow-up FILE: it answers the queries "
-        "with both ends elbow-down",
+        help="an elbow-down store (r2opt build --branch -1) beside the elbow-up store: it answers the queries with "
+        "both ends elbow-down",
+    )
+    q.add_argument(
+        "--mixed",
+        default=None,
+        metavar="FILE",
+        help="a mixed store (r2opt build --branch=1,-1) beside the elbow-up store: it answers the queries with one "
+        "end on each branch",
     )
     q.set_defaults(func=run_query)
 
@@ -105,6 +112,11 @@ def _writable(path: str, what: str) -> None:
         raise ValueError(f"{what} {path}: not writable")
 
 
+#: how a build and a query name a store's branches
+_KIND = {(1, 1): "", (-1, -1): "an elbow-down store, ", (1, -1): "a mixed store, "}
+_OF = {(1, 1): "", (-1, -1): " of the elbow-down store", (1, -1): " of the mixed store"}
+
+
 def _branch(text: str):
     try:
         b = tuple(int(v) for v in text.split(","))
@@ -129,8 +141,9 @@ def run_build(args: argparse.Namespace) -> int:
         kw["sample_period"] = args.sample_period
     if args.batch_size is not None:
         kw["batch_size"] = args.batch_size
-    if args.elbow_down:
-        kw["branch"] = -1
+    b = _branch(args.branch)
+    if b != 1:
+        kw["branch"] = b
     settings = BuildSettings.plain(**kw) if args.plain else BuildSettings(**kw)  # --plain: the paper's method
     goals = None
     if args.goals:
@@ -147,7 +160,7 @@ def run_build(args: argparse.Namespace) -> int:
     path = st.save(args.out)
     info = st.info()
     print(
-        f"wrote {path}: {'an elbow-down store, ' if st.branch < 0 else ''}{info['pairs']} pairs, {info['nodes']['nodes']} nodes "
+        f"wrote {path}: {_KIND[st.branches]}{info['pairs']} pairs, {info['nodes']['nodes']} nodes "
         f"({info['node_reduction']:.2f}x fewer than unpruned), GA feasible {info['ga_feasible_rate']:.1%}, "
         f"smoothed feasible {info['smooth_feasible_rate']:.1%}"
     )
@@ -168,13 +181,18 @@ def run_query(args: argparse.Namespace) -> int:
         raise ValueError("--refine polishes an adapted answer: it needs --method adapted")
     branch = None if args.branch is None else _branch(args.branch)
     if args.method != "adapted" and branch is not None:
-        allowed = {st.branch} | ({-1} if args.down is not None else set())
-        if not (isinstance(branch, int) and branch in allowed):
+        pair = branch if isinstance(branch, tuple) else (branch, branch)
+        allowed = {st.branches} | ({(-1, -1)} if args.down else set()) | ({(1, -1)} if args.mixed else set())
+        if pair not in allowed:
             raise ValueError(
                 f"--branch {args.branch}: the tree methods run between the cells' representative points on the "
-                f"store's elbow branch ({st.branch}; -1 also with --elbow-down FILE)"
+                f"branches of a store: {', '.join(str(p) for p in sorted(allowed))} here (-1 with --elbow-down FILE, "
+                "1,-1 with --mixed FILE)"
             )
-    planner = st.planner(elbow_down=None if args.down is None else _load(args.down))
+    planner = st.planner(
+        elbow_down=None if args.down is None else _load(args.down),
+        mixed=None if args.mixed is None else _load(args.mixed),
+    )
     ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method, branch=branch)
     if args.refine:
         ans = planner.refine(ans)
@@ -212,7 +230,8 @@ def run_query(args: argparse.Namespace) -> int:
         seed = "a polished string" if how["seed"] is None else f"stored pair {how['seed'][0]}->{how['seed'][1]}"
         print(
             f"# {ans.method} answer, cells {summary['start_cell']}->{summary['goal_cell']}, {figures}; from {seed}"
-            f"{' of the elbow-down store' if how['store_branch'] < 0 else ''}{' (mirrored)' if how['mirrored'] else ''}"
+            f"{_OF[how['store_branches']]}{' (mirrored)' if how['mirrored'] else ''}"
+            f"{' (reversed)' if how['reversed'] else ''}"
             f", {how['timing']} timing, {how['candidates']} candidates"
         )
     else:

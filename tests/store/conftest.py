@@ -35,3 +35,11 @@ def store16_down(ga_settings):
     from store import build_store
 
     return build_store(16, "time", ga_settings, seed=3, workers=0, settings=build_settings(branch=-1))
+
+
+@pytest.fixture(scope="session")
+def store16_mixed(ga_settings):
+    """The mixed twin of ``store16``: elbow-up starts, elbow-down goals (``BuildSettings.branch`` = (1, −1))."""
+    from store import build_store
+
+    return build_store(16, "time", ga_settings, seed=3, workers=0, settings=build_settings(branch=(1, -1)))

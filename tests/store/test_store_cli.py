@@ -156,10 +156,10 @@ def test_build_and_query_an_elbow_down_store(store_file, store16_down, tmp_path,
 
     out = str(tmp_path / "down4.npz")
     assert run(["build", "--cells", "4", "--criterion", "time", "--out", out, "--workers", "0", "--quiet",
-                "--generations", "5", "--population", "12", "--elbow-down"]) == 0  # fmt: skip
+                "--generations", "5", "--population", "12", "--branch=-1"]) == 0  # fmt: skip
     assert "an elbow-down store" in capsys.readouterr().out
     down = Store.load(out)
-    assert down.branch == -1 and down.grid.n_cells == 4
+    assert down.branches == (-1, -1) and down.grid.n_cells == 4
     assert run(["info", out]) == 0 and json.loads(capsys.readouterr().out)["branch"] == -1
     # an elbow-up store is refused as --elbow-down; a 16-cell elbow-down store beside the 16-cell elbow-up one
     with pytest.raises(ValueError, match="elbow-down one"):
@@ -171,7 +171,7 @@ def test_build_and_query_an_elbow_down_store(store_file, store16_down, tmp_path,
                 "--branch=-1", f"--elbow-down={down16}"]) == 0  # fmt: skip
     s = json.loads(capsys.readouterr().out)
     api = Planner(Store.load(store_file), elbow_down=d16).query(A, B, branch=-1)
-    assert s["summary"]["T"] == api.duration and s["summary"]["how"]["store_branch"] == -1
+    assert s["summary"]["T"] == api.duration and s["summary"]["how"]["store_branches"] == [-1, -1]
     q_end = np.array([s["samples"]["q1"][-1], s["samples"]["q2"][-1]])
     assert np.allclose(q_end, inverse(Arm(), np.array(B), -1), atol=1e-9)
     assert run(["query", store_file, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--branch=-1",
@@ -181,6 +181,33 @@ def test_build_and_query_an_elbow_down_store(store_file, store16_down, tmp_path,
                 "smoothed", f"--elbow-down={down16}"]) == 0  # fmt: skip
     assert "tree answer" in capsys.readouterr().out.strip().splitlines()[-1]
     assert run(["query", down16, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--method", "paper"]) == 0
+
+
+def test_build_and_query_a_mixed_store(store_file, store16_mixed, tmp_path, capsys):
+    """``r2opt build --branch=1,-1`` writes a mixed store; ``r2opt query --mixed FILE`` answers one end on each
+    branch from it, an elbow-down start by the reversed answer, as the Python API does."""
+    out = str(tmp_path / "mixed4.npz")
+    assert run(["build", "--cells", "4", "--criterion", "time", "--out", out, "--workers", "0", "--quiet",
+                "--generations", "5", "--population", "12", "--branch=1,-1"]) == 0  # fmt: skip
+    assert "a mixed store" in capsys.readouterr().out
+    assert Store.load(out).branches == (1, -1)
+    with pytest.raises(ValueError, match="reversed in time"):
+        run(["build", "--cells", "4", "--criterion", "time", "--out", out, "--branch=-1,1"])
+    mixed = str(store16_mixed.save(tmp_path / "mixed16.npz"))
+    A, B = (-1.0, -0.2), (1.4, 1.4)
+    api = Planner(Store.load(store_file), mixed=store16_mixed)
+    for branch in ("1,-1", "-1,1"):
+        assert run(["query", store_file, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--format", "json",
+                    f"--branch={branch}", f"--mixed={mixed}"]) == 0  # fmt: skip
+        s = json.loads(capsys.readouterr().out)["summary"]
+        ans = api.query(A, B, branch=tuple(int(v) for v in branch.split(",")))
+        assert s["T"] == ans.duration and s["how"]["reversed"] == (branch == "-1,1") and s["feasible"]
+    assert run(["query", store_file, f"--from={A[0]},{A[1]}", f"--to={B[0]},{B[1]}", "--branch=-1,1",
+                f"--mixed={mixed}"]) == 0  # fmt: skip
+    assert "of the mixed store (reversed)" in capsys.readouterr().out.strip().splitlines()[-1]
+    with pytest.raises(ValueError, match="--branch"):
+        run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--branch=-1,1", "--method", "paper",
+             f"--mixed={mixed}"])  # fmt: skip
 
 
 def test_query_refuses_a_sampling_step_that_would_print_millions_of_rows(store_file):

@@ -40,23 +40,23 @@ def test_an_elbow_down_store_joins_the_cells_elbow_down_configurations(store16_d
     branch, and the branch survives the file."""
     st = store16_down
     grid = st.grid
-    assert st.branch == -1 and st.info()["branch"] == -1
-    assert Store.load(st.save(tmp_path / "down.npz")).branch == -1
+    assert st.branches == (-1, -1) and st.info()["branch"] == -1
+    assert Store.load(st.save(tmp_path / "down.npz")).branches == (-1, -1)
     pl = st.planner()
     moving = [(s, g) for s, g in zip(st.table["start"].tolist(), st.table["goal"].tolist()) if s != g]
     for s, g in moving[::7]:
         ans = pl.query_cells(s, g, "adapted")
         assert np.max(np.abs(ans.q[0] - grid.config(s, -1))) <= END_TOL
         assert np.max(np.abs(ans.q[-1] - grid.config(g, -1))) <= END_TOL
-        assert not ans.how["mirrored"] and ans.how["store_branch"] == -1
+        assert not ans.how["mirrored"] and ans.how["store_branches"] == (-1, -1)
         tree = pl.query_cells(s, g, "smoothed")
         assert np.allclose(tree.q[0], grid.config(s, -1), atol=1e-9)
-        assert tree.how["store_branch"] == -1
+        assert tree.how["store_branches"] == (-1, -1)
     # the tree answers between points run on the store's branch by default, and refuse the other one
     A, B = np.array([0.6, 1.1]), np.array([-1.2, 0.4])
     tree = pl.query(A, B, "smoothed")
     assert np.allclose(tree.q[[0, -1]], [grid.config(c, -1) for c in tree.pair], atol=1e-9)
-    with pytest.raises(ValueError, match="elbow branch -1"):
+    with pytest.raises(ValueError, match=r"elbow branches \(-1, -1\)"):
         pl.query(A, B, "paper", branch=1)
 
 
@@ -76,9 +76,11 @@ def test_a_planner_with_an_elbow_down_store_answers_elbow_down_queries_from_it(s
         assert np.array_equal(ans._out, down.query(A, B)._out)
         assert np.max(np.abs(ans.q[0] - qa)) <= END_TOL and np.max(np.abs(ans.q[-1] - qb)) <= END_TOL
         assert dense_figures_fast(ans.trajectory, arm).feasible
-        assert ans.how["store_branch"] == -1 and not ans.how["mirrored"]
+        assert ans.how["store_branches"] == (-1, -1) and not ans.how["mirrored"]
         by_q = both.query_configurations(qa, qb)  # its tips by forward kinematics: equal to rounding
-        assert by_q.how["store_branch"] == -1 and by_q.duration == pytest.approx(ans.duration, rel=1e-9, abs=1e-12)
+        assert by_q.how["store_branches"] == (-1, -1) and by_q.duration == pytest.approx(
+            ans.duration, rel=1e-9, abs=1e-12
+        )
         for branch in (1, (1, -1), (-1, 1)):
             assert np.array_equal(both.query(A, B, branch=branch)._out, up.query(A, B, branch=branch)._out)
         old = up.query(A, B, branch=-1)

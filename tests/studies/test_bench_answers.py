@@ -42,11 +42,16 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
         assert fig[f"{label}: dense-feasible share"] == 1.0 and fig[f"{label}: max end error [rad]"] <= 1e-9
     assert 0.0 < fig["both ends elbow-down: mirrored share"] < 1.0  # mirrored where q1's range allows, not always
     assert fig["start elbow-up, goal elbow-down: mirrored share"] == 0.0  # only two elbow-down ends are mirrored
-    assert queries[["down_feasible", "mixed_feasible"]].all().all()
+    assert queries[["down_feasible", "mixed_feasible", "down_store_feasible"]].all().all()
+    # the elbow-down store's answers: exact, feasible, never mirror images, timed like the others
+    label = "both ends elbow-down, elbow-down store"
+    assert fig[f"{label}: dense-feasible share"] == 1.0 and fig[f"{label}: max end error [rad]"] <= 1e-9
+    assert not queries["down_store_mirrored"].any()
+    assert lat.loc[f"adapted, {label} (tuples)", "median_us"] > 0
     gaps = pd.read_csv(tmp_path / "answers_gaps.csv")
     down = gaps[gaps["branch"] == "down"]
     assert len(down) == B.QUICK["elbow_down_pairs"]["time"]
-    assert (down[down["ref_success"]]["gap_elbow_down"] >= -1e-3).all()
+    assert (down[down["ref_success"]][["gap_elbow_down", "gap_elbow_down_store"]] >= -1e-3).all().all()
     assert "elbow-down adapted / reference (all): median" in set(summary["figure"]) or not down["ref_success"].any()
     gaps = gaps[gaps["branch"] == "up"]
     assert len(gaps) == B.QUICK["reference_pairs"]["time"]
