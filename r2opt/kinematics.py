@@ -37,15 +37,22 @@ __all__ = [
 _REACH_TOL = 1e-12
 
 
+#: angles within this of −π are put on π by :func:`wrap_angle` (and the planner's compiled twin): the seam of
+#: ]−π, π], where two evaluations of one configuration that differ by an ulp (numpy's and the C library's atan2
+#: round differently) would otherwise land 2π apart
+SEAM = 1e-12
+
+
 def wrap_angle(a: np.ndarray | float) -> np.ndarray:
     """Map angles into ]−π, π]: ``a − 2π ceil((a − π) / 2π)``.
 
-    The subtraction can round one ulp outside the interval (to π + ulp or to −π); those values are
-    put back on π, the interval's closed end.
+    The subtraction can round one ulp outside the interval (to π + ulp or to −π); those values, and any within
+    :data:`SEAM` of −π, are put on π, the interval's closed end, so that a configuration on the seam has one
+    representation whatever rounding computed it.
     """
     a = np.asarray(a, dtype=float)
     r = a - 2.0 * np.pi * np.ceil((a - np.pi) / (2.0 * np.pi))
-    return np.where(r <= -np.pi, np.pi, np.minimum(r, np.pi))
+    return np.where(r <= -np.pi + SEAM, np.pi, np.minimum(r, np.pi))
 
 
 def elbow(arm: Arm, q: Any) -> Any:
@@ -100,7 +107,7 @@ def check_point(arm: Arm, p: np.ndarray, what: str = "point") -> np.ndarray:
     if not ok.all():
         x, y = flat[(~ok).argmax()]
         raise ValueError(
-            f"{what} ({x:.6g}, {y:.6g}) is out of reach: |p| = {np.hypot(x, y):.6g} m, "
+            f"{what} ({float(x)!r}, {float(y)!r}) is out of reach: |p| = {float(np.hypot(x, y))!r} m, "
             f"the arm reaches {arm.inner_reach:.6g} ≤ |p| ≤ {arm.reach:.6g} m"
         )
     return p
@@ -111,6 +118,8 @@ def as_pair(p: Any, what: str = "point", names: str = "two numbers (x, y)") -> t
     ``names``."""
     if type(p) is tuple and len(p) == 2 and type(p[0]) is float and type(p[1]) is float:
         return p  # the common case of a real-time query, without a numpy round trip
+    if isinstance(p, (tuple, list)) and any(isinstance(v, (bool, np.bool_)) for v in p):
+        raise ValueError(f"{what} must be {names}, got booleans: {p!r}")
     try:
         a = np.asarray(p, dtype=float)
     except (TypeError, ValueError):
@@ -139,7 +148,7 @@ def inverse(arm: Arm, p: np.ndarray, branch: int = 1) -> np.ndarray:
     -------
     q : array (..., 2) with both angles in ]−π, π].
     """
-    if branch not in (1, -1):
+    if isinstance(branch, (bool, np.bool_)) or branch not in (1, -1):
         raise ValueError(f"branch must be +1 (q2 >= 0) or -1 (q2 <= 0), got {branch!r}")
     p = check_point(arm, p)
     x, y = p[..., 0], p[..., 1]

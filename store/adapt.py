@@ -95,6 +95,7 @@ from r2opt import inverse, reachable
 from r2opt.dense_fast import torque_bound, torques
 from r2opt.kernel_ops import eval_piece
 from r2opt.kernel_params import ARM_PARAMS, PRM_L1, PRM_L2, PRM_TAU1_MAX, PRM_TAU2_MAX
+from r2opt.kinematics import SEAM
 from r2opt.spline import clamped_coefficients
 
 from .grid import Grid
@@ -141,10 +142,12 @@ NEIGHBOURS = 1
 _SCREEN = 2
 #: grid segments per knot interval of the path screen (:func:`store.path_timing.path_duration`)
 _SCREEN_SEGMENTS = 2
-#: the path screen's rank of a candidate without a coarse timing: after every timed one
-_UNTIMED = np.finfo(np.float64).max
 #: gravity alone breaks a torque limit somewhere on the adapted path: no timing makes it feasible
 ERR_GRAVITY = 7
+#: the shortest moving answer [s]: a faster one is slowed down to it (uniformly, which keeps the limits). Below it
+#: a move is a few µrad at most and the motion's coefficients lose their digits to rounding (a 1e-15 rad move timed
+#: to 5e-8 s broke the limits on the dense check by 9 %)
+MIN_DURATION = 1e-3
 
 #: fields at the head of an answer array: the time scale k (T over the seed string's duration at its stored Δt),
 #: the seed pair's start and goal cells, T, the nominal Δt, the curve, the motion's pieces and polynomial order,
@@ -204,8 +207,9 @@ def knot_count(A: np.ndarray) -> int:
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def _wrap(a):
+    """:func:`r2opt.wrap_angle` of one angle: into ]−π, π], within :data:`r2opt.kinematics.SEAM` of −π put on π."""
     r = a - _TWO_PI * math.ceil((a - np.pi) / _TWO_PI)
-    if r <= -np.pi:
+    if r <= -np.pi + SEAM:
         return np.pi
     return min(r, np.pi)
 
@@ -556,6 +560,8 @@ def _finish(out, A, dt, speed, points, margin, segments):
                     break
                 u2 = _smallest_u(br, co, A, _CERT_POINTS, pm, _CERT_DT)
             if u2 >= 1.0:
+                if br[br.shape[0] - 1] < MIN_DURATION:
+                    _slow_down(br, co, MIN_DURATION / br[br.shape[0] - 1])
                 # the knots' times: the grid points where the pieces of the path start
                 g = 0
                 for j in range(K - 1):
@@ -568,6 +574,7 @@ def _finish(out, A, dt, speed, points, margin, segments):
                 out[3] = t[K - 1]
                 out[8] = 1.0
                 return OK
+    k = max(k, MIN_DURATION / t[K - 1])
     _slow_down(t, c, k)
     _write_motion(out, K, t, c)
     out[0] = k
@@ -763,9 +770,11 @@ def _adapt(I, F, A, s, g, qa1, qa2, qb1, qb2, speed, points, margin, segments, r
                 if best_r[r] < 0 or best_v[r] == np.inf:
                     break
                 _candidate_curve(A, F, best_r[r], best_s[r], best_g[r], qa1, qa2, qb1, qb2, speed, t, c, Q, w)
-                # a candidate without a coarse timing ranks after those with one, in the uniform screen's order (of
-                # equal values the first inserted stays ahead): its uniform timing still answers
-                v = min(path_duration(t, c, A, _SCREEN_SEGMENTS, 2.0 * pm), _UNTIMED)
+                # a candidate without a coarse timing ranks by its uniform duration, which still answers (a move so
+                # small that the time law's segments do not register)
+                v = path_duration(t, c, A, _SCREEN_SEGMENTS, 2.0 * pm)
+                if v == np.inf:
+                    v = best_v[r]
                 _insert(v, best_s[r], best_g[r], best_r[r], top_v, top_s, top_g, top_r)
             if top_r[0] >= 0:
                 best_s, best_g, best_r = top_s, top_g, top_r
@@ -950,7 +959,7 @@ def adapt_configurations(
     I, F, A, qa1, qa2, qb1, qb2, speed, points, margin, segments=0, reach=0, timed=1, shortlist=0, mirror=0
 ):
     """(status, row or info, answer array) between two configurations (checked by the caller: finite, in
-    ]−π, π]); their cells are those of their tips. With ``mirror``, two ends on the other branch than the store's
+    [−π, π]); their cells are those of their tips. With ``mirror``, two ends on the other branch than the store's
     (for an elbow-up store q2 ≤ 0, one below 0) are answered as the mirror image of the answer between the mirrored
     configurations where it applies (module docstring)."""
     side = I[9]

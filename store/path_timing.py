@@ -227,6 +227,8 @@ def _time_law(x, c, prm, sub, margin):
         if vs <= 0.0:
             return -1, s, piece, X, X
         t[k + 1] = t[k] + 2.0 * (s[k + 1] - s[k]) / vs
+        if not t[k + 1] > t[k]:  # a segment too short for its time to register (a tiny move, or not finite)
+            return -1, s, piece, X, X
     return 0, s, piece, xs, t
 
 

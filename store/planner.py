@@ -115,6 +115,10 @@ class AnswerSettings:
     mirror: bool = True
 
     def __post_init__(self) -> None:
+        for name in ("points", "segments", "neighbours", "timed", "shortlist"):  # numpy's integers as Python's
+            v = getattr(self, name)
+            if isinstance(v, np.integer):
+                object.__setattr__(self, name, int(v))
         if isinstance(self.points, bool) or not (isinstance(self.points, int) and 1 <= self.points <= 10_000):
             raise ValueError(f"AnswerSettings.points must be an integer in [1, 10000], got {self.points!r}")
         if not (isinstance(self.margin, (int, float)) and 0.0 <= self.margin < 0.5):
@@ -360,8 +364,8 @@ class Answer:
         """The motion at control instants, compiled: rows of :data:`r2opt.sampling.SAMPLE_FIELDS`.
 
         ``t`` a number: one tuple (t, q1, q2, q̇1, q̇2, q̈1, q̈2, τ1, τ2), τ the feed-forward torque of
-        eq. (9). ``t`` an array (N,): an array (N, 9). Instants outside [0, T] are clipped to it (the
-        arm at rest at its ends).
+        eq. (9). ``t`` an array (N,): an array (N, 9). An instant outside [0, T] gets the state of the nearer end
+        (the arm at rest there); its row's t is the instant asked.
         """
         x, c = self._poly()
         prm = self._planner._A
@@ -480,8 +484,8 @@ def _configuration(q, what: str) -> tuple[float, float]:
     q1, q2 = as_pair(q, what, "two angles (q1, q2)")
     if not (np.isfinite(q1) and np.isfinite(q2)):
         raise ValueError(f"{what} ({q1}, {q2}) is not finite (NaN or inf)")
-    if not (-np.pi < q1 <= np.pi and -np.pi < q2 <= np.pi):
-        raise ValueError(f"{what} ({q1:.6g}, {q2:.6g}) lies outside the joint range ]-pi, pi]")
+    if not (-np.pi <= q1 <= np.pi and -np.pi <= q2 <= np.pi):  # −π too: an answer's own state may sit there
+        raise ValueError(f"{what} ({q1:.6g}, {q2:.6g}) lies outside the joint range [-pi, pi]")
     return q1, q2
 
 
@@ -616,7 +620,7 @@ class Planner:
         return Answer(method, self, row, (start, goal), None, out)
 
     def query_configurations(self, q_start, q_goal, method: str = "adapted") -> Answer:
-        """Answer a query between two joint configurations (q1, q2) [rad], each in ]−π, π], on either
+        """Answer a query between two joint configurations (q1, q2) [rad], each in [−π, π] (−π: the end of the joint's travel an answer may reach), on either
         elbow branch: the answer starts and ends at them exactly, so answers chain. Their cells are those
         of their tips; the tree methods answer between those cells' representative points."""
         qa = _configuration(q_start, "start configuration")
@@ -720,11 +724,11 @@ class Planner:
         x0 = np.clip(x0, lo, hi)
         res = polisher.polish(x0, qa, qb)
         status, out = AD.time_string(self._A, np.ascontiguousarray(res.x), *qa, *qb, *self._timing)
-        before = self._objective(answer.trajectory, crit)
+        before = self._objective(answer, crit)
         best, after, improved = answer, before, False
         if status == W.OK:
             cand = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, ends=answer._ends)
-            obj = self._objective(cand.trajectory, crit)
+            obj = self._objective(cand, crit)
             if obj[0] and (not before[0] or obj[1] < before[1]):
                 best, after, improved = cand, obj, True
         if not improved:
@@ -793,9 +797,11 @@ class Planner:
             x1, y1, -x1, y1, gm, self.answer.neighbours,
         )  # fmt: skip
 
-    def _objective(self, traj: Trajectory, criterion: str) -> tuple[bool, float]:
-        f = dense_figures_fast(traj, self.store.grid.arm)
-        return f.feasible, (f.T if criterion == "time" else f.E_a)
+    def _objective(self, answer: Answer, criterion: str) -> tuple[bool, float]:
+        """(dense-feasible, T or dense E_a) of an adapted answer: T its own duration (its trajectory lasts 1e-9 s
+        where the answer is the arm held for zero time)."""
+        f = dense_figures_fast(answer.trajectory, self.store.grid.arm)
+        return f.feasible, (answer.duration if criterion == "time" else f.E_a)
 
     def walk(self, s: int, g: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(cells, counts, branches ±1, turns) visited from cell s to cell g, walking the trees."""

@@ -385,7 +385,12 @@ class Store:
             knots = int(build["knots"])
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{name}: incomplete store header ({exc})") from None
-        _validate(grid, table, arrays, name, knots)
+        if header.get("criterion") not in ("time", "energy"):
+            raise ValueError(f"{name}: inconsistent store contents (criterion {header.get('criterion')!r})")
+        if build.get("branch", 1) not in (1, -1, [1, -1]):
+            raise ValueError(f"{name}: inconsistent store contents (elbow branch {build.get('branch')!r})")
+        m = (header.get("ga_settings") or {}).get("m")
+        _validate(grid, table, arrays, name, knots, None if m is None else 1 + 2 * int(m))
         key_a, key_b = key_tables(grid.k, red.key_order)
         tries = Tries(
             grid.k,
@@ -431,8 +436,9 @@ def _digest(header: bytes, arrays: dict[str, np.ndarray]) -> str:
     return h.hexdigest()
 
 
-def _validate(grid: Grid, table: dict, arrays: dict, name: str, knots: int) -> None:
-    """Structural checks that keep the compiled walk inside its arrays."""
+def _validate(grid: Grid, table: dict, arrays: dict, name: str, knots: int, string_length: int | None) -> None:
+    """Structural checks that keep the compiled walk inside its arrays, and the stored answers' numbers sane (finite
+    strings of the solver's length with angles in [−π, π] and Δt ≥ 0, slow-downs ≥ 1, finite figures)."""
     n = grid.n_cells
     roots, child, leaves = arrays["roots"], arrays["child"], arrays["leaves"]
     bad = []
@@ -474,5 +480,19 @@ def _validate(grid: Grid, table: dict, arrays: dict, name: str, knots: int) -> N
         ks = table["knot_scale"]
         if ks.shape != (P, knots - 1) or np.any(~np.isfinite(ks)) or np.any(ks <= 0.0):
             bad.append("interval time-scaling factors")
+        x = table["x"]
+        if x.ndim != 2 or x.shape[0] != P or x.shape[1] < 3 or x.shape[1] % 2 == 0:
+            bad.append("string shape")
+        elif string_length is not None and x.shape[1] != string_length:
+            bad.append(f"string length {x.shape[1]} against the solver's {string_length}")
+        elif not np.isfinite(x).all() or np.any(x[:, 0] < 0.0) or np.any(np.abs(x[:, 1:]) > np.pi + 1e-9):
+            bad.append("strings (not finite, Δt < 0 or angles outside [-pi, pi])")
+        a = table["answer_scale"]
+        if np.any(~np.isfinite(a)) or np.any(a < 1.0):
+            bad.append("answer time-scaling factors")
+        for col in ("f", "T", "E_a"):
+            v = table[col]
+            if np.any(~np.isfinite(v)) or (col != "f" and np.any(v < 0.0)):
+                bad.append(f"stored {col}")
     if bad:
         raise ValueError(f"{name}: inconsistent store contents ({', '.join(bad)})")

@@ -199,6 +199,8 @@ def run_query(args: argparse.Namespace) -> int:
     traj = ans.trajectory
     arm = st.grid.arm
     samples = samples_table(traj, arm, args.dt)
+    if ans.duration == 0.0:  # the arm held for zero time (start = goal): one sample
+        samples = samples.iloc[:1]
     figs = r2opt.dense_figures(traj, arm)
     stored = ans.stored
     summary = {

@@ -157,7 +157,7 @@ def test_configuration_queries_on_either_branch_chain(planner16):
         ((np.nan, 0.0), "not finite"),
         ((0.0, np.inf), "not finite"),
         ((3.2, 0.0), "joint range"),
-        ((0.0, -np.pi), "joint range"),
+        ((0.0, -np.pi - 1e-9), "joint range"),
         ((0.0, 1.0, 2.0), "two angles"),
         ("ab", "two angles"),
     ],
@@ -572,10 +572,11 @@ def test_the_path_screen_times_the_shortlisted_candidate_of_shortest_path_durati
                 AD._candidate_curve(A_, shortlisted._F, row, s, g, *qa, *qb, True, t, c, Q, w)
                 screened.append((AD._screen_value(t, c, A_, True, AnswerSettings().margin), len(screened), s, g, row))
         shortlist = sorted(screened)[:6]  # ties keep the screening order, as the compiled ranking does
-        durations = []
-        for _, _, s, g, row in shortlist:
+        durations = []  # a candidate without a coarse timing ranks by its uniform duration
+        for v, _, s, g, row in shortlist:
             AD._candidate_curve(A_, shortlisted._F, row, s, g, *qa, *qb, True, t, c, Q, w)
-            durations.append(path_duration(t, c, A_, AD._SCREEN_SEGMENTS, 2 * path_margin))
+            d = path_duration(t, c, A_, AD._SCREEN_SEGMENTS, 2 * path_margin)
+            durations.append(v if d == np.inf else d)
         ans = shortlisted.query(A, B)
         # the chosen one has the shortest duration (to rounding: a cell's pairs with itself are all the straight line)
         chosen = [(s, g) for _, _, s, g, _ in shortlist].index(tuple(ans.how["seed"]))

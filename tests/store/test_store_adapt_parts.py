@@ -206,10 +206,9 @@ def test_a_timed_answer_keeps_its_segment_ends_at_a_stationary_hermite_knot():
 
 def test_ranked_insertion_keeps_the_best_in_order_and_equal_values_in_arrival_order():
     """The candidates' ranking (``_insert``): the n smallest values, ascending, each with its cells and row; of equal
-    values (the path screen's rank of candidates without a coarse timing, ``_UNTIMED``) the first to arrive stays
-    ahead, after every finite value; a value no better than the n-th is dropped."""
+    values the first to arrive stays ahead; a value no better than the n-th is dropped."""
     rng = np.random.default_rng(4)
-    values = rng.permutation(np.concatenate([rng.uniform(1.0, 2.0, 9), np.full(5, AD._UNTIMED)]))
+    values = rng.permutation(np.concatenate([rng.uniform(1.0, 2.0, 9), np.full(5, 3.0), np.full(3, 1.5)]))
     for n in (1, 3, 6, 14):
         v = np.full(n, np.inf)
         s, g, r = (np.full(n, -1, dtype=np.int64) for _ in range(3))

@@ -68,13 +68,16 @@ def test_info(store_file, store16, capsys):
     assert run(["info", store_file]) == 0
     info = json.loads(capsys.readouterr().out)
     assert info["n_cells"] == 16 and info["pairs"] == 256 and info["criterion"] == "time"
-    # the rates are the fractions of moving pairs whose stored answers pass the dense check
-    t = store16.table
-    moving = t["start"] != t["goal"]
-    assert info["moving_pairs"] == int(moving.sum()) == 256 - 16
-    assert info["smooth_feasible_rate"] == pytest.approx(t["smooth_feasible"][moving].mean(), abs=0)
-    assert info["ga_feasible_rate"] == pytest.approx(t["feasible"][moving].mean(), abs=0)
-    assert info["mean_T"] == pytest.approx(t["T"][moving].mean(), rel=1e-15)
+    # the rates are the fractions of moving pairs whose stored answers pass the dense check, counted here pair by
+    # pair through the planner's cell queries and the per-pair figures (not the table's columns info() reads)
+    pl = store16.planner()
+    moving = [(s, g) for s in store16.grid.cells.tolist() for g in store16.grid.cells.tolist() if s != g]
+    assert info["moving_pairs"] == len(moving) == 256 - 16
+    figs = [pl.query_cells(s, g).stored for s, g in moving]
+    assert info["ga_feasible_rate"] == pytest.approx(np.mean([f["feasible"] for f in figs]), rel=1e-12)
+    assert info["smooth_feasible_rate"] == pytest.approx(np.mean([f["smooth_feasible"] for f in figs]), rel=1e-12)
+    assert info["mean_T"] == pytest.approx(np.mean([f["T"] for f in figs]), rel=1e-12)
+    assert 0.0 < info["ga_feasible_rate"] <= 1.0 and info["mean_T"] > 0.0
 
 
 def test_bad_inputs(store_file, tmp_path):

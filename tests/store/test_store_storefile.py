@@ -1,6 +1,7 @@
 import hashlib
 import io
 import json
+import re
 import zipfile
 
 import numpy as np
@@ -157,3 +158,47 @@ def test_bad_interval_factors_are_refused(store16, edit):
 
     with pytest.raises(ValueError, match="interval time-scaling factors"):
         Store.from_bytes(_rewrite(store16.to_bytes(), edit_arrays=change))
+
+
+def _set(col, fn):
+    def change(a):
+        a[col] = np.ascontiguousarray(fn(a[col].copy()))
+
+    return change
+
+
+def _nan_first(v):
+    v.flat[0] = np.nan
+    return v
+
+
+@pytest.mark.parametrize(
+    "edit, what",
+    [
+        (_set("x", lambda x: x[:, :-2]), "string length 13 against the solver's 15"),
+        (_set("x", _nan_first), "strings"),
+        (_set("x", lambda x: np.concatenate([-x[:, :1] - 1.0, x[:, 1:]], axis=1)), "strings"),
+        (_set("x", lambda x: np.concatenate([x[:, :1], x[:, 1:] * 2.0 + 4.0], axis=1)), "strings"),
+        (_set("answer_scale", lambda a: a * 0.0), "answer time-scaling factors"),
+        (_set("answer_scale", _nan_first), "answer time-scaling factors"),
+        (_set("T", _nan_first), "stored T"),
+        (_set("E_a", lambda e: -e - 1.0), "stored E_a"),
+        (_set("f", _nan_first), "stored f"),
+    ],
+)
+def test_answers_with_bad_numbers_are_refused(store16, edit, what):
+    """A valid checksum does not make the stored answers' numbers acceptable: a string of another length than the
+    solver's, NaN, a negative Δt or angles out of range, a slow-down below 1, non-finite or negative figures."""
+    with pytest.raises(ValueError, match=re.escape(what)):
+        Store.from_bytes(_rewrite(store16.to_bytes(), edit_arrays=edit))
+
+
+@pytest.mark.parametrize(
+    "key, value", [("criterion", "speed"), ("criterion", None), ("branch", 0), ("branch", [-1, 1])]
+)
+def test_a_header_of_another_criterion_or_branch_is_refused(store16, key, value):
+    def change(h):
+        (h["build"] if key == "branch" else h)[key] = value
+
+    with pytest.raises(ValueError, match="criterion" if key == "criterion" else "elbow branch"):
+        Store.from_bytes(_rewrite(store16.to_bytes(), edit_header=change))
