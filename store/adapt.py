@@ -40,7 +40,8 @@ as such) is answered in three steps, with no solver and no full dense check:
 3. **Time.** Running the spline k times slower scales τ − G by 1/k² exactly (τ_k = G + (τ − G)/k²,
    :mod:`store.reconstruct`), so with u = 1/k² every checked instant gives a linear bound
    |G_i + (τ_i − G_i) u| ≤ τ_i,max (1 − μ) (:func:`r2opt.dense_fast.piece_bounds`' rule). The
-   instants are ``points`` per knot interval and the end (the spline is C², so τ is continuous);
+   instants are ``points`` per knot interval and the end (the spline is C², so τ is continuous), and the
+   vertex of the parabola through an instant where |τ_i| peaks near its limit and its two neighbours;
    μ, the ``margin``, covers what the dense 1 ms check finds between them. The largest u gives
    k = u^(−1/2): under minimum time the motion is sped up or slowed down to it (the fastest
    uniform timing of the adapted shape); under minimum energy it is only slowed down (k ≥ 1:
@@ -377,9 +378,8 @@ def _instants(x, c, prm, nj, N):
 def _piece_bounds(x, c, prm, points, margin, u, tstep):
     """Per piece j the largest u_j at n_j + 1 equally spaced instants of it, both ends included:
     n_j = max(points, ⌈chord_j / step⌉, ⌈h_j / tstep⌉), chord_j the joint-space distance of the piece's
-    knots, h_j its duration (``tstep`` 0: no time rule). With a time rule (the certificate of a timed motion) also
-    the vertex of the parabola through each interior instant where |τ_i| is a local maximum above
-    :data:`_PEAK_NEAR` of its limit and its two neighbours.
+    knots, h_j its duration (``tstep`` 0: no time rule); and the vertex of the parabola through each interior
+    instant where |τ_i| is a local maximum above :data:`_PEAK_NEAR` of its limit and its two neighbours.
 
     The instants are :func:`_instants`'; more than :data:`_MAX_INSTANTS` of them with a time rule: all −1.
     """
@@ -412,25 +412,25 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
         for _ in range(nj[j] + 1):
             uj = torque_bound(G[0, i], G[1, i], tau[0, i], tau[1, i], lim1, lim2, uj)
             i += 1
-        if tstep > 0.0:
-            # the certificate also checks the torque's peaks between its instants: at an interior instant where
-            # |τ_k| is a local maximum near its limit, the vertex of the parabola through it and its two neighbours
-            # (a peak narrower than the instants' spacing, where the time law runs fast along a curved path)
-            base = i - nj[j] - 1
-            hr = (x[j + 1] - x[j]) / nj[j]
-            for r in range(1, nj[j]):
-                for k in range(2):
-                    lim = lim1 if k == 0 else lim2
-                    a = abs(tau[k, base + r - 1])
-                    b = abs(tau[k, base + r])
-                    e = abs(tau[k, base + r + 1])
-                    den = a - 2.0 * b + e
-                    if b >= a and b >= e and b >= _PEAK_NEAR * lim and den < 0.0:
-                        eval_piece(c, j, hr * (r + 0.5 * (a - e) / den), v)
-                        for m in range(6):
-                            W[m, 0] = v[m]
-                        tw, gw = torques(prm, W, True)
-                        uj = torque_bound(gw[0, 0], gw[1, 0], tw[0, 0], tw[1, 0], lim1, lim2, uj)
+        # the bound also checks the torque's peaks between its instants: at an interior instant where |τ_k| is a
+        # local maximum near its limit, the vertex of the parabola through it and its two neighbours (a peak narrower
+        # than the instants' spacing: where the time law runs fast along a curved path, or between the instants of a
+        # long knot interval of the uniform timing)
+        base = i - nj[j] - 1
+        hr = (x[j + 1] - x[j]) / nj[j]
+        for r in range(1, nj[j]):
+            for k in range(2):
+                lim = lim1 if k == 0 else lim2
+                a = abs(tau[k, base + r - 1])
+                b = abs(tau[k, base + r])
+                e = abs(tau[k, base + r + 1])
+                den = a - 2.0 * b + e
+                if b >= a and b >= e and b >= _PEAK_NEAR * lim and den < 0.0:
+                    eval_piece(c, j, hr * (r + 0.5 * (a - e) / den), v)
+                    for m in range(6):
+                        W[m, 0] = v[m]
+                    tw, gw = torques(prm, W, True)
+                    uj = torque_bound(gw[0, 0], gw[1, 0], tw[0, 0], tw[1, 0], lim1, lim2, uj)
         u[j] = uj
 
 
