@@ -19,14 +19,14 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
   the seed is a cell's pair with itself, which holds no string); the gap of the
   adapted answer, of the own pair's adapted answers and of the refined answer to the reference (T,
   or dense E_a), with bootstrap 95 % intervals of the medians in the summary;
-* every query again with both ends on the elbow-down branch (q2 ≤ 0), and with one end on each: dense
-  feasibility, exact ends, and whether the answer is the mirror image of an elbow-up one
-  (``AnswerSettings.mirror``); on the first ``elbow_down_pairs`` queries the gap of the elbow-down answer to
-  :func:`baselines.reference` between the same elbow-down configurations, split by whether the elbow-up
-  store's answer is a mirror image;
-* for the criteria of ``elbow_down_store``, the same elbow-down queries answered by a planner with an elbow-down
-  store beside the elbow-up one (``Planner(store, elbow_down=...)``, the store built with
-  ``BuildSettings(branch=-1)``): dense feasibility, exact ends, latency and the gap to the same references.
+* every query again on the other branch settings (both ends elbow-down, an elbow-up start and an elbow-down goal,
+  and the converse): dense feasibility, exact ends, and whether the answer is the mirror image of an elbow-up one
+  (``AnswerSettings.mirror``) or a mixed store's answer reversed in time; for the criteria of ``branch_stores`` the
+  same queries also answered by a planner with an elbow-down and a mixed store beside the elbow-up one
+  (``Planner(store, elbow_down=..., mixed=...)``, the stores built with ``BuildSettings(branch=-1)`` and
+  ``branch=(1, -1)``), their latency included; on the first ``elbow_down_pairs`` queries the gap of the elbow-down
+  answers and of the elbow-up-start, elbow-down-goal answers to :func:`baselines.reference` between the same
+  configurations, the elbow-down ones split by whether the elbow-up store's answer is a mirror image.
 
 Writes ``answers_queries.csv``, ``answers_latency.csv``, ``answers_gaps.csv`` and
 ``answers_summary.csv``; :func:`run` returns the summary.
@@ -63,7 +63,7 @@ DEFAULT = {
     "queries": 1000,
     "reference_pairs": {"time": 30, "energy": 15},
     "elbow_down_pairs": {"time": 30},
-    "elbow_down_store": ("time",),
+    "branch_stores": ("time",),
 }
 QUICK = {
     "cells": (16,),
@@ -71,7 +71,7 @@ QUICK = {
     "queries": 40,
     "reference_pairs": {"time": 2, "energy": 0},
     "elbow_down_pairs": {"time": 1},
-    "elbow_down_store": ("time",),
+    "branch_stores": ("time",),
     "generations": 20,
 }
 #: the store seed of the benchmark's stores
@@ -106,9 +106,31 @@ def _objective(planner, a, b, criterion: str, arm: Arm) -> float:
     return (f.T if criterion == "time" else f.E_a) if f.feasible else float("nan")
 
 
+#: the branch variants of every query: (name, both ends' branches, answered with the elbow-down and mixed stores);
+#: the reference pairs of the names in _BRANCH_REFERENCES are solved on the first ``elbow_down_pairs`` queries
+_BRANCH_VARIANTS = (
+    ("down", (-1, -1), False),
+    ("mixed", (1, -1), False),
+    ("mixed_rev", (-1, 1), False),
+    ("down_store", (-1, -1), True),
+    ("mixed_store", (1, -1), True),
+    ("mixed_store_rev", (-1, 1), True),
+)
+_BRANCH_LABELS = {
+    "down": "both ends elbow-down",
+    "mixed": "start elbow-up, goal elbow-down",
+    "mixed_rev": "start elbow-down, goal elbow-up",
+    "down_store": "both ends elbow-down, elbow-down store",
+    "mixed_store": "start elbow-up, goal elbow-down, mixed store",
+    "mixed_store_rev": "start elbow-down, goal elbow-up, mixed store",
+}
+#: reference branches → the variants compared with them
+_BRANCH_REFERENCES = {"down": ("down", "down_store"), "mixed": ("mixed", "mixed_store")}
+
+
 def _reference_job(job: tuple) -> dict:
-    arm, criterion, a, b, branch = job
-    ref = reference(tuple(a), tuple(b), criterion, arm, branch=branch)
+    arm, criterion, qa, qb = job
+    ref = reference(tuple(qa), tuple(qb), criterion, arm, configurations=True)
     return {"ref_objective": ref.objective if ref.success else float("nan"), "ref_success": ref.success,
             "ref_time_s": ref.total_time}  # fmt: skip
 
@@ -120,12 +142,12 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
     st = cached_store(n, criterion, gs, STORE_SEED, arm=arm, workers=workers, settings=build_settings_for("default"),
                       directory=cache)  # fmt: skip
     planner = st.planner()
-    both = None  # the planner with an elbow-down store beside the elbow-up one
-    if criterion in cfg.get("elbow_down_store", ()):
-        down = cached_store(n, criterion, gs, STORE_SEED, arm=arm, workers=workers,
-                            settings=dataclasses.replace(build_settings_for("default"), branch=-1),
-                            directory=cache)  # fmt: skip
-        both = st.planner(elbow_down=down)
+    both = None  # the planner with an elbow-down and a mixed store beside the elbow-up one
+    if criterion in cfg.get("branch_stores", ()):
+        down, mixed = (cached_store(n, criterion, gs, STORE_SEED, arm=arm, workers=workers,
+                                    settings=dataclasses.replace(build_settings_for("default"), branch=b),
+                                    directory=cache) for b in (-1, (1, -1)))  # fmt: skip
+        both = st.planner(elbow_down=down, mixed=mixed)
     own = st.planner(answer=AnswerSettings(neighbours=0))
     uniform = st.planner(answer=AnswerSettings(neighbours=0, segments=0))
     pts = random_points(arm, 2 * cfg["queries"], seed + n + (0 if criterion == "time" else 1))
@@ -145,11 +167,10 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "seed_is_own_pair": ans.how["seed"] == ans.pair, "candidates": ans.how["candidates"],
             "stored_T": ans.stored["T"],
         })  # fmt: skip
-        variants = [("down", planner, (-1, -1)), ("mixed", planner, (1, -1))]
-        if both is not None:
-            variants.append(("down_store", both, (-1, -1)))
-        for name, pl, (b0, b1) in variants:
-            other = pl.query(tuple(a), tuple(b), branch=(b0, b1))
+        for name, (b0, b1), stores in _BRANCH_VARIANTS:
+            if stores and both is None:
+                continue
+            other = (both if stores else planner).query(tuple(a), tuple(b), branch=(b0, b1))
             fo = dense_figures_fast(other.trajectory, arm)
             ea, eb = inverse(arm, a, b0), inverse(arm, b, b1)
             q_rows[-1].update({
@@ -169,8 +190,8 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
         "adapted, own pair only (tuples)": (own.query, tuples),
         "adapted, own pair, uniform timing (tuples)": (uniform.query, tuples),
         **({} if both is None else {
-            "adapted, both ends elbow-down, elbow-down store (tuples)": (lambda a, b: both.query(a, b, branch=-1),
-                                                                         tuples)}),
+            f"adapted, {_BRANCH_LABELS[name]} (tuples)": ((lambda a, b, br=br: both.query(a, b, branch=br)), tuples)
+            for name, br, stores in _BRANCH_VARIANTS if stores}),
         "smoothed (tuples)": (lambda a, b: planner.query(a, b, "smoothed"), tuples),
         "paper (tuples)": (lambda a, b: planner.query(a, b, "paper"), tuples),
         "sample one instant": (lambda ans, t: ans.sample(t), instants),
@@ -183,7 +204,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
                    "median_us": float(np.median(vec)) / 1e3, "p99_us": float(np.percentile(vec, 99)) / 1e3,
                    "calls": len(vec)})  # fmt: skip
     k = cfg["reference_pairs"].get(criterion, 0)
-    jobs = [(arm, criterion, starts[i], goals[i], 1) for i in range(min(k, len(starts)))]
+    jobs = [(arm, criterion, inverse(arm, starts[i]), inverse(arm, goals[i])) for i in range(min(k, len(starts)))]
     refs = map_jobs(_reference_job, jobs, workers)
     polisher = get_polisher(arm, gs.spec(criterion))
     g_rows = []
@@ -211,17 +232,21 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "gap_own_uniform": uniform_value / ref["ref_objective"] - 1.0,
             "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0,
         })  # fmt: skip
-    kd = cfg.get("elbow_down_pairs", {}).get(criterion, 0)
-    jobs = [(arm, criterion, starts[i], goals[i], -1) for i in range(min(kd, len(starts)))]
-    for i, ref in enumerate(map_jobs(_reference_job, jobs, workers)):
-        row = {"n_cells": n, "criterion": criterion, "query": i, "branch": "down", **ref,
-               "mirrored": q_rows[i]["down_mirrored"]}  # fmt: skip
-        for name, col in (("down", "adapted"), ("down_store", "adapted_elbow_down_store")):
+    kd = min(cfg.get("elbow_down_pairs", {}).get(criterion, 0), len(starts))
+    branches = {"down": (-1, -1), "mixed": (1, -1)}
+    jobs = [(ref_branch, i) for ref_branch in _BRANCH_REFERENCES for i in range(kd)]
+    refs = map_jobs(_reference_job, [(arm, criterion, inverse(arm, starts[i], branches[rb][0]),
+                                      inverse(arm, goals[i], branches[rb][1])) for rb, i in jobs], workers)  # fmt: skip
+    for (ref_branch, i), ref in zip(jobs, refs):
+        row = {"n_cells": n, "criterion": criterion, "query": i, "branch": ref_branch, **ref,
+               "mirrored": q_rows[i][f"{ref_branch}_mirrored"]}  # fmt: skip
+        for name in _BRANCH_REFERENCES[ref_branch]:
             if f"{name}_feasible" not in q_rows[i]:
                 continue
             value = q_rows[i][f"{name}_T" if criterion == "time" else f"{name}_E_a_dense"]
-            row[col] = value if q_rows[i][f"{name}_feasible"] else float("nan")
-            row[f"gap_{'elbow_down' if name == 'down' else 'elbow_down_store'}"] = row[col] / ref["ref_objective"] - 1.0
+            value = value if q_rows[i][f"{name}_feasible"] else float("nan")
+            row[f"adapted_{name}"] = value
+            row[f"gap_{name}"] = value / ref["ref_objective"] - 1.0
         g_rows.append(row)
     return q_rows, l_rows, g_rows
 
@@ -235,17 +260,15 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
         rows.append({**base, "figure": "max end error [rad]", "value": q["end_error_rad"].max(), "count": len(q)})
         rows.append({**base, "figure": "hermite curve share", "value": (q["curve"] == "hermite").mean(),
                      "count": len(q)})  # fmt: skip
-        for name, label in (("down", "both ends elbow-down"), ("mixed", "start elbow-up, goal elbow-down"),
-                            ("down_store", "both ends elbow-down, elbow-down store")):  # fmt: skip
+        for name, label in _BRANCH_LABELS.items():
             if f"{name}_feasible" not in q or q[f"{name}_feasible"].isna().all():
                 continue
             rows.append({**base, "figure": f"{label}: dense-feasible share", "value": q[f"{name}_feasible"].mean(),
                          "count": len(q)})  # fmt: skip
             rows.append({**base, "figure": f"{label}: max end error [rad]", "value": q[f"{name}_end_error_rad"].max(),
                          "count": len(q)})  # fmt: skip
-            if name != "down_store":
-                rows.append({**base, "figure": f"{label}: mirrored share", "value": q[f"{name}_mirrored"].mean(),
-                             "count": len(q)})  # fmt: skip
+            rows.append({**base, "figure": f"{label}: mirrored share", "value": q[f"{name}_mirrored"].mean(),
+                         "count": len(q)})  # fmt: skip
         lat = latency[(latency["n_cells"] == n) & (latency["criterion"] == crit)].set_index("what")
         ref_med = lat.loc["smoothed (tuples)", "median_us"]
         for what, r in lat.iterrows():
@@ -255,26 +278,27 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
             rows.append({**base, "figure": f"latency p99 [µs]: {what}", "value": r["p99_us"], "count": r["calls"]})
         for what in ("adapted (tuples)", "adapted (numpy points)", "adapted, own pair only (tuples)",
                      "adapted, own pair, uniform timing (tuples)",
-                     "adapted, both ends elbow-down, elbow-down store (tuples)"):  # fmt: skip
+                     *(f"adapted, {_BRANCH_LABELS[v[0]]} (tuples)" for v in _BRANCH_VARIANTS if v[2])):  # fmt: skip
             if what not in lat.index:
                 continue
             rows.append({**base, "figure": f"latency median ratio to smoothed: {what}",
                          "value": lat.loc[what, "median_us"] / ref_med, "count": lat.loc[what, "calls"]})  # fmt: skip
         g = gaps[(gaps["n_cells"] == n) & (gaps["criterion"] == crit)] if len(gaps) else gaps
         if len(g):
-            down = g[(g["branch"] == "down") & g["ref_success"].astype(bool)]
+            for ref_branch, names in _BRANCH_REFERENCES.items():
+                sub = g[(g["branch"] == ref_branch) & g["ref_success"].astype(bool)]
+                for name in names:
+                    col = f"gap_{name}"
+                    if col not in sub or sub[col].isna().all():
+                        continue
+                    m = sub["mirrored"].to_numpy(bool)  # whether the elbow-up store's answer is a mirror image
+                    for sel, label in ((np.ones(len(sub), bool), "all"), (m, "mirrored"), (~m, "not mirrored")):
+                        r = 1.0 + sub[col].to_numpy()[sel]
+                        r = r[np.isfinite(r)]
+                        if len(r) and (label == "all" or ref_branch == "down"):
+                            rows.append({**base, "figure": f"{_BRANCH_LABELS[name]} / reference ({label}): median",
+                                         "value": float(np.median(r)), "count": len(r)})  # fmt: skip
             g = g[g["branch"] == "up"]
-            for col, what in (("gap_elbow_down", "elbow-down adapted"),
-                              ("gap_elbow_down_store", "elbow-down adapted, elbow-down store")):  # fmt: skip
-                if col not in down or down[col].isna().all():
-                    continue
-                for sel, label in ((np.ones(len(down), bool), "all"), (down["mirrored"].to_numpy(bool), "mirrored"),
-                                   (~down["mirrored"].to_numpy(bool), "not mirrored")):  # fmt: skip
-                    r = 1.0 + down[col].to_numpy()[sel]
-                    r = r[np.isfinite(r)]
-                    if len(r):
-                        rows.append({**base, "figure": f"{what} / reference ({label}): median",
-                                     "value": float(np.median(r)), "count": len(r)})  # fmt: skip
         ok = g[g["ref_success"].astype(bool)] if len(g) else g
         for col, label in (
             ("gap_adapted", "adapted"),

@@ -38,21 +38,22 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
         "paper (tuples)",
     } <= set(lat.index)
     assert (lat["median_us"] > 0).all() and (lat["p99_us"] >= lat["median_us"]).all()
-    for label in ("both ends elbow-down", "start elbow-up, goal elbow-down"):
+    for name, label in B._BRANCH_LABELS.items():  # every branch setting, with and without the branch stores
         assert fig[f"{label}: dense-feasible share"] == 1.0 and fig[f"{label}: max end error [rad]"] <= 1e-9
+        assert queries[f"{name}_feasible"].all()
     assert 0.0 < fig["both ends elbow-down: mirrored share"] < 1.0  # mirrored where q1's range allows, not always
     assert fig["start elbow-up, goal elbow-down: mirrored share"] == 0.0  # only two elbow-down ends are mirrored
-    assert queries[["down_feasible", "mixed_feasible", "down_store_feasible"]].all().all()
-    # the elbow-down store's answers: exact, feasible, never mirror images, timed like the others
-    label = "both ends elbow-down, elbow-down store"
-    assert fig[f"{label}: dense-feasible share"] == 1.0 and fig[f"{label}: max end error [rad]"] <= 1e-9
-    assert not queries["down_store_mirrored"].any()
-    assert lat.loc[f"adapted, {label} (tuples)", "median_us"] > 0
+    # the branch stores' answers: never mirror images (their ends lie on their stores' branches), timed like the others
+    for name in ("down_store", "mixed_store", "mixed_store_rev"):
+        assert not queries[f"{name}_mirrored"].any()
+        assert lat.loc[f"adapted, {B._BRANCH_LABELS[name]} (tuples)", "median_us"] > 0
     gaps = pd.read_csv(tmp_path / "answers_gaps.csv")
-    down = gaps[gaps["branch"] == "down"]
-    assert len(down) == B.QUICK["elbow_down_pairs"]["time"]
-    assert (down[down["ref_success"]][["gap_elbow_down", "gap_elbow_down_store"]] >= -1e-3).all().all()
-    assert "elbow-down adapted / reference (all): median" in set(summary["figure"]) or not down["ref_success"].any()
+    for ref_branch, names in B._BRANCH_REFERENCES.items():
+        sub = gaps[gaps["branch"] == ref_branch]
+        assert len(sub) == B.QUICK["elbow_down_pairs"]["time"]
+        assert (sub[sub["ref_success"]][[f"gap_{v}" for v in names]] >= -1e-3).all().all()
+        label = B._BRANCH_LABELS[names[1]]
+        assert f"{label} / reference (all): median" in set(summary["figure"]) or not sub["ref_success"].any()
     gaps = gaps[gaps["branch"] == "up"]
     assert len(gaps) == B.QUICK["reference_pairs"]["time"]
     ok = gaps[gaps["ref_success"]]
