@@ -77,7 +77,9 @@ cross ±π, which no elbow-up motion does) or the elbow-up answer's path crosses
 adapted to the elbow-down ends directly. An elbow-down store (``store.BuildSettings.branch`` = −1, whose pairs
 join the cells' elbow-down configurations) answers the same way with the branches exchanged: its own branch
 directly, two elbow-up ends by the mirror (:class:`store.Planner` hands a query with both ends elbow-down to its
-``elbow_down`` store).
+``elbow_down`` store). A mixed store (``branch`` = (1, −1)) joins each start cell's elbow-up configuration to each
+goal cell's elbow-down one; a query from an elbow-down start to an elbow-up goal is its answer from the goal to the
+start run backwards in time (:func:`reverse`: the inverse dynamics are even in q̇).
 
 The answer is one flat array (:data:`HEADER`, then the K knot times, the K configurations, the
 motion's ``pieces`` + 1 breakpoints and its coefficient table (``order``, ``pieces``, 2) of

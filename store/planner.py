@@ -620,9 +620,10 @@ class Planner:
         return Answer(method, self, row, (start, goal), None, out)
 
     def query_configurations(self, q_start, q_goal, method: str = "adapted") -> Answer:
-        """Answer a query between two joint configurations (q1, q2) [rad], each in [−π, π] (−π: the end of the joint's travel an answer may reach), on either
-        elbow branch: the answer starts and ends at them exactly, so answers chain. Their cells are those
-        of their tips; the tree methods answer between those cells' representative points."""
+        """Answer a query between two joint configurations (q1, q2) [rad], each in [−π, π] (−π too: an answer's
+        knot may reach that end of the joint's travel), on either elbow branch: the answer starts and ends at
+        them exactly, so answers chain. Their cells are those of their tips; the tree methods answer between
+        those cells' representative points."""
         qa = _configuration(q_start, "start configuration")
         qb = _configuration(q_goal, "goal configuration")
         other = self._other(*_branches_of(qa[1], qb[1], self._branches))
