@@ -102,6 +102,17 @@ def _points(x, c, dt, k):
     return t_out[:npts].copy(), out, pieces[:npts].copy()
 
 
+@nb.njit(inline="always")
+def torque_at(l1, l2, m1, m2, g, q1, q2, v1, v2, a1, a2):
+    """(τ1, τ2, G1, G2) at one state (q, q̇, q̈): eq. (9) and its gravity part τ(q, 0, 0), no allocation."""
+    s1, c1 = sincos(q1)
+    s2, c2 = sincos(q2)
+    c12 = c1 * c2 - s1 * s2
+    t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, v1, v2, a1, a2)
+    g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
+    return t1, t2, g1, g2
+
+
 @nb.njit(cache=True, error_model="numpy")
 def torques(prm, V, gravity_too):
     """τ (2, N) along V (6, N: q1, q2, q̇1, q̇2, q̈1, q̈2), and G (2, N) = τ(q, 0, 0) if asked: eq. (9) in one
@@ -113,11 +124,7 @@ def torques(prm, V, gravity_too):
     q1, q2, v1, v2, a1, a2 = V[0], V[1], V[2], V[3], V[4], V[5]
     if gravity_too:
         for i in range(N):
-            s1, c1 = sincos(q1[i])
-            s2, c2 = sincos(q2[i])
-            c12 = c1 * c2 - s1 * s2
-            t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, v1[i], v2[i], a1[i], a2[i])
-            g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
+            t1, t2, g1, g2 = torque_at(l1, l2, m1, m2, g, q1[i], q2[i], v1[i], v2[i], a1[i], a2[i])
             tau[0, i] = t1
             tau[1, i] = t2
             G[0, i] = g1

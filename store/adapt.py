@@ -95,9 +95,9 @@ import numba as nb
 import numpy as np
 
 from r2opt import inverse, reachable
-from r2opt.dense_fast import torque_bound, torques
+from r2opt.dense_fast import torque_at, torque_bound, torques
 from r2opt.kernel_ops import eval_piece
-from r2opt.kernel_params import ARM_PARAMS, PRM_L1, PRM_L2, PRM_TAU1_MAX, PRM_TAU2_MAX
+from r2opt.kernel_params import ARM_PARAMS, PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX
 from r2opt.kinematics import SEAM
 from r2opt.spline import clamped_coefficients
 
@@ -387,6 +387,7 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
     """
     lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
     lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
+    l1, l2, m1, m2, gg = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
     step = prm[_STEP]
     n = x.shape[0] - 1
     nj = np.empty(n, dtype=np.int64)
@@ -408,7 +409,6 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
         return
     _, tau, G = _instants(x, c, prm, nj, N)
     i = 0
-    W = np.empty((6, 1))
     for j in range(n):
         uj = np.inf
         for _ in range(nj[j] + 1):
@@ -429,10 +429,8 @@ def _piece_bounds(x, c, prm, points, margin, u, tstep):
                 den = a - 2.0 * b + e
                 if b >= a and b >= e and b >= _PEAK_NEAR * lim and den < 0.0:
                     eval_piece(c, j, hr * (r + 0.5 * (a - e) / den), v)
-                    for m in range(6):
-                        W[m, 0] = v[m]
-                    tw, gw = torques(prm, W, True)
-                    uj = torque_bound(gw[0, 0], gw[1, 0], tw[0, 0], tw[1, 0], lim1, lim2, uj)
+                    t1, t2, g1, g2 = torque_at(l1, l2, m1, m2, gg, v[0], v[1], v[2], v[3], v[4], v[5])
+                    uj = torque_bound(g1, g2, t1, t2, lim1, lim2, uj)
         u[j] = uj
 
 
