@@ -113,3 +113,28 @@ def test_a_planner_with_a_mixed_store_answers_one_end_on_each_branch_from_it(sto
     with pytest.raises(ValueError, match="tree methods"):
         mixed.query((0.6, 1.1), (-1.2, 0.4), "smoothed", branch=(-1, 1))
     assert both.query((0.6, 1.1), (-1.2, 0.4), "smoothed", branch=(1, -1)).how["store_branches"] == (1, -1)
+
+
+def test_branch_stores_under_minimum_energy(ga_settings):
+    """Nothing in the branch stores is minimum time's own: 16-cell minimum-energy elbow-up, elbow-down and mixed
+    stores answer all four branch settings exactly and dense-feasibly, and a reversed answer costs the energy of its
+    forward twin (E_a is even in q̇ too)."""
+    from store_helpers import build_settings
+
+    from store import build_store
+
+    up, down, mixed = (build_store(16, "energy", ga_settings, seed=4, workers=0, settings=build_settings(branch=b))
+                       for b in (1, -1, (1, -1)))  # fmt: skip
+    pl = Planner(up, elbow_down=down, mixed=mixed)
+    arm = up.grid.arm
+    rng = np.random.default_rng(2)
+    for A, B in _random_points(arm, rng, 24).reshape(12, 2, 2):
+        for br in ((1, 1), (-1, -1), (1, -1), (-1, 1)):
+            ans = pl.query(A, B, branch=br)
+            assert np.max(np.abs(ans.q[0] - inverse(arm, A, br[0]))) <= END_TOL
+            assert np.max(np.abs(ans.q[-1] - inverse(arm, B, br[1]))) <= END_TOL
+            assert dense_figures_fast(ans.trajectory, arm).feasible
+        back, fwd = pl.query(A, B, branch=(-1, 1)), pl.query(B, A, branch=(1, -1))
+        assert back.how["reversed"] and back.duration == fwd.duration
+        e_back, e_fwd = (dense_figures_fast(x.trajectory, arm, 2e-5).E_a for x in (back, fwd))
+        assert e_back == pytest.approx(e_fwd, rel=1e-3)
