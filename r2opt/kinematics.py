@@ -118,7 +118,9 @@ def as_pair(p: Any, what: str = "point", names: str = "two numbers (x, y)") -> t
     ``names``."""
     if type(p) is tuple and len(p) == 2 and type(p[0]) is float and type(p[1]) is float:
         return p  # the common case of a real-time query, without a numpy round trip
-    if isinstance(p, (tuple, list)) and any(isinstance(v, (bool, np.bool_)) for v in p):
+    if (isinstance(p, (tuple, list)) and any(isinstance(v, (bool, np.bool_)) for v in p)) or (
+        isinstance(p, np.ndarray) and p.dtype == bool
+    ):
         raise ValueError(f"{what} must be {names}, got booleans: {p!r}")
     try:
         a = np.asarray(p, dtype=float)

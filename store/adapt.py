@@ -992,9 +992,11 @@ def substore_goals(
     of those goal cells, :mod:`store.adapt`, step 1), and, for a cell some of whose points have q1 (on either
     elbow branch) more than π from its representative configuration's (a cell crossed by q1's ±π line,
     :func:`crosses_pi`), at least its 3 × 3 block: the seed may move to a neighbour there.
-    With ``elbow_down``, also those that elbow-down answers to ``goals`` read: the same for the mirrored goal
-    points (−x, y) (an elbow-down answer is the mirror image of the elbow-up answer to the mirrored points,
-    :attr:`store.AnswerSettings.mirror`).
+    With ``elbow_down``, also those that answers on the other branch than the store's read: the same for the
+    mirrored goal points (−x, y) (such an answer is the mirror image of the answer to the mirrored points,
+    :attr:`store.AnswerSettings.mirror`; for an elbow-up store, the elbow-down answers). A mixed store's answer from
+    an elbow-down start to an elbow-up goal is its answer from the goal to the start reversed: a sub-store answers
+    those for starts among ``goals``.
     A planner answers like the full store when its ``AnswerSettings.neighbours`` is the ``neighbours``
     given here; the tree methods read the goal cells themselves only.
     """

@@ -125,7 +125,11 @@ class BuildSettings:
 
     def __post_init__(self) -> None:
         b = self.branch
+        if isinstance(b, np.integer) and not isinstance(b, np.bool_):  # numpy's integers as Python's
+            b = int(b)
+            object.__setattr__(self, "branch", b)
         if isinstance(b, (tuple, list)):
+            b = [int(v) if isinstance(v, np.integer) and not isinstance(v, np.bool_) else v for v in b]
             if not (len(b) == 2 and all(type(v) is int for v in b)):
                 raise ValueError(f"BuildSettings.branch must be 1, -1 or (1, -1), got {self.branch!r}")
             b = tuple(b)
@@ -136,7 +140,7 @@ class BuildSettings:
                 )
             b = b[0] if b[0] == b[1] else b
             object.__setattr__(self, "branch", b)
-        if not (b in (1, -1) and type(b) is int or b == (1, -1)):
+        if not ((type(b) is int and b in (1, -1)) or (isinstance(b, tuple) and b == (1, -1))):
             raise ValueError(f"BuildSettings.branch must be 1, -1 or (1, -1), got {self.branch!r}")
         if isinstance(self.retime_iterations, bool) or not (
             isinstance(self.retime_iterations, int) and self.retime_iterations >= 0
@@ -279,11 +283,12 @@ def _check_gravity(grid: Grid, branches: tuple[int, int] = (1, 1)) -> None:
     """Refuse an arm that cannot hold itself at rest at some cells' representative configurations: every motion of
     those cells starts or ends at rest there, |τ| = |G(q̄)| beyond τ_max (1 − SCALE_MARGIN), and no time scaling
     helps (``ValueError`` naming the cells, before any pair is solved)."""
-    q = np.concatenate([grid.configs[grid.cells, 0 if b == 1 else 1] for b in sorted(set(branches))])
-    ratio = np.abs(gravity(grid.arm, q)) / (np.array(grid.arm.tau_max) * (1.0 - SCALE_MARGIN))
-    bad = np.flatnonzero(ratio.max(axis=1) > 1.0)
+    lim = np.array(grid.arm.tau_max) * (1.0 - SCALE_MARGIN)
+    ratio = np.stack([np.abs(gravity(grid.arm, grid.configs[grid.cells, 0 if b == 1 else 1])) / lim
+                      for b in sorted(set(branches))])  # fmt: skip
+    bad = np.flatnonzero((ratio.max(axis=2) > 1.0).any(axis=0))  # cells whose configuration on a used branch fails
     if len(bad):
-        worst = ratio.max(axis=0) * (1.0 - SCALE_MARGIN)
+        worst = ratio.max(axis=(0, 1)) * (1.0 - SCALE_MARGIN)
         raise ValueError(
             f"the arm cannot hold itself at rest at the representative configurations of {len(bad)} of the "
             f"{len(grid.cells)} reachable cells (e.g. {grid.cells[bad[:5]].tolist()}): gravity alone reaches "

@@ -176,7 +176,8 @@ class PlannerStore(Protocol):
 
     @property
     def branches(self) -> tuple[int, int]:
-        """The elbow branches (±1) of the start's and the goal's representative configurations its pairs join."""
+        """The elbow branches (±1) of the start's and the goal's representative configurations its pairs join
+        (optional: a store without it is elbow-up)."""
         ...
 
     def packed(self) -> tuple[np.ndarray, np.ndarray]:
@@ -289,7 +290,7 @@ class Answer:
         refined answer, its :class:`Refinement`. Tree answers: the pair walked, the reconstruction and
         ``store_branches``.
         """
-        branches = self._planner.store.branches
+        branches = self._planner._branches
         if self._out is None:
             return {"method": self.method, "seed": self.pair, "reconstruction": self.method, "store_branches": branches}
         h = dict(zip(AD.HEADER, self._out[: len(AD.HEADER)].tolist()))
@@ -537,7 +538,7 @@ class Planner:
         self._down = None if elbow_down is None else Planner(elbow_down, layout, answer)
         self._mixed = None if mixed is None else Planner(mixed, layout, answer)
         self.store = store
-        self._branches = store.branches
+        self._branches = _store_branches(store)
         self.layout = layout
         self.answer = answer
         I, self._F = store.packed()
@@ -575,8 +576,8 @@ class Planner:
         ``method`` (:data:`METHODS`): "adapted" (default) runs between the points themselves, at rest
         at both, on elbow branch ``branch`` (+1: q2 ≥ 0, −1, or a pair for start and goal; None: the
         store's, +1 for an elbow-up store); "smoothed" and "paper" are the tree reconstructions between the
-        points' cells' representative points, on the store's branch (−1 also where the planner has an
-        ``elbow_down`` store). A point that is NaN, inf or out of reach is a ``ValueError``; a pair the
+        points' cells' representative points, on the store's branches (also (−1, −1) and (1, −1) where the
+        planner has an ``elbow_down`` and a ``mixed`` store). A point that is NaN, inf or out of reach is a ``ValueError``; a pair the
         store does not hold is a :class:`PairNotStoredError`; broken trees raise a :class:`WalkError`.
         """
         x0, y0 = as_point(start, "start point")
@@ -592,7 +593,13 @@ class Planner:
             return other.query(start, goal, method, (b0, b1))
         if method == "adapted":
             if b0 == -1 and b1 == 1 and self._branches == (1, -1):  # the mixed store's answer from the goal, reversed
-                back = self.query(goal, start, method, (1, -1))
+                try:
+                    back = self.query(goal, start, method, (1, -1))
+                except PairNotStoredError as exc:
+                    raise PairNotStoredError(
+                        f"an elbow-down start and an elbow-up goal are answered by the mixed store's answer from the "
+                        f"goal to the start, run backwards: {exc}"
+                    ) from None
                 return Answer("adapted", self, back._row, (start, goal), None, AD.reverse(back._out, self._K))
             status, row, out = AD.adapt_points(
                 self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args, self.answer.mirror
@@ -609,7 +616,7 @@ class Planner:
             raise ValueError(
                 f"the tree methods answer on the store's elbow branches {self._branches}, not {(b0, b1)}"
                 + (
-                    "; give the planner an elbow_down or a mixed store for the others"
+                    "; give the planner an elbow_down store for (-1, -1) or a mixed one for (1, -1)"
                     if self._branches == (1, 1)
                     else ""
                 )
@@ -622,19 +629,22 @@ class Planner:
     def query_configurations(self, q_start, q_goal, method: str = "adapted") -> Answer:
         """Answer a query between two joint configurations (q1, q2) [rad], each in [−π, π] (−π too: an answer's
         knot may reach that end of the joint's travel), on either elbow branch: the answer starts and ends at
-        them exactly, so answers chain. Their cells are those of their tips; the tree methods answer between
-        those cells' representative points."""
+        them exactly, so answers chain. Their cells are those of their tips; their branches are the signs of
+        their q2, a straight end (q2 = 0, on both branches) taking the other end's (both straight: the store's),
+        which decides the store of a planner holding elbow-down and mixed ones; the tree methods answer between
+        those cells' representative points on those branches (``ValueError`` where no store holds them)."""
         qa = _configuration(q_start, "start configuration")
         qb = _configuration(q_goal, "goal configuration")
-        other = self._other(*_branches_of(qa[1], qb[1], self._branches))
+        branches = _branches_of(qa[1], qb[1], self._branches)
+        other = self._other(*branches)
         if other is not None:
             return other.query_configurations(q_start, q_goal, method)
         if _method(method) == "adapted" and self._branches == (1, -1) and qa[1] < 0.0 < qb[1]:  # reversed
             back = self.query_configurations(qb, qa)
             return Answer("adapted", self, back._row, None, None, AD.reverse(back._out, self._K), ends=(qa, qb))
-        if _method(method) != "adapted":
+        if _method(method) != "adapted":  # on the ends' branches, refused as query refuses them where no store has them
             arm = self.store.grid.arm
-            return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method)
+            return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method, branches)
         status, row, out = AD.adapt_configurations(self._I, self._F, self._A, *qa, *qb, *self._args, self.answer.mirror)
         if status:
             self._raise(status, row, ends=(qa, qb))
@@ -792,7 +802,8 @@ class Planner:
             return
         self._watch_mirror = False
         logger.warning(
-            "goal (%g, %g): an elbow-down answer is the mirror image of the answer to (%g, %g), whose goal cell %d "
+            "goal (%g, %g): an answer on the other branch than the store's is the mirror image of the answer to "
+            "(%g, %g), whose goal cell %d "
             "this store lacks or holds only some of the goal cells around; it can differ from a full store's "
             "answer: build the sub-store for store.substore_goals(grid, goals, neighbours=%d, elbow_down=True)",
             x1, y1, -x1, y1, gm, self.answer.neighbours,
@@ -865,6 +876,11 @@ def _boolean(v) -> bool:
     return isinstance(v, (bool, np.bool_)) or (isinstance(v, np.ndarray) and v.dtype == bool)
 
 
+def _store_branches(store: PlannerStore) -> tuple[int, int]:
+    """A store's :attr:`PlannerStore.branches`; a store without the attribute is elbow-up."""
+    return tuple(getattr(store, "branches", (1, 1)))
+
+
 def _elbow_down(q2a: float, q2b: float) -> bool:
     """Both ends elbow-down: q2 ≤ 0 at both, below 0 at one at least (two straight ends are elbow-up)."""
     return q2a <= 0.0 and q2b <= 0.0 and (q2a < 0.0 or q2b < 0.0)
@@ -884,8 +900,12 @@ def _check_pair_of_stores(up: PlannerStore, other: PlannerStore, want: tuple[int
     """An elbow-up store and an elbow-down (``want`` (−1, −1)) or mixed ((1, −1)) one of the same grid, arm and
     criterion (``ValueError`` otherwise)."""
     kind = "an elbow-down one (BuildSettings.branch = -1)" if want == (-1, -1) else "a mixed one (branch = (1, -1))"
-    if up.branches != (1, 1) or other.branches != want:
-        raise ValueError(f"{name} needs an elbow-up store and {kind}, got branches {up.branches} and {other.branches}")
+    if not all(hasattr(st, a) for st in (up, other) for a in ("grid", "table", "packed")):
+        raise ValueError(f"{name} must be a store (store.Store or a PlannerStore), got {type(other).__name__}")
+    if _store_branches(up) != (1, 1) or _store_branches(other) != want:
+        raise ValueError(
+            f"{name} needs an elbow-up store and {kind}, got branches {_store_branches(up)} and {_store_branches(other)}"
+        )
     if up.grid.n_cells != other.grid.n_cells or up.grid.arm != other.grid.arm:
         raise ValueError(
             f"the {name} store's grid or arm differ from the store's ({other.grid.n_cells} against "

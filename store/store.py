@@ -224,7 +224,8 @@ class Store:
         """Grid, criterion, settings, pair count, sizes and feasibility rates."""
         t = self.table
         n = max(self.n_pairs, 1)
-        moving = t["start"] != t["goal"]
+        # a cell's pair with itself is the arm held, except in a mixed store, where the elbow flips
+        moving = (t["start"] != t["goal"]) | (self.branches[0] != self.branches[1])
         nm = max(int(moving.sum()), 1)
         stats = dict(self.tries.stats)
         un = stats.get("unpruned_nodes") or 0

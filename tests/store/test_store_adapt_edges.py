@@ -30,8 +30,9 @@ def test_a_tiny_move_is_a_finite_feasible_motion_of_at_least_a_millisecond(plann
     ans = planner16.query_configurations(qa, qb)
     assert np.isfinite(ans._out).all()
     assert np.max(np.abs(ans.q[0] - qa)) <= END_TOL and np.max(np.abs(ans.q[-1] - qb)) <= END_TOL
-    # held for zero time only where the move is below the rounding of π − q1 (the mirror's image of an end)
-    assert ans.duration >= AD.MIN_DURATION * (1 - 1e-12) or np.max(np.abs(qb - qa)) <= 2 * np.spacing(np.pi)
+    # held for zero time only where the move is below the seam's resolution: the mirror's images π − q1 of two ends
+    # within SEAM of the seam both land on π
+    assert ans.duration >= AD.MIN_DURATION * (1 - 1e-12) or np.max(np.abs(qb - qa)) <= r2opt.kinematics.SEAM
     traj = ans.trajectory
     assert np.max(np.abs(traj.q(ans.duration) - qb)) <= END_TOL
     assert dense_figures_fast(traj, arm).feasible

@@ -138,3 +138,49 @@ def test_branch_stores_under_minimum_energy(ga_settings):
         assert back.how["reversed"] and back.duration == fwd.duration
         e_back, e_fwd = (dense_figures_fast(x.trajectory, arm, 2e-5).E_a for x in (back, fwd))
         assert e_back == pytest.approx(e_fwd, rel=1e-3)
+
+
+def test_branch_store_edges(store16, store16_down, store16_mixed, ga_settings):
+    """What a review found at the edges: tree answers by configurations keep the ends' branches (refused where no
+    store holds them, as ``query`` refuses them); a mixed store's info counts its cells' pairs with themselves as
+    motions; its gravity check counts cells, not configurations; a reversed query to a sub-store names the
+    reversal; numpy integers as branches, non-stores and boolean points are handled."""
+    from store_helpers import build_settings
+
+    import r2opt
+    from store import PairNotStoredError, build_store
+
+    arm = store16.grid.arm
+    qa, qb = inverse(arm, np.array([0.9, -1.0]), -1), inverse(arm, np.array([-0.8, 1.3]), -1)
+    with pytest.raises(ValueError, match="tree methods"):
+        store16.planner().query_configurations(qa, qb, "smoothed")
+    both = Planner(store16, elbow_down=store16_down, mixed=store16_mixed)
+    tree = both.query_configurations(qa, qb, "smoothed")
+    assert tree.how["store_branches"] == (-1, -1) and np.array_equal(tree.q, store16_down.planner().query_cells(
+        *tree.pair).q)  # fmt: skip
+    with pytest.raises(ValueError, match="tree methods"):
+        both.query_configurations(qa, inverse(arm, np.array([-0.8, 1.3]), 1), "paper")
+    info = store16_mixed.info()
+    assert info["moving_pairs"] == store16_mixed.n_pairs == 256
+    from store.reconstruct import SCALE_MARGIN
+
+    weak = r2opt.Arm(tau1_max=11.0)
+    grid = store16.grid
+    lim = np.array(weak.tau_max) * (1.0 - SCALE_MARGIN)
+    expected = sum(any(np.any(np.abs(r2opt.gravity(weak, grid.config(c, b))) > lim) for b in (1, -1))
+                   for c in grid.cells.tolist())  # fmt: skip
+    assert 0 < expected <= len(grid.cells)
+    with pytest.raises(ValueError, match=f"configurations of {expected} of the {len(grid.cells)} reachable cells"):
+        build_store(16, "time", ga_settings, seed=3, arm=weak, workers=0, settings=build_settings(branch=(1, -1)))
+    sub = build_store(16, "time", ga_settings, seed=3, workers=0, goals=[5, 6, 9, 10],
+                      settings=build_settings(branch=(1, -1)))  # fmt: skip
+    pl = Planner(store16, mixed=sub)
+    A, B = store16.grid.representative(15), store16.grid.representative(5)
+    assert pl.query(B, A, branch=(-1, 1)).how["reversed"]  # from a goal cell of the sub-store: its pair 15 -> 5
+    with pytest.raises(PairNotStoredError, match="from the goal to the start, run backwards"):
+        pl.query(A, B, branch=(-1, 1))
+    assert BuildSettings(branch=np.int64(-1)).branch == -1
+    with pytest.raises(ValueError, match="elbow_down must be a store"):
+        Planner(store16, elbow_down="s16-down.npz")
+    with pytest.raises(ValueError, match="booleans"):
+        store16.planner().query(np.array([True, True]), (0.5, 0.5))
