@@ -108,7 +108,8 @@ class CollocationSettings:
     energy_panels : int
         P, Simpson panels per interval for the energy integral (points σ = j/(2P), nodes included).
     T_min, T_max : float
-        Bounds of the free final time [s]; T_max = 8 × 1.6 = 12.8 s like the GA's strings.
+        Bounds of the free final time [s]; T_max = 8 × 1.6 = 12.8 s like the GA's strings; T_min far below the GA's
+        8 × 0.05 = 0.4 s, which would bind the minimum time of short moves.
     T_guess : float
         Duration of the cold initial guess [s].
     joint_limit : float
@@ -150,7 +151,7 @@ class CollocationSettings:
     scheme: str = "linear-acceleration"
     torque_points: int = 6
     energy_panels: int = 2
-    T_min: float = 0.4
+    T_min: float = 0.02
     T_max: float = 12.8
     T_guess: float = 2.0
     joint_limit: float = math.pi
