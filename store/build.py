@@ -236,9 +236,8 @@ def solve_batch(task: BatchTask) -> list[tuple[int, int, np.void, np.ndarray]]:
     s = int(task.start)
     goals = np.asarray(task.goals, dtype=np.int64)
     P = len(goals)
-    bs, bg = (0 if b == 1 else 1 for b in task.branches)  # the representative configurations' branch indices
-    qs = np.repeat(grid.configs[s, bs][None, :], P, axis=0)
-    qg = grid.configs[goals, bg].copy()
+    qs = np.repeat(grid.configs_on(task.branches[0])[s][None, :], P, axis=0)
+    qg = grid.configs_on(task.branches[1])[goals].copy()
     seeds = [np.random.SeedSequence(task.seed, spawn_key=(s, int(g))) for g in goals]
     X, f = task.solver(qs, qg, task.criterion, seeds, arm)
     X = np.asarray(X, dtype=float)
@@ -284,8 +283,7 @@ def _check_gravity(grid: Grid, branches: tuple[int, int] = (1, 1)) -> None:
     those cells starts or ends at rest there, |τ| = |G(q̄)| beyond τ_max (1 − SCALE_MARGIN), and no time scaling
     helps (``ValueError`` naming the cells, before any pair is solved)."""
     lim = np.array(grid.arm.tau_max) * (1.0 - SCALE_MARGIN)
-    ratio = np.stack([np.abs(gravity(grid.arm, grid.configs[grid.cells, 0 if b == 1 else 1])) / lim
-                      for b in sorted(set(branches))])  # fmt: skip
+    ratio = np.stack([np.abs(gravity(grid.arm, grid.configs_on(b)[grid.cells])) / lim for b in sorted(set(branches))])
     bad = np.flatnonzero((ratio.max(axis=2) > 1.0).any(axis=0))  # cells whose configuration on a used branch fails
     if len(bad):
         worst = ratio.max(axis=(0, 1)) * (1.0 - SCALE_MARGIN)
@@ -299,7 +297,7 @@ def _check_gravity(grid: Grid, branches: tuple[int, int] = (1, 1)) -> None:
 
 def _trivial_row(grid: Grid, c: int, string_length: int, knots: int, branch: int = 1) -> tuple[np.void, np.ndarray]:
     """The pair of a cell with itself: held at the cell's configuration (on elbow branch ``branch``) for zero time."""
-    q = grid.configs[c, 0 if branch == 1 else 1]
+    q = grid.configs_on(branch)[c]
     m = (string_length - 1) // 2
     ratio = np.abs(gravity(grid.arm, q)) / np.array(grid.arm.tau_max)
     r = empty_records(1, string_length, knots)[0]

@@ -162,6 +162,12 @@ class Grid:
         """(n_C, 2, 2) configurations [cell, branch index (0: q2 ≥ 0, 1: q2 ≤ 0), joint], NaN off-reach."""
         return self._cfg
 
+    def configs_on(self, branch: int) -> np.ndarray:
+        """(n_C, 2) configurations of the representative points on elbow branch ±1 (a view), NaN off-reach."""
+        if branch not in (1, -1):
+            raise ValueError(f"branch must be +1 or -1, got {branch!r}")
+        return self._cfg[:, 0 if branch == 1 else 1]
+
     # ------------------------------------------------------------------ geometry
     def _representative(self, cell: int) -> np.ndarray | None:
         x0, x1, y0, y1 = self.bounds(cell)

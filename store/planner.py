@@ -168,6 +168,7 @@ class PlannerStore(Protocol):
 
     grid: Grid
     table: dict
+    criterion: str
 
     @property
     def goals(self) -> frozenset | None:
@@ -577,30 +578,22 @@ class Planner:
         at both, on elbow branch ``branch`` (+1: q2 ≥ 0, −1, or a pair for start and goal; None: the
         store's, +1 for an elbow-up store); "smoothed" and "paper" are the tree reconstructions between the
         points' cells' representative points, on the store's branches (also (−1, −1) and (1, −1) where the
-        planner has an ``elbow_down`` and a ``mixed`` store). A point that is NaN, inf or out of reach is a ``ValueError``; a pair the
-        store does not hold is a :class:`PairNotStoredError`; broken trees raise a :class:`WalkError`.
+        planner has an ``elbow_down`` and a ``mixed`` store). A point that is NaN, inf or out of reach is a
+        ``ValueError``; a pair the store does not hold is a :class:`PairNotStoredError`; broken trees raise a
+        :class:`WalkError`.
         """
         x0, y0 = as_point(start, "start point")
         x1, y1 = as_point(goal, "goal point")
-        if branch is None:
+        if branch is None:  # the store's own branches: no other store, nothing to check (the real-time call)
             b0, b1 = self._branches
-        elif type(branch) is int and (branch == 1 or branch == -1):
-            b0 = b1 = branch
         else:
-            b0, b1 = _branch_pair(branch)
-        other = self._other(b0, b1)
-        if other is not None:
-            return other.query(start, goal, method, (b0, b1))
+            b0, b1 = (branch, branch) if type(branch) is int and (branch == 1 or branch == -1) else _branch_pair(branch)
+            other = self._other(b0, b1)
+            if other is not None:
+                return other.query(start, goal, method, (b0, b1))
         if method == "adapted":
-            if b0 == -1 and b1 == 1 and self._branches == (1, -1):  # the mixed store's answer from the goal, reversed
-                try:
-                    back = self.query(goal, start, method, (1, -1))
-                except PairNotStoredError as exc:
-                    raise PairNotStoredError(
-                        f"an elbow-down start and an elbow-up goal are answered by the mixed store's answer from the "
-                        f"goal to the start, run backwards: {exc}"
-                    ) from None
-                return Answer("adapted", self, back._row, (start, goal), None, AD.reverse(back._out, self._K))
+            if b0 == -1 and b1 == 1 and self._branches == (1, -1):
+                return self._reversed(lambda: self.query(goal, start, method, (1, -1)), (start, goal), None)
             status, row, out = AD.adapt_points(
                 self._I, self._F, self._A, x0, y0, x1, y1, b0, b1, *self._args, self.answer.mirror
             )
@@ -611,8 +604,8 @@ class Planner:
             if self._watch_mirror and (-b0, -b1) == self._branches:
                 self._check_mirrored_goal(x1, y1)
             return Answer("adapted", self, row, (start, goal), None, out)
-        _method(method)
-        if (b0, b1) != self._branches:
+        smooth = _method(method) == "smoothed"
+        if branch is not None and (b0, b1) != self._branches:
             raise ValueError(
                 f"the tree methods answer on the store's elbow branches {self._branches}, not {(b0, b1)}"
                 + (
@@ -621,7 +614,7 @@ class Planner:
                     else ""
                 )
             )
-        status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, _method(method) == "smoothed")
+        status, row, out = W.query_points(self._I, self._F, x0, y0, x1, y1, smooth)
         if status:
             self._raise(status, row, points=(start, goal))
         return Answer(method, self, row, (start, goal), None, out)
@@ -639,9 +632,8 @@ class Planner:
         other = self._other(*branches)
         if other is not None:
             return other.query_configurations(q_start, q_goal, method)
-        if _method(method) == "adapted" and self._branches == (1, -1) and qa[1] < 0.0 < qb[1]:  # reversed
-            back = self.query_configurations(qb, qa)
-            return Answer("adapted", self, back._row, None, None, AD.reverse(back._out, self._K), ends=(qa, qb))
+        if _method(method) == "adapted" and self._branches == (1, -1) and qa[1] < 0.0 < qb[1]:
+            return self._reversed(lambda: self.query_configurations(qb, qa), None, (qa, qb))
         if _method(method) != "adapted":  # on the ends' branches, refused as query refuses them where no store has them
             arm = self.store.grid.arm
             return self.query(forward(arm, np.array(qa)), forward(arm, np.array(qb)), method, branches)
@@ -652,8 +644,7 @@ class Planner:
             x1, y1 = forward(self.store.grid.arm, np.asarray(qb))
             if self._watch_goals:
                 self._check_goal(int(W._cell_of(self._F, self.store.grid.side, x1, y1)))
-            sa, sg = self._branches
-            if self._watch_mirror and _elbow_down(sa * qa[1], sg * qb[1]):
+            if self._watch_mirror and (-branches[0], -branches[1]) == self._branches:
                 self._check_mirrored_goal(x1, y1)
         return Answer("adapted", self, row, None, None, out, ends=(qa, qb))
 
@@ -748,6 +739,18 @@ class Planner:
             best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, answer._ends)
         best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
         return best
+
+    def _reversed(self, ask, points, ends) -> Answer:
+        """The answer from an elbow-down start to an elbow-up goal of a mixed store: ``ask()``, its answer from the goal
+        to the start, run backwards in time (:func:`store.adapt.reverse`)."""
+        try:
+            back = ask()
+        except PairNotStoredError as exc:
+            raise PairNotStoredError(
+                f"an elbow-down start and an elbow-up goal are answered by the mixed store's answer from the goal to "
+                f"the start, run backwards: {exc}"
+            ) from None
+        return Answer("adapted", self, back._row, points, None, AD.reverse(back._out, self._K), ends=ends)
 
     def _other(self, b0: int, b1: int) -> Planner | None:
         """The planner of the elbow-down or the mixed store that answers branches (b0, b1), if this one holds it."""
@@ -881,11 +884,6 @@ def _store_branches(store: PlannerStore) -> tuple[int, int]:
     return tuple(getattr(store, "branches", (1, 1)))
 
 
-def _elbow_down(q2a: float, q2b: float) -> bool:
-    """Both ends elbow-down: q2 ≤ 0 at both, below 0 at one at least (two straight ends are elbow-up)."""
-    return q2a <= 0.0 and q2b <= 0.0 and (q2a < 0.0 or q2b < 0.0)
-
-
 def _branches_of(q2a: float, q2b: float, default: tuple[int, int]) -> tuple[int, int]:
     """The branches (±1) of two configurations' q2: q2 > 0 is +1, q2 < 0 is −1; a straight end (q2 = 0) is on both
     and takes the other end's branch where that one is bent, ``default`` where both are straight."""
@@ -900,7 +898,7 @@ def _check_pair_of_stores(up: PlannerStore, other: PlannerStore, want: tuple[int
     """An elbow-up store and an elbow-down (``want`` (−1, −1)) or mixed ((1, −1)) one of the same grid, arm and
     criterion (``ValueError`` otherwise)."""
     kind = "an elbow-down one (BuildSettings.branch = -1)" if want == (-1, -1) else "a mixed one (branch = (1, -1))"
-    if not all(hasattr(st, a) for st in (up, other) for a in ("grid", "table", "packed")):
+    if not all(hasattr(st, a) for st in (up, other) for a in ("grid", "table", "packed", "criterion")):
         raise ValueError(f"{name} must be a store (store.Store or a PlannerStore), got {type(other).__name__}")
     if _store_branches(up) != (1, 1) or _store_branches(other) != want:
         raise ValueError(
@@ -911,9 +909,8 @@ def _check_pair_of_stores(up: PlannerStore, other: PlannerStore, want: tuple[int
             f"the {name} store's grid or arm differ from the store's ({other.grid.n_cells} against "
             f"{up.grid.n_cells} cells; {other.grid.arm!r} against {up.grid.arm!r})"
         )
-    crit = (getattr(up, "criterion", None), getattr(other, "criterion", None))
-    if crit[0] != crit[1]:
-        raise ValueError(f"the {name} store's criterion {crit[1]!r} differs from the store's {crit[0]!r}")
+    if up.criterion != other.criterion:
+        raise ValueError(f"the {name} store's criterion {other.criterion!r} differs from the store's {up.criterion!r}")
 
 
 def _thin_goals(store: PlannerStore, r: int) -> frozenset[int]:

@@ -233,7 +233,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0,
         })  # fmt: skip
     kd = min(cfg.get("elbow_down_pairs", {}).get(criterion, 0), len(starts))
-    branches = {"down": (-1, -1), "mixed": (1, -1)}
+    branches = {name: br for name, br, _ in _BRANCH_VARIANTS}
     jobs = [(ref_branch, i) for ref_branch in _BRANCH_REFERENCES for i in range(kd)]
     refs = map_jobs(_reference_job, [(arm, criterion, inverse(arm, starts[i], branches[rb][0]),
                                       inverse(arm, goals[i], branches[rb][1])) for rb, i in jobs], workers)  # fmt: skip
