@@ -42,6 +42,7 @@ from r2opt.sampling import SAMPLE_FIELDS, sample_into, sample_one
 from r2opt.trajectory import MAX_SAMPLES
 
 from . import adapt as AD
+from . import bang_bang as BB
 from . import walk as W
 from .grid import Grid
 from .reconstruct import smooth_curve
@@ -57,6 +58,8 @@ __all__ = [
 METHODS = ("adapted", "smoothed", "paper")
 #: ``Answer.method`` of a refined answer
 REFINED = "refined"
+_ADAPTATION = {"adapted": "end offsets blended by each joint's travel", REFINED: "polished"}
+_CURVES = {AD.CURVE_SPLINE: "spline", AD.CURVE_HERMITE: "hermite", BB.CURVE_BANG_BANG: "bang-bang"}
 
 
 @dataclass(frozen=True)
@@ -153,7 +156,12 @@ class Refinement:
     objective_before, objective_after : float
         T [s] or dense E_a [J] of the answer before and of the one returned.
     time : float
-        Wall time of the refinement [s] (polish, timing and both dense checks).
+        Wall time of the refinement [s] (polish, timing, the shooting where asked, and the dense checks).
+    shooting : str or None
+        The bang-bang search's status (:data:`store.bang_bang.STATUS`; "Not_Moving" for an answer that holds
+        the arm) where ``refine(..., shooting=True)`` asked for it, else None.
+    source : str
+        Which motion the refined answer is: "answer" (not improved), "polish" or "shooting".
     """
 
     status: str
@@ -161,6 +169,8 @@ class Refinement:
     objective_before: float
     objective_after: float
     time: float
+    shooting: str | None = None
+    source: str = "answer"
 
 
 class PlannerStore(Protocol):
@@ -298,10 +308,16 @@ class Answer:
         out = {
             "method": self.method,
             "seed": (int(h["seed_start"]), int(h["seed_goal"])) if h["seed_start"] >= 0 else None,
-            "adaptation": "end offsets blended by each joint's travel" if self.method == "adapted" else "polished",
-            "curve": "spline" if int(h["curve"]) == AD.CURVE_SPLINE else "hermite",
+            "adaptation": _ADAPTATION[self.method] if int(h["curve"]) != BB.CURVE_BANG_BANG else "shooting",
+            "curve": _CURVES[int(h["curve"])],
             "time_scale": float(h["k"]),
-            "timing": "time-optimal along the path" if h["path_timed"] else "uniform",
+            "timing": (
+                "bang-bang torques"
+                if int(h["curve"]) == BB.CURVE_BANG_BANG
+                else "time-optimal along the path"
+                if h["path_timed"]
+                else "uniform"
+            ),
             "candidates": int(h["candidates"]),
             "mirrored": bool(h["mirrored"]),
             "reversed": bool(h["reversed"]),
@@ -683,7 +699,7 @@ class Planner:
         _method(method)
         return [self.query(s, g, method, branch) for s, g in zip(starts.tolist(), goals.tolist())]
 
-    def refine(self, answer: Answer, spec=None, polisher=None) -> Answer:
+    def refine(self, answer: Answer, spec=None, polisher=None, shooting: bool = False) -> Answer:
         """A refined answer: the adapted string polished for its exact end configurations, then timed.
 
         The adapted answer's knot configurations with the knot step of their uniform timing (the fastest
@@ -698,15 +714,24 @@ class Planner:
         worse than ``answer``; the result's :attr:`Answer.refinement` holds the polisher's status. A mirrored
         answer (``how["mirrored"]``) is refined as the mirror image of its elbow-up twin refined.
         Milliseconds, not microseconds.
+
+        ``shooting=True`` (minimum time only) adds a third candidate: the fastest motion whose torques switch
+        between their limits (:mod:`store.bang_bang`), found by shooting from the torques of the better of the
+        answer and its polished motion, its status in :attr:`Refinement.shooting`; tens of milliseconds.
         """
         for other in (self._down, self._mixed):
             if other is not None and isinstance(answer, Answer) and answer._planner is other:
-                return other.refine(answer, spec, polisher)
+                return other.refine(answer, spec, polisher, shooting)
         if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
             raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
+        if not isinstance(shooting, bool):
+            raise ValueError(f"shooting is True or False, got {shooting!r}")
+        if shooting and self.store.criterion != "time":
+            raise ValueError("shooting refines minimum-time answers (bang-bang torques); this store's criterion is "
+                             f"{self.store.criterion!r}")  # fmt: skip
         t0 = time.perf_counter()
         if answer._out[AD._MIRRORED]:
-            mirrored = self._refine_mirrored(answer, spec, polisher, t0)
+            mirrored = self._refine_mirrored(answer, spec, polisher, t0, shooting)
             if mirrored is not None:
                 return mirrored
         arm = self.store.grid.arm
@@ -727,18 +752,42 @@ class Planner:
         res = polisher.polish(x0, qa, qb)
         status, out = AD.time_string(self._A, np.ascontiguousarray(res.x), *qa, *qb, *self._timing)
         before = self._objective(answer, crit)
-        best, after, improved = answer, before, False
-        if status == W.OK:
+        best, after, source = answer, before, "answer"
+        shot = None
+        for name in ("polish", "shooting") if shooting else ("polish",):
+            if name == "polish":
+                if status != W.OK:
+                    continue
+            else:  # shot from the better motion so far: its torques start the search
+                shot, out = self._shoot(best)
+                if out is None:
+                    continue
             cand = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, ends=answer._ends)
             obj = self._objective(cand, crit)
-            if obj[0] and (not before[0] or obj[1] < before[1]):
-                best, after, improved = cand, obj, True
+            if obj[0] and (not after[0] or obj[1] < after[1]):
+                best, after, source = cand, obj, name
+        improved = source != "answer"
         if not improved:
             out = answer._out.copy()
             out[AD.HEADER.index("candidates")] = 1.0  # a refined answer is made from one string
             best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, answer._ends)
-        best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0)
+        best._refinement = Refinement(res.status, improved, before[1], after[1], time.perf_counter() - t0, shot, source)
         return best
+
+    def _shoot(self, answer: Answer) -> tuple[str, np.ndarray | None]:
+        """(status, answer array) of the fastest bang-bang motion between the answer's ends (:func:`store.bang_bang.
+        search` started from the answer's torques at :data:`store.bang_bang.SAMPLES` instants), or (status, None)."""
+        T = answer.duration
+        if T <= 0.0:
+            return "Not_Moving", None
+        S = answer.sample(np.linspace(0.0, T, BB.SAMPLES))
+        qa, qb = answer.q[0].copy(), answer.q[-1].copy()
+        margin = float(AD._path_margin(self._A, self._timing[2]))
+        status, z, n1, s1, s2, _ = BB.search(self._A, qa, qb, S[:, 0], np.ascontiguousarray(S[:, 7:9]), margin,
+                                             BB.STEP, BB.TOL)  # fmt: skip
+        if z is None:
+            return BB.STATUS[status], None
+        return BB.STATUS[status], BB.answer_array(self._A, answer._out, self._K, qa, qb, z, n1, s1, s2, margin)
 
     def _reversed(self, ask, points, ends) -> Answer:
         """The answer from an elbow-down start to an elbow-up goal of a mixed store: ``ask()``, its answer from the goal
@@ -758,7 +807,7 @@ class Planner:
             return self._down if b0 == -1 else None
         return self._mixed
 
-    def _refine_mirrored(self, answer: Answer, spec, polisher, t0: float) -> Answer | None:
+    def _refine_mirrored(self, answer: Answer, spec, polisher, t0: float, shooting: bool = False) -> Answer | None:
         """A mirrored answer refined as the mirror image of its elbow-up twin refined (the polisher's joint box is not
         mirror-symmetric, the dynamics are), or None where the refined twin's path crosses q1 = 0."""
         K = len(answer.t)
@@ -769,14 +818,16 @@ class Planner:
             return None
         twin_out[AD._MIRRORED] = 0.0
         twin = Answer(answer.method, self, answer._row, None, answer._cells, twin_out, ends=(ma, mb))
-        refined = self.refine(twin, spec, polisher)
+        refined = self.refine(twin, spec, polisher, shooting)
         out = refined._out.copy()
         if not AD._mirror(out, K, *qa, *qb):
             return None
         best = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, ends=answer._ends)
+        if int(out[AD.HEADER.index("curve")]) == BB.CURVE_BANG_BANG and not self._objective(best, "time")[0]:
+            return None  # the knots' curve, which the mirror's range test reads, only samples a bang-bang motion
         r = refined.refinement
         best._refinement = Refinement(r.status, r.improved, r.objective_before, r.objective_after,
-                                      time.perf_counter() - t0)  # fmt: skip
+                                      time.perf_counter() - t0, r.shooting, r.source)  # fmt: skip
         return best
 
     def _check_goal(self, g: int) -> None:

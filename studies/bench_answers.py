@@ -18,7 +18,9 @@ on random query points (uniform on the reachable annulus, seeded; not cell repre
   stored GA string of the answer's seed pair (the cost the refinement is compared with; none where
   the seed is a cell's pair with itself, which holds no string); the gap of the
   adapted answer, of the own pair's adapted answers and of the refined answer to the reference (T,
-  or dense E_a), with bootstrap 95 % intervals of the medians in the summary;
+  or dense E_a), with bootstrap 95 % intervals of the medians in the summary; under minimum time also the
+  answer refined with shooting (``refine(..., shooting=True)``, :mod:`store.bang_bang`): its gap, wall time (and
+  its ratio to the one polish), status and which motion it kept;
 * every query again on the other branch settings (both ends elbow-down, an elbow-up start and an elbow-down goal,
   and the converse): dense feasibility, exact ends, and whether the answer is the mirror image of an elbow-up one
   (``AnswerSettings.mirror``) or a mixed store's answer reversed in time; for the criteria of ``branch_stores`` the
@@ -221,6 +223,13 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             polish_s = time.perf_counter() - t0
         value = q_rows[i]["T"] if criterion == "time" else q_rows[i]["E_a_dense"]
         rf = dense_figures_fast(refined.trajectory, arm)
+        shoot = {}
+        if criterion == "time":  # the bang-bang refinement (minimum time only)
+            shot = planner.refine(ans, polisher=polisher, shooting=True)
+            sf = dense_figures_fast(shot.trajectory, arm)
+            shoot = {"shot": sf.T, "shot_feasible": sf.feasible, "shooting_status": shot.refinement.shooting,
+                     "shot_source": shot.refinement.source, "shoot_time_s": shot.refinement.time,
+                     "gap_shot": sf.T / ref["ref_objective"] - 1.0}  # fmt: skip
         own_value, uniform_value = (_objective(p, starts[i], goals[i], criterion, arm) for p in (own, uniform))
         g_rows.append({
             "n_cells": n, "criterion": criterion, "query": i, "branch": "up", **ref, "adapted": value,
@@ -230,7 +239,7 @@ def _grid_rows(n: int, criterion: str, cfg: dict, seed: int, arm: Arm, workers: 
             "gap_adapted": value / ref["ref_objective"] - 1.0,
             "gap_own_pair": own_value / ref["ref_objective"] - 1.0,
             "gap_own_uniform": uniform_value / ref["ref_objective"] - 1.0,
-            "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0,
+            "gap_refined": (rf.T if criterion == "time" else rf.E_a) / ref["ref_objective"] - 1.0, **shoot,
         })  # fmt: skip
     kd = min(cfg.get("elbow_down_pairs", {}).get(criterion, 0), len(starts))
     branches = {name: br for name, br, _ in _BRANCH_VARIANTS}
@@ -305,8 +314,9 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
             ("gap_own_pair", "adapted, own pair only"),
             ("gap_own_uniform", "adapted, own pair, uniform timing"),
             ("gap_refined", "refined"),
+            ("gap_shot", "refined with shooting"),
         ):
-            if len(ok) == 0:
+            if len(ok) == 0 or col not in ok:
                 continue
             ratio = 1.0 + ok[col].to_numpy()
             ratio = ratio[np.isfinite(ratio)]  # an infeasible answer has no gap
@@ -331,6 +341,16 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
                          "count": len(ok)})  # fmt: skip
             rows.append({**base, "figure": "refined answers dense-feasible", "value": ok["refined_feasible"].mean(),
                          "count": len(ok)})  # fmt: skip
+        if len(ok) and "shoot_time_s" in ok:
+            rows.append({**base, "figure": "refine with shooting time / one barrier polish of the stored string: median",
+                         "value": float(np.nanmedian(ok["shoot_time_s"] / ok["stored_polish_time_s"])),
+                         "count": len(ok)})  # fmt: skip
+            rows.append({**base, "figure": "refine with shooting time [ms]: median",
+                         "value": 1e3 * float(ok["shoot_time_s"].median()), "count": len(ok)})  # fmt: skip
+            rows.append({**base, "figure": "refined with shooting: bang-bang motion kept",
+                         "value": float((ok["shot_source"] == "shooting").mean()), "count": len(ok)})  # fmt: skip
+            rows.append({**base, "figure": "refined with shooting: dense-feasible",
+                         "value": float(ok["shot_feasible"].astype(bool).mean()), "count": len(ok)})  # fmt: skip
     return pd.DataFrame(rows)
 
 

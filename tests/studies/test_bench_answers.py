@@ -60,6 +60,11 @@ def test_quick_run_writes_feasible_exact_answers_and_their_latency(tmp_path, qui
     # no answer beats the verified reference, and refining never loses
     assert (ok["gap_adapted"] >= -1e-3).all() and (ok["gap_refined"] <= ok["gap_adapted"] + 1e-12).all()
     assert (ok["gap_own_pair"] >= -1e-3).all()
+    # shooting adds a candidate to the refinement: never slower; a bang-bang motion can beat the reference by its
+    # transcription's error (a few 1e-3 at most)
+    assert (ok["gap_shot"] <= ok["gap_refined"] + 1e-12).all() and (ok["gap_shot"] >= -1e-2).all()
+    assert ok["shot_feasible"].all() and set(ok["shot_source"]) <= {"answer", "polish", "shooting"}
+    assert fig["refine with shooting time [ms]: median"] > 0
     # the own pair timed along its path is never slower than the same pair timed uniformly
     assert (ok["gap_own_uniform"] >= ok["gap_own_pair"] - 1e-12).all()
     med = summary[summary["figure"] == "adapted / reference: median"].iloc[0]
