@@ -78,19 +78,14 @@ _KAPPA = np.linspace(0.8, 1.02, 12)
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def _accel(prm, q1, q2, d1, d2, t1, t2):
-    """q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q)) from eq. (9): M's columns are τ(q, 0, e_j) − G."""
+    """q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q)) from eq. (9): M's columns are τ(q, 0, e_j) without gravity."""
     l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
     s1, c1 = sincos(q1)
     s2, c2 = sincos(q2)
     c12 = c1 * c2 - s1 * s2
     h1, h2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, d1, d2, 0.0, 0.0)
-    g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
-    a11, a21 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 1.0, 0.0)
-    a12, a22 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 1.0)
-    a11 -= g1
-    a21 -= g2
-    a12 -= g1
-    a22 -= g2
+    a11, a21 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, 0.0, 0.0, 1.0, 0.0)  # g = 0: M's columns
+    a12, a22 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, 0.0, 0.0, 0.0, 1.0)
     r1 = t1 - h1
     r2 = t2 - h2
     det = a11 * a22 - a12 * a21
@@ -519,7 +514,7 @@ def lobes(t, tau, n):
 
 
 #: the integrator's step while :func:`search` compares the structures [s]
-SEARCH_STEP = 0.01
+SEARCH_STEP = 0.04
 #: the integrator's step of the motion returned [s]
 STEP = 0.004
 #: the motion's end: max |F| [rad]
@@ -529,7 +524,7 @@ SAMPLES = 401
 #: the answer array's ``curve`` of a bang-bang motion (beside :data:`store.adapt.CURVE_SPLINE`, ``CURVE_HERMITE``)
 CURVE_BANG_BANG = 2
 #: the structures (n1, n2) tried by :func:`search`, fewest unknowns first
-STRUCTURES = ((1, 2), (2, 1), (2, 2), (1, 3), (3, 1), (3, 2), (2, 3), (3, 3))
+STRUCTURES = ((1, 2), (2, 1), (2, 2), (3, 1), (3, 2))
 
 
 def _start(t: np.ndarray, tau: np.ndarray, n: int) -> tuple[float, np.ndarray]:

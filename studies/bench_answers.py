@@ -341,7 +341,7 @@ def summarise(queries: pd.DataFrame, latency: pd.DataFrame, gaps: pd.DataFrame) 
                          "count": len(ok)})  # fmt: skip
             rows.append({**base, "figure": "refined answers dense-feasible", "value": ok["refined_feasible"].mean(),
                          "count": len(ok)})  # fmt: skip
-        if len(ok) and "shoot_time_s" in ok:
+        if len(ok) and "shoot_time_s" in ok and ok["shoot_time_s"].notna().all():
             rows.append({**base, "figure": "refine with shooting time / one barrier polish of the stored string: median",
                          "value": float(np.nanmedian(ok["shoot_time_s"] / ok["stored_polish_time_s"])),
                          "count": len(ok)})  # fmt: skip

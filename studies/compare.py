@@ -13,6 +13,8 @@ method                       what
 ===========================  ==============================================================
 tree-adapted/<preset>        the planner's answer between the points (:mod:`store.adapt`)
 tree-refined/default         that answer refined (:meth:`store.Planner.refine`); ``time_s`` its wall time
+tree-refined-shooting/       that answer refined with the bang-bang candidate (``refine(..., shooting=True)``,
+default                      minimum time only); ``status`` the shooting's
 tree-paper/<preset>          the paper's reconstruction (held cells), between representative points
 tree-smoothed/<preset>       the smoothed reconstruction (time-scaled where stored), likewise
 ga/<preset>                  the GA between the points, ``ga_seeds`` seeds (plain = no polish)
@@ -104,6 +106,7 @@ def compare_methods(settings: CompareSettings) -> list[Method]:
         methods.append(TreeAnswer(p, "adapted"))
         if p == "default":
             methods.append(TreeAnswer(p, "adapted", refine=True))
+            methods.append(TreeAnswer(p, "adapted", refine=True, shooting=True))
         methods += [TreeAnswer(p, "paper"), TreeAnswer(p, "smoothed")]
     for preset in settings.presets:
         methods.append(GARun(f"ga/{preset}", preset, settings.generations))
@@ -220,6 +223,7 @@ def _pair_rows(job: tuple) -> tuple[dict[int, list[dict[str, Any]]], dict[str, r
     head = dict(pair=i, criterion=crit)
     shared: dict[str, list[dict[str, Any]]] = {}
     keep: dict[str, r2opt.Trajectory] = {}
+    methods = [m for m in methods if crit in getattr(m, "criteria", (crit,))]
     for method in methods:
         if not getattr(method, "per_grid", True):
             shared[method.name] = method_rows(method, pair, settings.ga_seeds, None, keep if keep_drawn else None)

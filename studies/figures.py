@@ -95,6 +95,7 @@ def paper_figures(
 GAP_METHODS: tuple[str, ...] = (
     "tree-adapted/default",
     "tree-refined/default",
+    "tree-refined-shooting/default",
     "tree-smoothed/default",
     "ga/default",
     "collocation-cold",

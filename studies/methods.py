@@ -162,7 +162,8 @@ class TreeAnswer:
     the paper's reconstruction (each visited cell's configuration held for its sample count); the
     last two run between the cells' representative points (status ``same-cell`` and no answer when
     both points lie in one cell). ``refine=True`` (adapted only) scores
-    :meth:`store.Planner.refine` of the answer, ``time_s`` then its wall time. ``time_s`` is
+    :meth:`store.Planner.refine` of the answer, ``time_s`` then its wall time; ``shooting=True`` with it, the
+    refinement with its bang-bang candidate (minimum time only: :attr:`criteria`). ``time_s`` is
     otherwise the median latency of ``repeats`` queries; columns ``scale`` (the stored time scaling)
     and ``end_offset_m`` (the larger of the two distances between the requested points and the
     answer's ends).
@@ -172,12 +173,18 @@ class TreeAnswer:
     method: str = "adapted"
     repeats: int = LATENCY_REPEATS
     refine: bool = False
+    shooting: bool = False
 
     @property
     def name(self) -> str:
         if self.refine:
-            return f"tree-refined/{self.preset}"
+            return f"tree-refined{'-shooting' if self.shooting else ''}/{self.preset}"
         return f"tree-{self.method}/{self.preset}"
+
+    @property
+    def criteria(self) -> tuple[str, ...]:
+        """The criteria this method answers (the bang-bang refinement: minimum time)."""
+        return ("time",) if self.shooting else ("time", "energy")
 
     def solve(self, problem: Problem) -> tuple[Trajectory | None, Stats]:
         planner = problem.planners[self.preset]
@@ -190,9 +197,9 @@ class TreeAnswer:
         latency = median_latency(lambda: planner.query(problem.start, problem.goal, method=self.method), self.repeats)
         status = "ok"
         if self.refine:
-            ans = planner.refine(ans)
+            ans = planner.refine(ans, shooting=self.shooting)
             latency = ans.refinement.time
-            status = ans.refinement.status
+            status = ans.refinement.shooting if self.shooting else ans.refinement.status
         scale = ans.stored.get("scale") if isinstance(ans.stored, dict) else None
         extra = {"scale": scale, "end_offset_m": max(ans.offset)}
         return ans.trajectory, Stats(time_s=latency, status=status, extra=extra)

@@ -38,6 +38,7 @@ END_MARKER = "<!-- compare-table:end -->"
 METHOD_LABELS: dict[str, str] = {
     "tree-adapted/default": "planner's answer between the points, default store",
     "tree-refined/default": "that answer refined (`Planner.refine`)",
+    "tree-refined-shooting/default": "refined with shooting (`refine(..., shooting=True)`, minimum time)",
     "tree-adapted/plain": "planner's answer between the points, plain store",
     "tree-smoothed/default": "tree, smoothed, default store",
     "tree-smoothed/plain": "tree, smoothed, plain store",

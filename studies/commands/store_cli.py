@@ -60,6 +60,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "between the cells' representative points",
     )
     q.add_argument("--refine", action="store_true", help="polish the adapted answer for its end points (ms)")
+    q.add_argument("--shooting", action="store_true",
+                   help="with --refine, minimum time: also shoot for a bang-bang motion (tens of ms)")  # fmt: skip
     q.add_argument("--dt", type=float, default=0.01, help="sampling step of the printed samples [s]")
     q.add_argument(
         "--branch",
@@ -179,6 +181,8 @@ def run_query(args: argparse.Namespace) -> int:
         raise ValueError(f"--dt must be positive, got {args.dt}")
     if args.refine and args.method != "adapted":
         raise ValueError("--refine polishes an adapted answer: it needs --method adapted")
+    if args.shooting and not args.refine:
+        raise ValueError("--shooting is a part of the refinement: it needs --refine")
     branch = None if args.branch is None else _branch(args.branch)
     if args.method != "adapted" and branch is not None:
         pair = branch if isinstance(branch, tuple) else (branch, branch)
@@ -195,7 +199,7 @@ def run_query(args: argparse.Namespace) -> int:
     )
     ans = planner.query(parse_point(args.start), parse_point(args.goal), method=args.method, branch=branch)
     if args.refine:
-        ans = planner.refine(ans)
+        ans = planner.refine(ans, shooting=args.shooting)
     traj = ans.trajectory
     arm = st.grid.arm
     samples = samples_table(traj, arm, args.dt)

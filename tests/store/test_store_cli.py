@@ -51,6 +51,14 @@ def test_query_refine_json(store_file, capsys):
     assert s["T"] == pytest.approx(s["refinement"]["objective_after"], rel=1e-12)
     with pytest.raises(ValueError, match="--refine"):
         run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--method", "paper", "--refine"])
+    capsys.readouterr()
+    assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--format", "json", "--refine",
+                "--shooting"]) == 0  # fmt: skip
+    shot = json.loads(capsys.readouterr().out)["summary"]
+    assert shot["refinement"]["shooting"] in ("Solve_Succeeded", "Bad_Start", "Homotopy_Failed", "Structure_Changed")
+    assert shot["feasible"] and shot["T"] <= s["T"] + 1e-12
+    with pytest.raises(ValueError, match="needs --refine"):
+        run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--shooting"])
 
 
 def test_query_json_and_paper_method(store_file, store16, capsys):

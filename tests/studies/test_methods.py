@@ -46,6 +46,7 @@ def test_the_default_list_is_the_documented_methods_in_row_order():
         "tree-smoothed/plain",
         "tree-adapted/default",
         "tree-refined/default",
+        "tree-refined-shooting/default",
         "tree-paper/default",
         "tree-smoothed/default",
         "ga/plain",

@@ -143,6 +143,12 @@ def test_compare_quick(tmp_path):
     a = df.assign(v=value)[df["method"] == "tree-adapted/default"].set_index(key)["v"]
     r = df.assign(v=value)[df["method"] == "tree-refined/default"].set_index(key)["v"]
     assert (r <= a * (1 + 1e-9)).all()
+    # the refinement with shooting: minimum time only, never slower than the refinement without
+    shot = df.assign(v=value)[df["method"] == "tree-refined-shooting/default"]
+    assert len(shot) and (shot["criterion"] == "time").all() and shot["feasible"].astype(bool).all()
+    np.testing.assert_allclose(shot[["offset_start", "offset_goal"]], 0.0, atol=1e-9)
+    s_v = shot.set_index(key)["v"]
+    assert (s_v <= r.loc[s_v.index] * (1 + 1e-9)).all()
     assert (df[df["method"] == "tree-smoothed/default"]["offset_goal"] > 1e-3).any()
     # the figures: the gap against n_C, and the answers of one query drawn over each other
     assert (tmp_path / "compare_gap.png").stat().st_size > 10_000
