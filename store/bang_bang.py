@@ -1,8 +1,8 @@
 r"""Minimum-time motions whose torques switch between their limits (bang-bang), found by shooting, compiled.
 
 The minimum-time motions of the arm between two rests hold each joint's torque at one of its limits
-nearly all the way (the compare study's references: 90–99 % of the time within 3 % of τ_max), switching
-one to three times per joint. A bang-bang motion is fixed by the sign of each joint's first arc, its
+nearly all the way (most of the compare study's references: 83–99 % of the time within 3 % of τ_max),
+switching up to three times per joint. A bang-bang motion is fixed by the sign of each joint's first arc, its
 switching instants and the duration T::
 
     τ_i(t) = σ_i τ_i,max (1 − μ) (−1)^{#{switches of joint i before t}},   z = (t^1_1 … t^1_n1, t^2_1 … t^2_n2, T),
@@ -17,12 +17,12 @@ With n1 + n2 = 3 the unknowns are 4 and :func:`solve` solves F = 0 by damped Gau
 Δz = −Jᵀ (J Jᵀ + λ I)⁻¹ F (J by forward differences). With more switches the solutions form a
 manifold, on which it then lowers T: a step along −P e_T (P = I − Jᵀ (J Jᵀ)⁻¹ J, the projection on the
 null space of J), then Gauss–Newton back onto F = 0, halving the step until T falls. The start is
-rarely close enough for Newton's method, so the equations are followed from the state the start
-reaches: F_λ(z) = x(T; z) − ((1 − λ) x(T0; z0) + λ x_B), λ from 0 to 1 in adaptive steps (a homotopy).
+rarely close enough for Newton's method: it is first scaled in time by the κ of :data:`_KAPPA` whose motion
+ends nearest the goal, then the equations are followed from the state it reaches:
+F_λ(z) = x(T; z) − ((1 − λ) x(T0; z0) + λ x_B), λ from 0 to 1 in adaptive steps (a homotopy).
 
 The torque limits then hold by construction (|τ_i| = τ_i,max (1 − μ) between the switches); the joint
-range and the arm's reach of the goal are the caller's to check (:meth:`store.Planner.refine` checks the
-motion densely). The motion is returned as the quintic Hermite curve through the integrator's states
+range is the caller's to check (:meth:`store.Planner.refine` checks the motion densely). The motion is returned as the quintic Hermite curve through the integrator's states
 (q, q̇, q̈ at both ends of every step): C¹ with q̈ exact at the steps, jumping only at the switches.
 """
 
@@ -61,8 +61,10 @@ ERR_START = 1
 ERR_HOMOTOPY = 2
 #: a switch left [0, T] or passed another of its joint's (the structure changed)
 ERR_ORDER = 3
+#: the answer holds the arm (T = 0): nothing to shoot
+NOT_MOVING = 4
 #: the status names by code
-STATUS = ("Solve_Succeeded", "Bad_Start", "Homotopy_Failed", "Structure_Changed")
+STATUS = ("Solve_Succeeded", "Bad_Start", "Homotopy_Failed", "Structure_Changed", "Not_Moving")
 
 #: the rates' weight in F [s] (module docstring)
 _RATE_WEIGHT = 0.1

@@ -158,7 +158,7 @@ class Refinement:
     time : float
         Wall time of the refinement [s] (polish, timing, the shooting where asked, and the dense checks).
     shooting : str or None
-        The bang-bang search's status (:data:`store.bang_bang.STATUS`; "Not_Moving" for an answer that holds
+        The bang-bang search's status (:data:`store.bang_bang.STATUS`, "Not_Moving" for an answer that holds
         the arm) where ``refine(..., shooting=True)`` asked for it, else None.
     source : str
         Which motion the refined answer is: "answer" (not improved), "polish" or "shooting".
@@ -717,7 +717,7 @@ class Planner:
 
         ``shooting=True`` (minimum time only) adds a third candidate: the fastest motion whose torques switch
         between their limits (:mod:`store.bang_bang`), found by shooting from the torques of the better of the
-        answer and its polished motion, its status in :attr:`Refinement.shooting`; tens of milliseconds.
+        answer and its polished motion, its status in :attr:`Refinement.shooting`; about three polishes.
         """
         for other in (self._down, self._mixed):
             if other is not None and isinstance(answer, Answer) and answer._planner is other:
@@ -779,7 +779,7 @@ class Planner:
         search` started from the answer's torques at :data:`store.bang_bang.SAMPLES` instants), or (status, None)."""
         T = answer.duration
         if T <= 0.0:
-            return "Not_Moving", None
+            return BB.STATUS[BB.NOT_MOVING], None
         S = answer.sample(np.linspace(0.0, T, BB.SAMPLES))
         qa, qb = answer.q[0].copy(), answer.q[-1].copy()
         margin = float(AD._path_margin(self._A, self._timing[2]))

@@ -173,3 +173,9 @@ def test_a_mirrored_answer_is_shot_as_its_twin(planner16):
     r = planner16.refine(ans, shooting=True)
     check_answer(r, arm, ans.q[0], ans.q[-1])
     assert r.duration <= planner16.refine(ans).duration + 1e-12
+
+
+def test_an_answer_that_holds_the_arm_is_not_shot(planner16):
+    ans = planner16.query((0.5, 0.5), (0.5, 0.5))
+    r = planner16.refine(ans, shooting=True)
+    assert r.refinement.shooting == "Not_Moving" and r.duration == 0.0 and not r.refinement.improved

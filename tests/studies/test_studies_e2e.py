@@ -78,7 +78,8 @@ def test_compare_quick(tmp_path):
     run_compare(s, tmp_path, cache=tmp_path / "cache")
     df = pd.read_csv(tmp_path / "compare.csv")
     per_pair = 3 * len(s.presets) + 1 + s.ga_seeds * (len(s.presets) + 1) + 1 + 2 + 2
-    assert len(df) == len(s.cells) * sum(s.pairs_for(c) for c in s.criteria) * per_pair
+    shot = s.pairs_for("time") if "time" in s.criteria else 0  # the refinement with shooting: minimum time only
+    assert len(df) == len(s.cells) * (sum(s.pairs_for(c) for c in s.criteria) * per_pair + shot)
     # the same points on every grid; the grid-independent rows repeat, the tree rows answer per grid
     first, last = (df[df["n_cells"] == n] for n in (min(s.cells), max(s.cells)))
     cols = ["pair", "criterion", "start_x", "start_y", "goal_x", "goal_y"]
@@ -111,7 +112,8 @@ def test_compare_quick(tmp_path):
     ).all()
     adapted_offsets = summ[summ["method"] == "tree-adapted/default"]["offset_goal_median"]
     assert np.allclose(adapted_offsets, 0.0, atol=1e-9)
-    assert len(summ) == len(s.cells) * len(s.criteria) * df["method"].nunique()
+    # a row per grid, criterion and method; the refinement with shooting under minimum time only
+    assert len(summ) == len(s.cells) * (len(s.criteria) * df["method"].nunique() - ("energy" in s.criteria))
     # every method's answer is scored (a failed solver keeps its status row, with no figures)
     ok = df[df["status"].isin(["ok"]) | df["method"].str.startswith("tree")]
     assert ok[ok["status"] != "same-cell"]["f"].notna().all()
