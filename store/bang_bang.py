@@ -171,21 +171,38 @@ def _steps(ev, m, h):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _shoot(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, x, ev, u1, u2):
-    """x(T; z) into x (q1, q2, q̇1, q̇2) from rest at q_A; False where z's switches are not ordered."""
-    m = _events(z, n1, s1, s2, lim1, lim2, ev, u1, u2)
-    if m < 0:
-        return False
+def _integrate(prm, qa1, qa2, ev, u1, u2, m, h, x, states, arcs):
+    """The arcs ev[0 … m] under the torques u integrated from rest at q_A, the final state into x; where ``states``
+    has rows, the state at the start and after every step into them (q1, q2, q̇1, q̇2, t) and each step's arc into
+    ``arcs``."""
     q1, q2, d1, d2 = qa1, qa2, 0.0, 0.0
+    record = states.shape[0] > 0
+    p = 0
+    if record:
+        states[0, 0], states[0, 1], states[0, 2], states[0, 3], states[0, 4] = q1, q2, d1, d2, ev[0]
     for k in range(m):
         dt = ev[k + 1] - ev[k]
         if dt <= 0.0:
             continue
         n = max(1, int(math.ceil(dt / h)))
         s = dt / n
-        for _ in range(n):
+        for j in range(n):
             q1, q2, d1, d2 = _rk4(prm, q1, q2, d1, d2, u1[k], u2[k], s)
+            if record:
+                arcs[p] = k
+                p += 1
+                states[p, 0], states[p, 1], states[p, 2], states[p, 3] = q1, q2, d1, d2
+                states[p, 4] = ev[k] + (j + 1) * s
     x[0], x[1], x[2], x[3] = q1, q2, d1, d2
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _shoot(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, x, ev, u1, u2):
+    """x(T; z) into x (q1, q2, q̇1, q̇2) from rest at q_A; False where z's switches are not ordered."""
+    m = _events(z, n1, s1, s2, lim1, lim2, ev, u1, u2)
+    if m < 0:
+        return False
+    _integrate(prm, qa1, qa2, ev, u1, u2, m, h, x, np.empty((0, 5)), np.empty(0, np.int64))
     return True
 
 
@@ -416,42 +433,29 @@ def motion(prm, qa1, qa2, qb1, qb2, z, n1, s1, s2, margin, h):
     u2 = np.empty(nz + 2)
     m = _events(z, n1, s1, s2, lim1, lim2, ev, u1, u2)
     n = _steps(ev, m, h)
+    X = np.empty((n + 1, 5))
+    arcs = np.empty(n, np.int64)
+    _integrate(prm, qa1, qa2, ev, u1, u2, m, h, np.empty(4), X, arcs)
+    X[n, 0], X[n, 1], X[n, 2], X[n, 3] = qb1, qb2, 0.0, 0.0  # the end: exactly at rest at q_B
     breaks = np.empty(n + 1)
     coef = np.empty((6, n, 2))
-    q1, q2, d1, d2 = qa1, qa2, 0.0, 0.0
-    p = 0
     breaks[0] = 0.0
-    for k in range(m):
-        dt = ev[k + 1] - ev[k]
-        if dt <= 0.0:
-            continue
-        ns = max(1, int(math.ceil(dt / h)))
-        s = dt / ns
-        for j in range(ns):
-            a1, a2 = _accel(prm, q1, q2, d1, d2, u1[k], u2[k])
-            e1, e2, f1, f2 = _rk4(prm, q1, q2, d1, d2, u1[k], u2[k], s)
-            if k == m - 1 and j == ns - 1:
-                e1, e2, f1, f2 = qb1, qb2, 0.0, 0.0
-            b1, b2 = _accel(prm, e1, e2, f1, f2, u1[k], u2[k])
-            for i in range(2):
-                p0 = q1 if i == 0 else q2
-                v0 = d1 if i == 0 else d2
-                c0 = a1 if i == 0 else a2
-                p1 = e1 if i == 0 else e2
-                v1 = f1 if i == 0 else f2
-                c1 = b1 if i == 0 else b2
-                dp = p1 - p0
-                coef[5, p, i] = p0
-                coef[4, p, i] = v0
-                coef[3, p, i] = 0.5 * c0
-                coef[2, p, i] = (20.0 * dp - (8.0 * v1 + 12.0 * v0) * s - (3.0 * c0 - c1) * s * s) / (2.0 * s**3)
-                coef[1, p, i] = (-30.0 * dp + (14.0 * v1 + 16.0 * v0) * s + (3.0 * c0 - 2.0 * c1) * s * s) / (
-                    2.0 * s**4
-                )
-                coef[0, p, i] = (12.0 * dp - 6.0 * (v1 + v0) * s + (c1 - c0) * s * s) / (2.0 * s**5)
-            breaks[p + 1] = ev[k] + (j + 1) * s
-            p += 1
-            q1, q2, d1, d2 = e1, e2, f1, f2
+    for p in range(n):
+        k = arcs[p]
+        s = (ev[k + 1] - ev[k]) / max(1, int(math.ceil((ev[k + 1] - ev[k]) / h)))  # the step _integrate took
+        a = _accel(prm, X[p, 0], X[p, 1], X[p, 2], X[p, 3], u1[k], u2[k])
+        b = _accel(prm, X[p + 1, 0], X[p + 1, 1], X[p + 1, 2], X[p + 1, 3], u1[k], u2[k])
+        for i in range(2):
+            p0, v0, c0 = X[p, i], X[p, 2 + i], a[i]
+            p1, v1, c1 = X[p + 1, i], X[p + 1, 2 + i], b[i]
+            dp = p1 - p0
+            coef[5, p, i] = p0
+            coef[4, p, i] = v0
+            coef[3, p, i] = 0.5 * c0
+            coef[2, p, i] = (20.0 * dp - (8.0 * v1 + 12.0 * v0) * s - (3.0 * c0 - c1) * s * s) / (2.0 * s**3)
+            coef[1, p, i] = (-30.0 * dp + (14.0 * v1 + 16.0 * v0) * s + (3.0 * c0 - 2.0 * c1) * s * s) / (2.0 * s**4)
+            coef[0, p, i] = (12.0 * dp - 6.0 * (v1 + v0) * s + (c1 - c0) * s * s) / (2.0 * s**5)
+        breaks[p + 1] = X[p + 1, 4]
     breaks[n] = z[nz - 1]
     return breaks, coef
 
