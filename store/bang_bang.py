@@ -329,6 +329,13 @@ def _descend(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, target, tol, ev, u1, u
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _arrays(prm, margin, nz):
+    """The torque levels τ_i,max (1 − μ) and the arc arrays (instants, torques) of an unknown vector of nz entries."""
+    m = nz + 2
+    return prm[PRM_TAU1_MAX] * (1.0 - margin), prm[PRM_TAU2_MAX] * (1.0 - margin), np.empty(m), np.empty(m), np.empty(m)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def solve(prm, qa1, qa2, qb1, qb2, z0, n1, s1, s2, margin, h, tol):
     """The bang-bang motion of the structure (n1, s1, s2) from rest at q_A to rest at q_B, started at z0.
 
@@ -359,12 +366,7 @@ def solve(prm, qa1, qa2, qb1, qb2, z0, n1, s1, s2, margin, h, tol):
     """
     nz = z0.shape[0]
     z = z0.copy()
-    lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
-    lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
-    m = nz + 2
-    ev = np.empty(m)
-    u1 = np.empty(m)
-    u2 = np.empty(m)
+    lim1, lim2, ev, u1, u2 = _arrays(prm, margin, nz)
     x0 = np.empty(4)
     goal = np.array([qb1, qb2, 0.0, 0.0])
     # the start scaled in time by the κ of _KAPPA that lands nearest the goal (the bang-bang torques move the arm
@@ -412,11 +414,7 @@ def solve(prm, qa1, qa2, qb1, qb2, z0, n1, s1, s2, margin, h, tol):
 def settle(prm, qa1, qa2, qb1, qb2, z, n1, s1, s2, margin, h, tol):
     """z solved again (Gauss–Newton from z, in place) at the integrator's step h: True where F = 0 to ``tol``."""
     nz = z.shape[0]
-    lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
-    lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
-    ev = np.empty(nz + 2)
-    u1 = np.empty(nz + 2)
-    u2 = np.empty(nz + 2)
+    lim1, lim2, ev, u1, u2 = _arrays(prm, margin, nz)
     goal = np.array([qb1, qb2, 0.0, 0.0])
     return _gauss_newton(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, goal, tol, ev, u1, u2)
 
@@ -426,11 +424,7 @@ def motion(prm, qa1, qa2, qb1, qb2, z, n1, s1, s2, margin, h):
     """The motion of the solution z (module docstring) as a piecewise quintic: (breaks, coef (6, pieces, 2)) in
     :class:`scipy.interpolate.PPoly`'s layout, its last state set to rest exactly at q_B."""
     nz = z.shape[0]
-    lim1 = prm[PRM_TAU1_MAX] * (1.0 - margin)
-    lim2 = prm[PRM_TAU2_MAX] * (1.0 - margin)
-    ev = np.empty(nz + 2)
-    u1 = np.empty(nz + 2)
-    u2 = np.empty(nz + 2)
+    lim1, lim2, ev, u1, u2 = _arrays(prm, margin, nz)
     m = _events(z, n1, s1, s2, lim1, lim2, ev, u1, u2)
     n = _steps(ev, m, h)
     X = np.empty((n + 1, 5))
