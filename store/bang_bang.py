@@ -28,6 +28,7 @@ range is the caller's to check (:meth:`store.Planner.refine` checks the motion d
 
 from __future__ import annotations
 
+import logging
 import math
 
 import numba as nb
@@ -49,22 +50,31 @@ __all__ = [
     "OK",
     "ERR_START",
     "ERR_HOMOTOPY",
-    "ERR_ORDER",
+    "NOT_MOVING",
+    "ERR_SETTLE",
+    "ERR_LINALG",
+    "MAX_DURATION",
     "STATUS",
 ]
 
+logger = logging.getLogger(__name__)
+
 #: F = 0 met: the motion rests at the goal to ``tol`` [rad]
 OK = 0
-#: the start's switching instants are not ordered inside [0, T0]
+#: the start's switching instants are not ordered inside [0, T0] at any of its time scales
 ERR_START = 1
 #: the homotopy's step fell below :data:`_MIN_STEP` before λ = 1 (no motion of this structure found)
 ERR_HOMOTOPY = 2
-#: a switch left [0, T] or passed another of its joint's (the structure changed)
-ERR_ORDER = 3
 #: the answer holds the arm (T = 0): nothing to shoot
-NOT_MOVING = 4
+NOT_MOVING = 3
+#: structures were solved at the search's step, but none again at the motion's (:func:`settle`)
+ERR_SETTLE = 4
+#: a linear solve of the search failed (numpy's LinAlgError; reported, never raised out of :func:`search`)
+ERR_LINALG = 5
 #: the status names by code
-STATUS = ("Solve_Succeeded", "Bad_Start", "Homotopy_Failed", "Structure_Changed", "Not_Moving")
+STATUS = ("Solve_Succeeded", "Bad_Start", "Homotopy_Failed", "Not_Moving", "Settle_Failed", "Linear_Algebra_Error")
+#: the longest motion the search considers [s] (the integration's cost grows with T; a start drifting past it fails)
+MAX_DURATION = 60.0
 
 #: the rates' weight in F [s] (module docstring)
 _RATE_WEIGHT = 0.1
@@ -100,6 +110,8 @@ def _events(z, n1, s1, s2, lim1, lim2, ev, u1, u2):
     each; returns m, or −1 where a joint's switches are not ordered inside [0, T]."""
     n2 = z.shape[0] - 1 - n1
     T = z[z.shape[0] - 1]
+    if not 0.0 < T <= MAX_DURATION:  # a NaN fails too
+        return -1
     prev = 0.0
     for j in range(n1):
         if z[j] < prev or z[j] > T:
@@ -142,7 +154,7 @@ def _events(z, n1, s1, s2, lim1, lim2, ev, u1, u2):
 
 @nb.njit(cache=True, inline="always", error_model="numpy")
 def _rk4(prm, q1, q2, d1, d2, a, b, s):
-    """One classical Runge–Kutta step of length s under the torques (a, b): the state after it and q̈ at its start."""
+    """One classical Runge–Kutta step of length s under the torques (a, b): the state after it."""
     k1a, k1b = _accel(prm, q1, q2, d1, d2, a, b)
     k2a, k2b = _accel(prm, q1 + 0.5 * s * d1, q2 + 0.5 * s * d2, d1 + 0.5 * s * k1a, d2 + 0.5 * s * k1b, a, b)
     k3a, k3b = _accel(
@@ -242,7 +254,23 @@ def _jacobian(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, target, F, J, ev, u1,
 
 @nb.njit(cache=True, error_model="numpy")
 def _norm(F):
-    return max(abs(F[0]), abs(F[1]), abs(F[2]), abs(F[3]))
+    """max |F_i|, infinite where an entry is not finite (a NaN must not pass for a small residual)."""
+    r = 0.0
+    for i in range(4):
+        a = abs(F[i])
+        if not a <= r:  # a NaN fails every comparison
+            r = a if a == a else np.inf
+    return r
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _finite(A):
+    """True where every entry of the 2-D array A is finite."""
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            if not np.isfinite(A[i, j]):
+                return False
+    return True
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -266,6 +294,8 @@ def _gauss_newton(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, target, tol, ev, 
         scale = 0.0
         for i in range(4):
             scale = max(scale, A[i, i])
+        if not _finite(A) or not scale > 0.0:
+            return False
         tried = False
         for _ in range(8):
             B = A.copy()
@@ -291,6 +321,19 @@ def _gauss_newton(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, target, tol, ev, 
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _descent(J):
+    """d = −P e_T = −e_T + Jᵀ (J Jᵀ)⁻¹ J e_T, P the projection on the null space of J (4 × nz): the direction in
+    which T falls fastest while F stays 0 to first order (J d = 0); empty where J Jᵀ is singular or not finite."""
+    nz = J.shape[1]
+    A = J @ J.T
+    if not _finite(A) or abs(np.linalg.det(A)) <= 1e-300:
+        return np.empty(0)
+    d = J.T @ np.linalg.solve(A, J[:, nz - 1])
+    d[nz - 1] -= 1.0
+    return d
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _descend(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, target, tol, ev, u1, u2):
     """Lower T on the manifold F = 0 (n1 + n2 > 3; module docstring), in place."""
     nz = z.shape[0]
@@ -303,10 +346,9 @@ def _descend(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, target, tol, ev, u1, u
             return
         if not _jacobian(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, target, F, J, ev, u1, u2):
             return
-        # d = −P e_T, P the projection on the null space of J
-        y = np.linalg.solve(J @ J.T, J[:, nz - 1])
-        d = -(J.T @ y)
-        d[nz - 1] += -1.0
+        d = _descent(J)
+        if d.shape[0] == 0:
+            return
         dn = 0.0
         for j in range(nz):
             dn = max(dn, abs(d[j]))
@@ -487,6 +529,8 @@ def lobes(t, tau, n):
         for j in range(1, nl):
             if w[j] < w[k]:
                 k = j
+        if nl == n + 2 and 0 < k < nl - 1:  # an inner merge would leave n lobes: the lighter end lobe goes
+            k = 0 if w[0] <= w[nl - 1] else nl - 1
         if k == 0:  # the first lobe joins the second
             w[1] += w[0]
             for j in range(nl - 1):
@@ -570,13 +614,22 @@ def search(
         s1, w1 = _start(t, tau[:, 0], n1)
         s2, w2 = _start(t, tau[:, 1], n2)
         z0 = np.concatenate([w1, w2, [float(t[-1])]])
-        status, z = solve(prm, qa1, qa2, qb1, qb2, z0, n1, s1, s2, margin, h_search, 1e-9)
+        try:
+            status, z = solve(prm, qa1, qa2, qb1, qb2, z0, n1, s1, s2, margin, h_search, 1e-9)
+        except np.linalg.LinAlgError as exc:  # guarded against in the solver; reported, not raised, where it happens
+            logger.warning("bang-bang search, structure (%d, %d): %s", n1, n2, exc)
+            status = ERR_LINALG
         if status == OK:
             found.append((float(z[-1]), len(found), z, n1, s1, s2))
     for _, _, z, n1, s1, s2 in sorted(found):
-        if settle(prm, qa1, qa2, qb1, qb2, z, n1, s1, s2, margin, h, tol):
+        try:
+            settled = settle(prm, qa1, qa2, qb1, qb2, z, n1, s1, s2, margin, h, tol)
+        except np.linalg.LinAlgError as exc:
+            logger.warning("bang-bang search, settling structure (%d, %d): %s", n1, z.shape[0] - 1 - n1, exc)
+            settled = False
+        if settled:
             return OK, z, n1, s1, s2, len(structures)
-    return (status if not found else ERR_HOMOTOPY), None, 0, 0.0, 0.0, len(structures)
+    return (status if not found else ERR_SETTLE), None, 0, 0.0, 0.0, len(structures)
 
 
 def answer_array(

@@ -724,8 +724,9 @@ class Planner:
                 return other.refine(answer, spec, polisher, shooting)
         if not isinstance(answer, Answer) or answer._out is None or answer._planner is not self:
             raise ValueError("refine takes an adapted answer of this planner (method 'adapted' or 'refined')")
-        if not isinstance(shooting, bool):
+        if not isinstance(shooting, (bool, np.bool_)):
             raise ValueError(f"shooting is True or False, got {shooting!r}")
+        shooting = bool(shooting)
         if shooting and self.store.criterion != "time":
             raise ValueError("shooting refines minimum-time answers (bang-bang torques); this store's criterion is "
                              f"{self.store.criterion!r}")  # fmt: skip

@@ -238,7 +238,7 @@ def run_query(args: argparse.Namespace) -> int:
             f"# {ans.method} answer, cells {summary['start_cell']}->{summary['goal_cell']}, {figures}; from {seed}"
             f"{_OF[how['store_branches']]}{' (mirrored)' if how['mirrored'] else ''}"
             f"{' (reversed)' if how['reversed'] else ''}"
-            f", {how['timing']} timing, {how['candidates']} candidates"
+            f", {how['timing']} timing, {how['candidates']} candidates" + _refined(ans.refinement)
         )
     else:
         print(
@@ -247,6 +247,14 @@ def run_query(args: argparse.Namespace) -> int:
             f"offset {summary['offset'][0]:.3g}/{summary['offset'][1]:.3g} m"
         )
     return 0
+
+
+def _refined(r) -> str:
+    """The summary line's account of a refinement: the polisher's status, the shooting's, which motion it is."""
+    if r is None:
+        return ""
+    shot = "" if r.shooting is None else f", shooting {r.shooting}"
+    return f"; refined: polish {r.status}{shot}, the {r.source}'s motion"
 
 
 def run_info(args: argparse.Namespace) -> int:

@@ -179,3 +179,83 @@ def test_an_answer_that_holds_the_arm_is_not_shot(planner16):
     ans = planner16.query((0.5, 0.5), (0.5, 0.5))
     r = planner16.refine(ans, shooting=True)
     assert r.refinement.shooting == "Not_Moving" and r.duration == 0.0 and not r.refinement.improved
+
+
+def test_lobes_keep_n_plus_one_when_an_inner_merge_would_leave_n():
+    """Four lobes + − + − of weights 5, 1, 5, 4 and n = 2: merging the light inner lobe would leave two lobes (one
+    switch); the lighter end lobe goes instead, leaving three (two switches)."""
+    t = np.linspace(0.0, 4.0, 4001)
+    tau = np.select([t < 1, t < 2, t < 3], [5.0, -1.0, 5.0], -4.0)
+    s, sw = BB.lobes(t, tau, 2)
+    assert len(sw) == 2 and s == 1.0 and sw == pytest.approx([1.0, 2.0], abs=2e-3)
+
+
+def test_a_nan_or_an_endless_start_is_refused_not_integrated(store16):
+    prm = arm_params(store16.grid.arm)
+    for T in (np.nan, np.inf, 1e9, -1.0):
+        status, _ = BB.solve(prm, 0.1, 1.0, 0.5, 0.8, np.array([0.3, 0.4, 0.6, T]), 1, 1.0, -1.0, 0.002, 0.04, 1e-9)
+        assert status == BB.ERR_START
+    F = np.array([1e-3, np.nan, 0.0, 0.0])
+    assert BB._norm(F) == np.inf and BB._norm(np.array([1e-3, -2e-3, 0.0, 0.0])) == 2e-3
+
+
+def test_a_start_that_once_raised_in_a_linear_solve_returns_a_status(store16):
+    """A start whose switches coincide (a review's fuzzing found numpy's LinAlgError raised out of the solver)."""
+    prm = arm_params(store16.grid.arm)
+    z0 = np.array([0.0, 0.9178075, 1.95971064, 1.95971064])
+    status, z = BB.solve(prm, 2.09393321, -0.38735813, 2.09393206, -0.38735262, z0, 1, -1.0, -1.0, 0.02, BB.SEARCH_STEP,
+                         1e-9)  # fmt: skip
+    assert status in range(len(BB.STATUS))
+
+
+def test_the_descent_ends_where_T_is_stationary_on_the_solutions(planner16, shot):
+    """Where the switches outnumber the equations, the solution lowers T on the manifold F = 0 until T no longer
+    falls along it: moving a little along the null space of F's Jacobian either way and back onto F = 0 does not
+    shorten the motion by more than second order (solutions whose switches lie inside their arcs)."""
+    prm = planner16._A
+    checked = 0
+    for ans, _, r in shot:
+        if r.refinement.source != "shooting":
+            continue
+        start = ans if ans.duration <= 0 else r
+        S = start.sample(np.linspace(0.0, start.duration, BB.SAMPLES))
+        qa, qb = ans.q[0], ans.q[-1]
+        for n1, n2 in ((2, 2), (3, 1), (3, 2)):
+            s1, w1 = BB._start(S[:, 0], np.ascontiguousarray(S[:, 7]), n1)
+            s2, w2 = BB._start(S[:, 0], np.ascontiguousarray(S[:, 8]), n2)
+            status, z = BB.solve(prm, *qa, *qb, np.concatenate([w1, w2, [S[-1, 0]]]), n1, s1, s2, 0.002, 0.04, 1e-11)
+            gaps = (
+                np.diff(np.concatenate([[0.0], z[:n1], [z[-1]]])),
+                np.diff(np.concatenate([[0.0], z[n1:-1], [z[-1]]])),
+            )
+            if status != BB.OK or min(g.min() for g in gaps) < 1e-2 * z[-1]:
+                continue  # a switch at an end or at another: the descent stops at that bound, T falls across it
+            lim1, lim2, ev, u1, u2 = BB._arrays(prm, 0.002, len(z))
+            goal = np.array([*qb, 0.0, 0.0])
+            F, J = np.empty(4), np.empty((4, len(z)))
+            assert BB._residual(prm, *qa, z, n1, s1, s2, lim1, lim2, 0.04, goal, F, ev, u1, u2)
+            assert BB._jacobian(prm, *qa, z, n1, s1, s2, lim1, lim2, 0.04, goal, F, J, ev, u1, u2)
+            null = np.linalg.svd(J)[2][-1]  # a unit vector of J's null space
+            T = z[-1]
+            for sign in (1.0, -1.0):
+                zp = z + sign * 1e-3 * T * null
+                if BB.settle(prm, *qa, *qb, zp, n1, s1, s2, 0.002, 0.04, 1e-11):
+                    # first order: |dT/dε| 1e-3 T would lower T by ~1e-3 T; second order leaves ~1e-6 T
+                    assert zp[-1] >= T - 2e-4 * T, (n1, n2, zp[-1], T)
+                    checked += 1
+    assert checked
+
+
+def test_the_descent_direction_keeps_F_and_lowers_T():
+    """J d = 0 (F stays 0 to first order) and d · e_T = −|P e_T|² < 0 (T falls), for random 4 × nz Jacobians."""
+    rng = np.random.default_rng(1)
+    for nz in (5, 6, 7):
+        J = rng.normal(size=(4, nz))
+        d = BB._descent(J)
+        np.testing.assert_allclose(J @ d, 0.0, atol=1e-12)
+        e = np.zeros(nz)
+        e[-1] = 1.0
+        P = np.eye(nz) - J.T @ np.linalg.solve(J @ J.T, J)
+        np.testing.assert_allclose(d, -P @ e, atol=1e-12)
+        assert d[-1] < 0.0
+    assert BB._descent(np.zeros((4, 5))).shape == (0,)

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from store import Planner, Store
+from store.bang_bang import STATUS
 from studies.commands import store_cli
 
 
@@ -55,10 +56,14 @@ def test_query_refine_json(store_file, capsys):
     assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--format", "json", "--refine",
                 "--shooting"]) == 0  # fmt: skip
     shot = json.loads(capsys.readouterr().out)["summary"]
-    assert shot["refinement"]["shooting"] in ("Solve_Succeeded", "Bad_Start", "Homotopy_Failed", "Structure_Changed")
+    assert shot["refinement"]["shooting"] in STATUS and shot["refinement"]["source"] in ("answer", "polish", "shooting")
     assert shot["feasible"] and shot["T"] <= s["T"] + 1e-12
     with pytest.raises(ValueError, match="needs --refine"):
         run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--shooting"])
+    capsys.readouterr()
+    assert run(["query", store_file, "--from=-1.0,-0.2", "--to", "1.4,1.4", "--refine", "--shooting"]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "; refined: polish " in last and ", shooting " in last and "'s motion" in last
 
 
 def test_query_json_and_paper_method(store_file, store16, capsys):
