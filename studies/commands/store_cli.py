@@ -61,7 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     q.add_argument("--refine", action="store_true", help="polish the adapted answer for its end points (ms)")
     q.add_argument("--shooting", action="store_true",
-                   help="with --refine, minimum time: also shoot for a bang-bang motion (about 10 ms)")  # fmt: skip
+                   help="with --refine, minimum time: also shoot for a bang-bang motion (milliseconds)")  # fmt: skip
     q.add_argument("--dt", type=float, default=0.01, help="sampling step of the printed samples [s]")
     q.add_argument(
         "--branch",
