@@ -717,7 +717,7 @@ class Planner:
 
         ``shooting=True`` (minimum time only) adds a third candidate: the fastest motion whose torques switch
         between their limits (:mod:`store.bang_bang`), found by shooting from the torques of the better of the
-        answer and its polished motion, its status in :attr:`Refinement.shooting`; about three polishes.
+        answer and its polished motion, its status in :attr:`Refinement.shooting`; about 2.6 polishes.
         """
         for other in (self._down, self._mixed):
             if other is not None and isinstance(answer, Answer) and answer._planner is other:
