@@ -27,7 +27,7 @@ import numpy as np
 
 from .arm import Arm
 from .dense import FEASIBILITY_TOL, RANGE_SLACK, DenseFigures
-from .kernel_ops import eval_piece, sincos, torque
+from .kernel_ops import eval_piece, sincos, torque, trig
 from .kernel_params import PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX, arm_params
 from .spline import clamped_coefficients
 from .trajectory import DEFAULT_DENSE_DT, Trajectory
@@ -105,9 +105,7 @@ def _points(x, c, dt, k):
 @nb.njit(inline="always")
 def torque_at(l1, l2, m1, m2, g, q1, q2, v1, v2, a1, a2):
     """(τ1, τ2, G1, G2) at one state (q, q̇, q̈): eq. (9) and its gravity part τ(q, 0, 0), no allocation."""
-    s1, c1 = sincos(q1)
-    s2, c2 = sincos(q2)
-    c12 = c1 * c2 - s1 * s2
+    c1, c12, s2, c2 = trig(q1, q2)
     t1, t2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, v1, v2, a1, a2)
     g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
     return t1, t2, g1, g2

@@ -2,6 +2,7 @@
 
 * :func:`torque` — eq. (9) compiled from its one source, :func:`r2opt.dynamics.torque_from_trig`;
 * :func:`sincos` — a branch-free (vectorisable) sin/cos;
+* :func:`trig` — the trigonometric arguments of :func:`torque` at a configuration;
 * :func:`spline_point` — q, q̇, q̈ at one point of a clamped-spline interval from its knots and moments;
 * :func:`eval_piece` — q, q', q'' of one piece of a piecewise polynomial's coefficient table.
 
@@ -17,7 +18,7 @@ import numba as nb
 
 from .dynamics import torque_from_trig
 
-__all__ = ["sincos", "torque", "spline_point", "eval_piece"]
+__all__ = ["sincos", "trig", "torque", "spline_point", "eval_piece"]
 
 #: eq. (9) compiled from the one source, :func:`r2opt.dynamics.torque_from_trig`
 torque = nb.njit(inline="always")(torque_from_trig)
@@ -47,6 +48,14 @@ def sincos(x):
     s = a if kq < 2.0 else -a
     c = b if (kq == 0.0) | (kq == 3.0) else -b
     return s, c
+
+
+@nb.njit(inline="always")
+def trig(q1, q2):
+    """(cos q1, cos(q1 + q2), sin q2, cos q2): the arguments of :func:`torque` at the configuration (q1, q2)."""
+    s1, c1 = sincos(q1)
+    s2, c2 = sincos(q2)
+    return c1, c1 * c2 - s1 * s2, s2, c2
 
 
 @nb.njit(inline="always")

@@ -35,8 +35,10 @@ import numba as nb
 import numpy as np
 from scipy.interpolate import PPoly
 
-from r2opt.kernel_ops import sincos, torque
+from r2opt.kernel_ops import torque, trig
 from r2opt.kernel_params import PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX
+
+from .adapt import HEADER, _write_motion
 
 __all__ = [
     "solve",
@@ -92,9 +94,7 @@ _KAPPA = np.linspace(0.8, 1.02, 12)
 def _accel(prm, q1, q2, d1, d2, t1, t2):
     """q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇ − G(q)) from eq. (9): M's columns are τ(q, 0, e_j) without gravity."""
     l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
-    s1, c1 = sincos(q1)
-    s2, c2 = sincos(q2)
-    c12 = c1 * c2 - s1 * s2
+    c1, c12, s2, c2 = trig(q1, q2)
     h1, h2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, d1, d2, 0.0, 0.0)
     a11, a21 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, 0.0, 0.0, 1.0, 0.0)  # g = 0: M's columns
     a12, a22 = torque(l1, l2, m1, m2, 0.0, c1, c12, s2, c2, 0.0, 0.0, 0.0, 1.0)
@@ -171,22 +171,28 @@ def _rk4(prm, q1, q2, d1, d2, a, b, s):
     return n1, n2, e1, e2
 
 
+@nb.njit(cache=True, inline="always", error_model="numpy")
+def _arc_steps(dt, h):
+    """Steps of an arc of length dt > 0: ⌈dt / h⌉, at least one."""
+    return max(1, int(math.ceil(dt / h)))
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _steps(ev, m, h):
-    """Steps of each arc: ⌈length / h⌉, at least one."""
+    """Steps of all the arcs ev[0 … m] (an arc of no length has none)."""
     n = 0
     for k in range(m):
         dt = ev[k + 1] - ev[k]
         if dt > 0.0:
-            n += max(1, int(math.ceil(dt / h)))
+            n += _arc_steps(dt, h)
     return n
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _integrate(prm, qa1, qa2, ev, u1, u2, m, h, x, states, arcs):
+def _integrate(prm, qa1, qa2, ev, u1, u2, m, h, x, states, arcs, steps):
     """The arcs ev[0 … m] under the torques u integrated from rest at q_A, the final state into x; where ``states``
-    has rows, the state at the start and after every step into them (q1, q2, q̇1, q̇2, t) and each step's arc into
-    ``arcs``."""
+    has rows, the state at the start and after every step into them (q1, q2, q̇1, q̇2, t), each step's arc into
+    ``arcs`` and its length into ``steps``."""
     q1, q2, d1, d2 = qa1, qa2, 0.0, 0.0
     record = states.shape[0] > 0
     p = 0
@@ -196,12 +202,13 @@ def _integrate(prm, qa1, qa2, ev, u1, u2, m, h, x, states, arcs):
         dt = ev[k + 1] - ev[k]
         if dt <= 0.0:
             continue
-        n = max(1, int(math.ceil(dt / h)))
+        n = _arc_steps(dt, h)
         s = dt / n
         for j in range(n):
             q1, q2, d1, d2 = _rk4(prm, q1, q2, d1, d2, u1[k], u2[k], s)
             if record:
                 arcs[p] = k
+                steps[p] = s
                 p += 1
                 states[p, 0], states[p, 1], states[p, 2], states[p, 3] = q1, q2, d1, d2
                 states[p, 4] = ev[k] + (j + 1) * s
@@ -214,7 +221,7 @@ def _shoot(prm, qa1, qa2, z, n1, s1, s2, lim1, lim2, h, x, ev, u1, u2):
     m = _events(z, n1, s1, s2, lim1, lim2, ev, u1, u2)
     if m < 0:
         return False
-    _integrate(prm, qa1, qa2, ev, u1, u2, m, h, x, np.empty((0, 5)), np.empty(0, np.int64))
+    _integrate(prm, qa1, qa2, ev, u1, u2, m, h, x, np.empty((0, 5)), np.empty(0, np.int64), np.empty(0))
     return True
 
 
@@ -471,14 +478,15 @@ def motion(prm, qa1, qa2, qb1, qb2, z, n1, s1, s2, margin, h):
     n = _steps(ev, m, h)
     X = np.empty((n + 1, 5))
     arcs = np.empty(n, np.int64)
-    _integrate(prm, qa1, qa2, ev, u1, u2, m, h, np.empty(4), X, arcs)
+    steps = np.empty(n)
+    _integrate(prm, qa1, qa2, ev, u1, u2, m, h, np.empty(4), X, arcs, steps)
     X[n, 0], X[n, 1], X[n, 2], X[n, 3] = qb1, qb2, 0.0, 0.0  # the end: exactly at rest at q_B
     breaks = np.empty(n + 1)
     coef = np.empty((6, n, 2))
     breaks[0] = 0.0
     for p in range(n):
         k = arcs[p]
-        s = (ev[k + 1] - ev[k]) / max(1, int(math.ceil((ev[k + 1] - ev[k]) / h)))  # the step _integrate took
+        s = steps[p]
         a = _accel(prm, X[p, 0], X[p, 1], X[p, 2], X[p, 3], u1[k], u2[k])
         b = _accel(prm, X[p + 1, 0], X[p + 1, 1], X[p + 1, 2], X[p + 1, 3], u1[k], u2[k])
         for i in range(2):
@@ -642,8 +650,6 @@ def answer_array(
     (:data:`CURVE_BANG_BANG`), the pieces, the order and the time scale (``template``'s times T over its T) set;
     the K knots are the motion at K equally spaced instants, the ends exactly qa and qb.
     """
-    from .adapt import HEADER, _write_motion
-
     breaks, coef = motion(prm, float(qa[0]), float(qa[1]), float(qb[0]), float(qb[1]), z, n1, s1, s2, margin, h)
     T = float(breaks[-1])
     n = coef.shape[1]

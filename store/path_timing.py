@@ -32,7 +32,7 @@ import math
 import numba as nb
 import numpy as np
 
-from r2opt.kernel_ops import eval_piece, sincos, torque
+from r2opt.kernel_ops import eval_piece, torque, trig
 from r2opt.kernel_params import PRM_G, PRM_L1, PRM_L2, PRM_M1, PRM_M2, PRM_TAU1_MAX, PRM_TAU2_MAX
 
 __all__ = ["time_path", "path_duration", "DEGREE"]
@@ -49,9 +49,7 @@ _ROW_TOL = 1e-9
 def _abc(prm, q1, q2, d1, d2, e1, e2):
     """(a1, a2, b1, b2, c1, c2) of the module docstring at path point q with q' = d, q'' = e."""
     l1, l2, m1, m2, g = prm[PRM_L1], prm[PRM_L2], prm[PRM_M1], prm[PRM_M2], prm[PRM_G]
-    s1, c1 = sincos(q1)
-    s2, c2 = sincos(q2)
-    c12 = c1 * c2 - s1 * s2
+    c1, c12, s2, c2 = trig(q1, q2)
     g1, g2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, 0.0, 0.0)
     a1, a2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, 0.0, 0.0, d1, d2)
     b1, b2 = torque(l1, l2, m1, m2, g, c1, c12, s2, c2, d1, d2, e1, e2)

@@ -754,19 +754,21 @@ class Planner:
         status, out = AD.time_string(self._A, np.ascontiguousarray(res.x), *qa, *qb, *self._timing)
         before = self._objective(answer, crit)
         best, after, source = answer, before, "answer"
-        shot = None
-        for name in ("polish", "shooting") if shooting else ("polish",):
-            if name == "polish":
-                if status != W.OK:
-                    continue
-            else:  # shot from the better motion so far: its torques start the search
-                shot, out = self._shoot(best)
-                if out is None:
-                    continue
+
+        def consider(name: str, out: np.ndarray) -> None:  # a candidate kept when feasible and better
+            nonlocal best, after, source
             cand = Answer(REFINED, self, answer._row, answer._points, answer._cells, out, ends=answer._ends)
             obj = self._objective(cand, crit)
             if obj[0] and (not after[0] or obj[1] < after[1]):
                 best, after, source = cand, obj, name
+
+        if status == W.OK:
+            consider("polish", out)
+        shot = None
+        if shooting:  # shot from the better motion so far: its torques start the search
+            shot, bb = self._shoot(best)
+            if bb is not None:
+                consider("shooting", bb)
         improved = source != "answer"
         if not improved:
             out = answer._out.copy()
